@@ -1,0 +1,421 @@
+"""Kinematic and inertial parameters of the PUMA 560: the one source of truth.
+
+Every number the library uses for the arm lives here, in frozen dataclasses. The URDF
+(:mod:`puma_pin.urdf`), the Pinocchio model, the explicit model's constants and the hand-written
+recursions are all built from an :class:`ArmParameters` object; nothing else holds a copy.
+
+Joints are indexed 0..5 in code; the thesis and AKB86 number them 1..6 (``links[0]`` is AKB86's
+link 1).
+
+Field table of :class:`Link` (all SI, in link ``i``'s own modified-DH frame):
+
+============== ===================== =====================================================
+field          unit                  meaning
+============== ===================== =====================================================
+alpha          rad                   twist alpha_{i-1} of Craig's modified DH
+a              m                     length a_{i-1}
+d              m                     offset d_i
+theta          rad                   joint-angle offset theta_i (angle = q_i + theta)
+mass           kg                    link mass
+com            m                     centre of mass (x, y, z) in frame i
+inertia        kg m^2                (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) about the centre of mass
+motor_inertia  kg m^2                reflected motor and drive inertia (Pinocchio armature)
+viscous        N m s / rad           viscous friction alpha_i (thesis eq. 4.26)
+coulomb        N m                   Coulomb friction beta_i (thesis eq. 4.26)
+q_min, q_max   rad                   joint limits
+waiver         text                  non-empty: why a failed triangle inequality is accepted
+============== ===================== =====================================================
+
+References
+----------
+.. [AKB86] B. Armstrong, O. Khatib, J. Burdick, "The explicit dynamic model and inertial
+   parameters of the PUMA 560 arm", Proc. IEEE ICRA 1986, pp. 510-518.
+.. [Corke] P. Corke, Robotics Toolbox, ``mdl_puma560akb.m`` (modified-DH AKB86 transcription).
+.. [WC91] L.-C. T. Wang, C. C. Chen, "A combined optimization method for solving the inverse
+   kinematics problem", IEEE Trans. Robotics and Automation 7(4), 1991 (joint limits, via
+   Corke's ``Puma560.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["AKB86", "FULL_LOAD", "HALF_LOAD", "POSES", "ArmParameters", "Link", "parallel_axis"]
+
+FloatArray = NDArray[np.float64]
+
+_TOL = 1e-12
+
+
+def _check_finite(name: str, values: Sequence[float]) -> None:
+    for v in values:
+        if not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"{name} must contain finite numbers, got {tuple(values)!r}")
+
+
+def _as_tuple(name: str, value: ArrayLike, length: int) -> tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in np.asarray(value, dtype=np.float64).ravel())
+    except TypeError as exc:
+        raise ValueError(f"{name} must be a sequence of {length} numbers, got {value!r}") from exc
+    if len(out) != length:
+        raise ValueError(f"{name} must have length {length}, got {len(out)}")
+    _check_finite(name, out)
+    return out
+
+
+def inertia_matrix(inertia: Sequence[float]) -> FloatArray:
+    """3x3 symmetric matrix from ``(Ixx, Iyy, Izz, Ixy, Ixz, Iyz)``.
+
+    >>> float(inertia_matrix((1.0, 2.0, 3.0, 0.0, 0.0, 0.5))[1, 2])
+    0.5
+    """
+    ixx, iyy, izz, ixy, ixz, iyz = inertia
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=np.float64)
+
+
+def parallel_axis(mass: float, r: FloatArray) -> FloatArray:
+    """Inertia of a point mass ``mass`` at offset ``r`` (3,) m about the origin (Steiner).
+
+    ``mass * (|r|^2 E - r r^T)``, the term the parallel-axis theorem adds.
+
+    >>> float(parallel_axis(2.0, np.array([0.0, 0.0, 1.0]))[0, 0])
+    2.0
+    """
+    r = np.asarray(r, dtype=np.float64)
+    return mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
+
+
+@dataclass(frozen=True)
+class Link:
+    """One link and its joint; see the module's field table for units and frames."""
+
+    alpha: float
+    a: float
+    d: float
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[float, float, float, float, float, float]
+    motor_inertia: float = 0.0
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    theta: float = 0.0
+    q_min: float = -math.pi
+    q_max: float = math.pi
+    waiver: str = ""
+
+    def __post_init__(self) -> None:
+        for name in (
+            "alpha",
+            "a",
+            "d",
+            "theta",
+            "mass",
+            "motor_inertia",
+            "viscous",
+            "coulomb",
+            "q_min",
+            "q_max",
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"Link.{name} must be a finite number, got {value!r}")
+        object.__setattr__(self, "com", _as_tuple("Link.com", self.com, 3))
+        object.__setattr__(self, "inertia", _as_tuple("Link.inertia", self.inertia, 6))
+        if self.mass < 0.0:
+            raise ValueError(f"Link.mass must be >= 0 kg, got {self.mass}")
+        for name in ("motor_inertia", "viscous", "coulomb"):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"Link.{name} must be >= 0, got {getattr(self, name)}")
+        if not self.q_min < self.q_max:
+            raise ValueError(f"Link.q_min must be < Link.q_max, got {self.q_min} >= {self.q_max}")
+        eig = np.linalg.eigvalsh(self.inertia_matrix)
+        scale = max(1.0, float(np.max(np.abs(eig))))
+        if eig[0] < -_TOL * scale:
+            raise ValueError(
+                f"Link.inertia must be positive semi-definite, eigenvalues {eig.tolist()}"
+            )
+        violation = eig[0] + eig[1] - eig[2]
+        if violation < -_TOL * scale and not self.waiver:
+            raise ValueError(
+                "Link.inertia violates the triangle inequality (I1 + I2 >= I3 for principal "
+                f"moments {eig.tolist()}); no rigid body has it. Set Link.waiver to a reason "
+                "if the measured data really are so."
+            )
+
+    @property
+    def inertia_matrix(self) -> FloatArray:
+        """(3, 3) inertia about the centre of mass, kg m^2, in the link frame."""
+        return inertia_matrix(self.inertia)
+
+    @property
+    def com_array(self) -> FloatArray:
+        """(3,) centre of mass, m, in the link frame."""
+        return np.array(self.com, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class ArmParameters:
+    """A serial arm of revolute joints in Craig's modified DH convention.
+
+    ``T(i-1 -> i) = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i + theta_i) Tz(d_i)``, gravity ``gravity``
+    m/s^2 along ``-z0``. Derived sets (payload, friction) are new objects; this one never
+    changes.
+
+    >>> AKB86.n
+    6
+    >>> round(AKB86.with_payload(2.3).links[5].mass, 2)
+    2.39
+    """
+
+    name: str
+    links: tuple[Link, ...]
+    gravity: float = 9.81
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.links, tuple) or not all(isinstance(k, Link) for k in self.links):
+            raise ValueError("ArmParameters.links must be a tuple of Link objects")
+        if len(self.links) == 0:
+            raise ValueError("ArmParameters.links must hold at least one link")
+        if not math.isfinite(self.gravity) or self.gravity < 0.0:
+            raise ValueError(f"ArmParameters.gravity must be finite and >= 0, got {self.gravity}")
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.links)
+
+    def _column(self, name: str) -> FloatArray:
+        return np.array([getattr(k, name) for k in self.links], dtype=np.float64)
+
+    @property
+    def motor_inertias(self) -> FloatArray:
+        """(n,) reflected motor inertias Im, kg m^2."""
+        return self._column("motor_inertia")
+
+    @property
+    def viscous(self) -> FloatArray:
+        """(n,) viscous friction coefficients, N m s/rad."""
+        return self._column("viscous")
+
+    @property
+    def coulomb(self) -> FloatArray:
+        """(n,) Coulomb friction levels, N m."""
+        return self._column("coulomb")
+
+    @property
+    def masses(self) -> FloatArray:
+        """(n,) link masses, kg."""
+        return self._column("mass")
+
+    @property
+    def has_friction(self) -> bool:
+        """True when any viscous or Coulomb coefficient is non-zero."""
+        return bool(np.any(self.viscous) or np.any(self.coulomb))
+
+    @property
+    def q_limits(self) -> FloatArray:
+        """(n, 2) joint limits (min, max), rad."""
+        return np.array([[k.q_min, k.q_max] for k in self.links], dtype=np.float64)
+
+    def with_links(self, links: Sequence[Link], suffix: str) -> ArmParameters:
+        """A copy with other links and a name telling how it was derived."""
+        return replace(self, links=tuple(links), name=f"{self.name} {suffix}")
+
+    def with_payload(
+        self,
+        mass: float,
+        com: Sequence[float] | None = None,
+        inertia: Sequence[float] | None = None,
+    ) -> ArmParameters:
+        """The arm holding a load rigidly attached to the last link (thesis CONST ``m6ld``).
+
+        Parameters
+        ----------
+        mass : float, kg
+            Load mass, >= 0.
+        com : (3,) float, m, optional
+            Load centre of mass in the last link's frame. Default: the last link's own centre of
+            mass, the thesis's model (AKB86: "an increase in mass of the sixth link").
+        inertia : (6,) float, kg m^2, optional
+            Load inertia ``(Ixx, Iyy, Izz, Ixy, Ixz, Iyz)`` about its own centre of mass. Default:
+            zero (a point mass).
+
+        Returns
+        -------
+        ArmParameters
+            The last link replaced by the rigid union of link and load (combined mass, centre of
+            mass and inertia about the new centre of mass, by the parallel-axis theorem).
+        """
+        if not isinstance(mass, (int, float)) or not math.isfinite(mass) or mass < 0.0:
+            raise ValueError(f"mass must be a finite number >= 0 kg, got {mass!r}")
+        last = self.links[-1]
+        c_link = last.com_array
+        c_load = c_link if com is None else np.array(_as_tuple("com", com, 3))
+        i_load = (
+            np.zeros((3, 3))
+            if inertia is None
+            else inertia_matrix(_as_tuple("inertia", inertia, 6))
+        )
+        total = last.mass + mass
+        c = c_link if total == 0.0 else (last.mass * c_link + mass * c_load) / total
+        i_total = (
+            last.inertia_matrix
+            + parallel_axis(last.mass, c_link - c)
+            + i_load
+            + parallel_axis(mass, c_load - c)
+        )
+        new_last = replace(
+            last,
+            mass=total,
+            com=(float(c[0]), float(c[1]), float(c[2])),
+            inertia=(
+                float(i_total[0, 0]),
+                float(i_total[1, 1]),
+                float(i_total[2, 2]),
+                float(i_total[0, 1]),
+                float(i_total[0, 2]),
+                float(i_total[1, 2]),
+            ),
+        )
+        return self.with_links((*self.links[:-1], new_last), f"+ {mass:g} kg load")
+
+    def with_friction(self, viscous: ArrayLike, coulomb: ArrayLike) -> ArmParameters:
+        """The arm with joint friction ``tau_f = viscous * qd + coulomb * sign(qd)`` (eq. 4.26).
+
+        Parameters
+        ----------
+        viscous : (n,) float, N m s/rad
+        coulomb : (n,) float, N m
+        """
+        v = _as_tuple("viscous", viscous, self.n)
+        c = _as_tuple("coulomb", coulomb, self.n)
+        links = [
+            replace(k, viscous=vi, coulomb=ci) for k, vi, ci in zip(self.links, v, c, strict=True)
+        ]
+        return self.with_links(links, "+ friction")
+
+    def with_thesis_friction(self, fraction: float = 0.1) -> ArmParameters:
+        """Friction of the thesis study: ``alpha_i = beta_i = fraction * Im_i`` (thesis ch. 6).
+
+        >>> round(float(AKB86.with_thesis_friction().viscous[1]), 6)
+        0.471
+        """
+        im = self.motor_inertias
+        return self.with_friction(fraction * im, fraction * im)
+
+    def without_friction(self) -> ArmParameters:
+        """The same arm with all friction coefficients zero."""
+        zeros = np.zeros(self.n)
+        return replace(self.with_friction(zeros, zeros), name=self.name)
+
+
+_DEG = math.pi / 180.0
+
+_AKB86_LINK3_WAIVER = (
+    "Izz3 = 0.086 kg m^2 (Corke's consensus file and the CS327A URDF) is the only value that "
+    "reproduces AKB86's I6 = 0.333; with the bifilar-measured Ixx3 = 0.066 and Iyy3 = 0.0125 it "
+    "exceeds Ixx3 + Iyy3 by 0.0075 kg m^2. Each moment was measured separately; the set is kept "
+    "as published (Corke's 0.066 repeats Ixx3 and gives I6 = 0.314)."
+)
+
+AKB86 = ArmParameters(
+    name="PUMA 560 (AKB86)",
+    source=(
+        "Armstrong, Khatib & Burdick, ICRA 1986: kinematics, masses, centres of mass, inertias "
+        "about the centre of mass and reflected motor inertias, as transcribed in Corke's "
+        "mdl_puma560akb.m, with Izz3 = 0.086 (see Link 3's waiver). m1 was not measured and is "
+        "0 (it does not enter the dynamics: link 1 turns about its own vertical axis through its "
+        "centre of mass); Ixx1 = Iyy1 = Izz1/2, values that do not enter the dynamics either "
+        "and make link 1's inertia a physically valid flat disc. Joint limits from Wang & Chen "
+        "1991 via Corke, with the signs of q2 and q3 turned to the AKB86 frames."
+    ),
+    links=(
+        Link(
+            alpha=0.0,
+            a=0.0,
+            d=0.0,
+            mass=0.0,
+            com=(0.0, 0.0, 0.0),
+            inertia=(0.175, 0.175, 0.35, 0.0, 0.0, 0.0),
+            motor_inertia=1.14,
+            q_min=-160 * _DEG,
+            q_max=160 * _DEG,
+        ),
+        Link(
+            alpha=-math.pi / 2,
+            a=0.0,
+            d=0.2435,
+            mass=17.4,
+            com=(0.068, 0.006, -0.016),
+            inertia=(0.130, 0.524, 0.539, 0.0, 0.0, 0.0),
+            motor_inertia=4.71,
+            q_min=-225 * _DEG,
+            q_max=45 * _DEG,
+        ),
+        Link(
+            alpha=0.0,
+            a=0.4318,
+            d=-0.0934,
+            mass=4.8,
+            com=(0.0, -0.070, 0.014),
+            inertia=(0.066, 0.0125, 0.086, 0.0, 0.0, 0.0),
+            motor_inertia=0.827,
+            q_min=-45 * _DEG,
+            q_max=225 * _DEG,
+            waiver=_AKB86_LINK3_WAIVER,
+        ),
+        Link(
+            alpha=math.pi / 2,
+            a=-0.0203,
+            d=0.4331,
+            mass=0.82,
+            com=(0.0, 0.0, -0.019),
+            inertia=(1.8e-3, 1.8e-3, 1.3e-3, 0.0, 0.0, 0.0),
+            motor_inertia=0.200,
+            q_min=-110 * _DEG,
+            q_max=170 * _DEG,
+        ),
+        Link(
+            alpha=-math.pi / 2,
+            a=0.0,
+            d=0.0,
+            mass=0.34,
+            com=(0.0, 0.0, 0.0),
+            inertia=(0.3e-3, 0.3e-3, 0.4e-3, 0.0, 0.0, 0.0),
+            motor_inertia=0.179,
+            q_min=-100 * _DEG,
+            q_max=100 * _DEG,
+        ),
+        Link(
+            alpha=math.pi / 2,
+            a=0.0,
+            d=0.0,
+            mass=0.09,
+            com=(0.0, 0.0, 0.032),
+            inertia=(0.15e-3, 0.15e-3, 0.04e-3, 0.0, 0.0, 0.0),
+            motor_inertia=0.193,
+            q_min=-266 * _DEG,
+            q_max=266 * _DEG,
+        ),
+    ),
+)
+"""The AKB86 PUMA 560 (Armstrong, Khatib & Burdick 1986); provenance in ``AKB86.source``."""
+
+HALF_LOAD = 1.15
+"""Thesis half load, kg (half the PUMA 560's 2.3 kg rated payload)."""
+FULL_LOAD = 2.3
+"""Thesis full load, kg (the PUMA 560's rated payload)."""
+
+# Named poses in the AKB86 frames (Corke mdl_puma560akb: qz, qr, qstretch), rad.
+POSES: dict[str, tuple[float, ...]] = {
+    "zero": (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "ready": (0.0, -math.pi / 2, math.pi / 2, 0.0, 0.0, 0.0),
+    "stretch": (0.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0),
+}

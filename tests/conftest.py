@@ -1,0 +1,25 @@
+"""Shared Hypothesis strategies and settings."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+settings.register_profile(
+    "default", max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.register_profile("thorough", max_examples=500, deadline=None)
+settings.load_profile("default")
+
+
+def vec(bound: float, n: int = 6) -> st.SearchStrategy[np.ndarray]:
+    """(n,) float64 arrays with entries in [-bound, bound]."""
+    return arrays(np.float64, (n,), elements=st.floats(-bound, bound, allow_nan=False, width=64))
+
+
+angles = vec(np.pi)
+velocities = vec(3.0)
+accelerations = vec(10.0)
+payload_masses = st.floats(0.0, 5.0, allow_nan=False)

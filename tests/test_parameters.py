@@ -1,0 +1,111 @@
+"""Parameter sets: provenance values, validation, payload and friction variants."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from puma_pin import AKB86, FULL_LOAD, HALF_LOAD, Link
+from puma_pin.parameters import parallel_axis
+
+
+def test_akb86_anchor_values() -> None:
+    # Regression anchors: explicit_model.md section 6 (AKB86 via Corke, Izz3 = 0.086).
+    assert AKB86.n == 6
+    assert AKB86.motor_inertias.tolist() == [1.14, 4.71, 0.827, 0.200, 0.179, 0.193]
+    assert AKB86.links[2].inertia[2] == 0.086
+    assert AKB86.masses[1:].tolist() == [17.4, 4.8, 0.82, 0.34, 0.09]
+    assert not AKB86.has_friction
+    assert (HALF_LOAD, FULL_LOAD) == (1.15, 2.3)
+
+
+def test_link3_waiver_is_needed() -> None:
+    # Without the documented waiver the measured link-3 inertia fails the triangle inequality.
+    with pytest.raises(ValueError, match="triangle inequality"):
+        replace(AKB86.links[2], waiver="")
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"mass": -1.0}, "mass"),
+        ({"mass": math.nan}, "mass"),
+        ({"com": (0.0, 0.0)}, "com"),
+        ({"inertia": (1.0, 1.0, 1.0, 0.0, 0.0)}, "inertia"),
+        ({"inertia": (-1.0, 1.0, 1.0, 0.0, 0.0, 0.0)}, "inertia"),
+        ({"inertia": (0.1, 0.1, 1.0, 0.0, 0.0, 0.0)}, "triangle"),
+        ({"motor_inertia": -0.1}, "motor_inertia"),
+        ({"viscous": -0.1}, "viscous"),
+        ({"d": math.inf}, "d"),
+        ({"q_min": 1.0, "q_max": 0.0}, "q_min"),
+    ],
+)
+def test_bad_link_raises_naming_field(change: dict[str, object], field: str) -> None:
+    with pytest.raises(ValueError, match=field):
+        replace(AKB86.links[3], **change)  # type: ignore[arg-type]
+
+
+def test_bad_payload_and_friction_raise() -> None:
+    with pytest.raises(ValueError, match="mass"):
+        AKB86.with_payload(-1.0)
+    with pytest.raises(ValueError, match="com"):
+        AKB86.with_payload(1.0, com=(0.0, 0.0))
+    with pytest.raises(ValueError, match="viscous"):
+        AKB86.with_friction([0.1] * 5, [0.1] * 6)
+    with pytest.raises(ValueError, match="viscous"):
+        AKB86.with_friction([-0.1] * 6, [0.1] * 6)
+
+
+def test_default_payload_adds_mass_at_link6_com() -> None:
+    loaded = AKB86.with_payload(FULL_LOAD)
+    l6, new = AKB86.links[5], loaded.links[5]
+    assert new.mass == pytest.approx(l6.mass + FULL_LOAD)
+    assert new.com == l6.com
+    assert new.inertia == pytest.approx(l6.inertia)
+    assert loaded.links[:5] == AKB86.links[:5]
+    assert AKB86.links[5].mass == 0.09  # the original is untouched
+
+
+@given(
+    st.floats(0.0, 5.0),
+    st.tuples(*[st.floats(-0.2, 0.2)] * 3),
+    st.tuples(*[st.floats(0.0, 0.01)] * 3),
+)
+def test_payload_preserves_mass_moments(
+    mass: float, com: tuple[float, ...], diag: tuple[float, ...]
+) -> None:
+    # The union's first and second mass moments about the link origin equal the sum of the parts'.
+    ixx, iyy, izz = diag
+    ixx, iyy, izz = ixx + iyy, iyy + izz, izz + ixx  # always a valid rigid body
+    loaded = AKB86.with_payload(mass, com=com, inertia=(ixx, iyy, izz, 0.0, 0.0, 0.0))
+    l6, new = AKB86.links[5], loaded.links[5]
+    c_load = np.array(com)
+    first = l6.mass * l6.com_array + mass * c_load
+    np.testing.assert_allclose(new.mass * new.com_array, first, atol=1e-12)
+    second = (
+        l6.inertia_matrix
+        + parallel_axis(l6.mass, l6.com_array)
+        + np.diag([ixx, iyy, izz])
+        + parallel_axis(mass, c_load)
+    )
+    np.testing.assert_allclose(
+        new.inertia_matrix + parallel_axis(new.mass, new.com_array), second, atol=1e-12
+    )
+
+
+def test_thesis_friction() -> None:
+    f = AKB86.with_thesis_friction()
+    np.testing.assert_allclose(f.viscous, 0.1 * AKB86.motor_inertias)
+    np.testing.assert_allclose(f.coulomb, 0.1 * AKB86.motor_inertias)
+    assert f.has_friction and not f.without_friction().has_friction
+
+
+def test_link_is_frozen() -> None:
+    with pytest.raises(AttributeError):
+        AKB86.links[0].mass = 3.0  # type: ignore[misc]
+    assert isinstance(AKB86.links[0], Link)
