@@ -8,7 +8,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from puma_pin import ArmParameters, Dynamics, PinocchioDynamics
+from puma_pin.explicit import ExplicitDynamics
 
 BACKENDS: dict[str, Callable[[ArmParameters], Dynamics]] = {
     "pinocchio": PinocchioDynamics,
+    "explicit": ExplicitDynamics.from_parameters,
 }

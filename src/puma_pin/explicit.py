@@ -1,0 +1,866 @@
+"""The AKB86 explicit closed-form model of the PUMA 560 (thesis eq. 4.25).
+
+``tau = A(q) qdd + B(q) [qd qd] + C(q) [qd^2] + g(q)`` with
+
+* ``A`` (6, 6): the kinetic-energy matrix, motor inertias ``Im_i`` on its diagonal (MAPUMA);
+* ``B`` (6, 15): Coriolis coefficients for ``[qd qd] = (qd1 qd2, qd1 qd3, ..., qd5 qd6)`` (COPUMA);
+* ``C`` (6, 6): centrifugal coefficients for ``[qd^2] = (qd1^2, ..., qd6^2)`` (CEPUMA);
+* ``g`` (6,): the holding torque against gravity (GRPUMA).
+
+The formulas are those of ``shared/reference/explicit_model.md`` sections 3-5, a full closed form
+derived from the AKB86 link parameters in the paper's style (nothing dropped), written out with
+each trigonometric monomial computed once. The entries keep the reference's names in their
+comments (``b1,23`` is row 1, velocity product ``qd2 qd3``, in AKB86's 1-based numbering); where
+an entry equals another up to sign (joints 2 and 3 are parallel, and ``b_i,jk = -b_j,ik`` when
+``a_ij`` does not depend on ``q_k``) the code reuses it. Nothing depends on ``q1`` or ``q6``.
+
+The model is linear in its 33 constants (:data:`NAMES`), so :meth:`ExplicitDynamics.regressor`
+comes for free: it is the same formulas evaluated with the constants replaced by unit vectors.
+
+**I19.** AKB86's table lists I19 = 0.0003 ± 0.0014 kg m^2, but no term of the full derived model
+carries a separate I19 (its place in the paper's grouping is unknown, and its uncertainty exceeds
+its value). The library's constant set therefore has no I19: 22 inertial constants I1..I23 less
+I19, six motor inertias, five gravity constants.
+
+References
+----------
+B. Armstrong, O. Khatib, J. Burdick, "The explicit dynamic model and inertial parameters of the
+PUMA 560 arm", IEEE ICRA 1986. Thesis chapter 4, eq. 4.25 and Appendix B (MAPUMA, COPUMA, CEPUMA,
+GRPUMA, CONST).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .dynamics import (
+    FloatArray,
+    check_batch,
+    check_vector,
+    forward_dynamics_by_solve,
+    friction_torque,
+)
+from .parameters import AKB86, ArmParameters
+
+__all__ = [
+    "INERTIAL",
+    "NAMES",
+    "PAIRS",
+    "QUOTED_AKB86",
+    "ExplicitConstants",
+    "ExplicitDynamics",
+    "velocity_products",
+]
+
+NAMES: tuple[str, ...] = (
+    *(f"I{i}" for i in range(1, 24) if i != 19),
+    *(f"Im{i}" for i in range(1, 7)),
+    *(f"g{i}" for i in range(1, 6)),
+)
+"""The 33 constants, in the order of :attr:`ExplicitConstants.vector` (no I19, see above)."""
+
+INERTIAL = tuple(n for n in NAMES if n.startswith("I"))
+"""The 28 inertial constants (I and Im) that :meth:`ExplicitConstants.scaled` scales."""
+
+PAIRS: tuple[tuple[int, int], ...] = tuple((j, k) for j in range(6) for k in range(j + 1, 6))
+"""The 15 velocity products of ``[qd qd]``, 0-based joint pairs (0, 1), (0, 2), ..., (4, 5)."""
+
+QUOTED_AKB86: dict[str, tuple[float, float]] = {
+    "I1": (1.43, 0.05), "I2": (1.75, 0.07), "I3": (1.38, 0.05), "I4": (0.69, 0.02),
+    "I5": (0.372, 0.031), "I6": (0.333, 0.016), "I7": (0.298, 0.029), "I8": (-0.134, 0.014),
+    "I9": (0.0238, 0.012), "I10": (-0.0213, 0.0022), "I11": (-0.0142, 0.0070),
+    "I12": (-0.011, 0.0011), "I13": (-0.00379, 0.0009), "I14": (0.00164, 0.00007),
+    "I15": (0.00125, 0.0003), "I16": (0.00124, 0.0003), "I17": (0.000642, 0.0003),
+    "I18": (0.000431, 0.00013), "I19": (0.0003, 0.0014), "I20": (-0.000202, 0.0008),
+    "I21": (-0.0001, 0.00006), "I22": (-0.000058, 0.000015), "I23": (0.00004, 0.00002),
+    "Im1": (1.14, 0.27), "Im2": (4.71, 0.54), "Im3": (0.827, 0.093), "Im4": (0.200, 0.016),
+    "Im5": (0.179, 0.014), "Im6": (0.193, 0.016),
+    "g1": (-37.2, 0.5), "g2": (-8.44, 0.20), "g3": (1.02, 0.50), "g4": (0.249, 0.025),
+    "g5": (-0.0282, 0.0056),
+}  # fmt: skip
+"""AKB86's printed constants (value, ±) as commonly quoted; not verified against the paper.
+For comparison only: the model uses constants computed from the link parameters."""
+
+
+_AKB_ALPHAS = (0.0, -math.pi / 2, 0.0, math.pi / 2, -math.pi / 2, math.pi / 2)
+
+
+def _require(ok: bool, what: str) -> None:
+    if not ok:
+        raise ValueError(f"params violate the explicit model's assumption: {what}")
+
+
+@dataclass(frozen=True)
+class ExplicitConstants:
+    """The 33 constants of the explicit model (thesis CONST): I1..I23 less I19, Im1..Im6, g1..g5.
+
+    Parameters
+    ----------
+    values : tuple of 33 float
+        In :data:`NAMES` order; kg m^2 for I and Im, N m for g.
+
+    >>> c = ExplicitConstants.from_parameters(AKB86)
+    >>> round(c["I6"], 4), round(c["g1"], 2)
+    (0.3336, -37.23)
+    >>> c.scaled(0.1)["Im2"] == 1.1 * c["Im2"], c.scaled(0.1)["g1"] == c["g1"]
+    (True, True)
+    """
+
+    values: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        vals = tuple(float(v) for v in self.values)
+        if len(vals) != len(NAMES):
+            raise ValueError(f"values must hold {len(NAMES)} constants, got {len(vals)}")
+        if not all(math.isfinite(v) for v in vals):
+            raise ValueError("values must be finite")
+        object.__setattr__(self, "values", vals)
+
+    def __getitem__(self, name: str) -> float:
+        try:
+            return self.values[NAMES.index(name)]
+        except ValueError:
+            hint = " (the model has no I19: see puma_pin.explicit)" if name == "I19" else ""
+            raise KeyError(f"no constant named {name!r}{hint}") from None
+
+    @property
+    def vector(self) -> FloatArray:
+        """(33,) the constants in :data:`NAMES` order."""
+        return np.array(self.values, dtype=np.float64)
+
+    def as_dict(self) -> dict[str, float]:
+        """Name to value."""
+        return dict(zip(NAMES, self.values, strict=True))
+
+    @classmethod
+    def from_vector(cls, vector: ArrayLike) -> ExplicitConstants:
+        """Constants from a (33,) vector in :data:`NAMES` order."""
+        return cls(tuple(check_vector("vector", vector, len(NAMES)).tolist()))
+
+    def replace(self, **changes: float) -> ExplicitConstants:
+        """A copy with some constants changed by name, e.g. ``replace(Im1=1.254)``."""
+        d = self.as_dict()
+        for name, value in changes.items():
+            if name not in d:
+                raise KeyError(f"no constant named {name!r}")
+            d[name] = float(value)
+        return ExplicitConstants(tuple(d[n] for n in NAMES))
+
+    def scaled(self, inertia_bias: float) -> ExplicitConstants:
+        """Inertial constants (I and Im) times ``1 + inertia_bias``; g unchanged (thesis ``bias``).
+
+        The thesis's controller model uses ``inertia_bias = 0.1``: lengths, masses and gravity
+        constants stay exact.
+        """
+        if not math.isfinite(inertia_bias) or inertia_bias <= -1.0:
+            raise ValueError(f"inertia_bias must be finite and > -1, got {inertia_bias}")
+        f = 1.0 + inertia_bias
+        return ExplicitConstants(
+            tuple(v * f if n in INERTIAL else v for n, v in zip(NAMES, self.values, strict=True))
+        )
+
+    @classmethod
+    def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitConstants:
+        """Compute the constants from link parameters (explicit_model.md section 2).
+
+        Raises
+        ------
+        ValueError
+            If the parameters break an assumption of the closed form: AKB86 kinematic structure,
+            centres of mass r1 = 0 (or m1 = 0), rx3 = 0, r4 and r6 on their z axes, r5 = 0, no
+            products of inertia, and a symmetric link 6 (Ixx6 = Iyy6).
+        """
+        _require(params.n == 6, "six joints")
+        links = params.links
+        for i, (link, alpha) in enumerate(zip(links, _AKB_ALPHAS, strict=True)):
+            _require(abs(link.alpha - alpha) < 1e-12, f"alpha of joint {i} is {alpha:+.4f} rad")
+            _require(link.theta == 0.0, f"joint {i} has no angle offset")
+            _require(
+                all(p == 0.0 for p in link.inertia[3:]), f"link {i} has no products of inertia"
+            )
+        _require(links[0].a == links[0].d == links[1].a == 0.0, "a0 = d1 = a1 = 0")
+        _require(
+            links[4].a == links[4].d == links[5].a == links[5].d == 0.0, "a4 = d5 = a5 = d6 = 0"
+        )
+        _require(links[0].mass == 0.0 or links[0].com[:2] == (0.0, 0.0), "r1 on axis 1")
+        _require(links[2].com[0] == 0.0, "rx3 = 0")
+        _require(links[3].com[:2] == (0.0, 0.0), "r4 on axis 4")
+        _require(links[4].com == (0.0, 0.0, 0.0), "r5 = 0")
+        _require(links[5].com[:2] == (0.0, 0.0), "r6 on axis 6")
+        _require(abs(links[5].inertia[0] - links[5].inertia[1]) < 1e-15, "Ixx6 = Iyy6")
+
+        izz1 = links[0].inertia[2]
+        ixx2, iyy2, izz2 = links[1].inertia[:3]
+        ixx3, iyy3, izz3 = links[2].inertia[:3]
+        ixx4, iyy4, izz4 = links[3].inertia[:3]
+        ixx5, iyy5, izz5 = links[4].inertia[:3]
+        ixx6, _, izz6 = links[5].inertia[:3]
+        m2, m3, m4, m5, m6 = (k.mass for k in links[1:])
+        rx2, ry2, rz2 = links[1].com
+        rx3, ry3, rz3 = links[2].com
+        rz4, rz6 = links[3].com[2], links[5].com[2]
+        d2, d3, d4 = links[1].d, links[2].d, links[3].d
+        a2, a3 = links[2].a, links[3].a
+        g0 = params.gravity
+        d23 = d2 + d3
+        m56, m456 = m5 + m6, m4 + m5 + m6
+        m3456 = m3 + m456
+        w4 = m4 * (d4 + rz4) + m56 * d4  # first mass moment of links 4-6 along the forearm
+        d = {
+            "I1": izz1 + ixx2 + iyy3 + izz4 + iyy5 + izz6 + m2 * (ry2**2 + (d2 + rz2) ** 2)
+            + m3 * (d23 + rz3) ** 2 + m456 * (d23**2 + a3**2),
+            "I2": izz2 + m2 * (rx2**2 + ry2**2) + m3456 * a2**2,
+            "I3": iyy2 - ixx2 + m2 * (rx2**2 - ry2**2) + m3456 * a2**2,
+            "I4": m2 * rx2 * (d2 + rz2) + a2 * (m3 * (d23 + rz3) + m456 * d23),
+            "I5": a2 * (w4 - m3 * ry3),
+            "I6": izz3 + ixx4 + ixx5 + ixx6 + m3 * ry3**2 + m4 * ((d4 + rz4) ** 2 + a3**2)
+            + m56 * (d4**2 + a3**2) + m6 * rz6**2,
+            "I7": ixx3 - iyy3 + iyy4 - izz4 + izz5 - iyy5 + ixx6 - izz6 + m3 * ry3**2
+            + m4 * ((d4 + rz4) ** 2 - a3**2) + m56 * (d4**2 - a3**2) + m6 * rz6**2,
+            "I8": m3 * ry3 * (d23 + rz3) - d23 * w4,
+            "I9": m2 * ry2 * (d2 + rz2),
+            "I10": 2.0 * a3 * w4,
+            "I11": -2.0 * m2 * rx2 * ry2,
+            "I12": a2 * a3 * m456,
+            "I13": a3 * d23 * m456,
+            "I14": izz4 + iyy5 + izz6,
+            "I15": m6 * rz6 * d4,
+            "I16": m6 * rz6 * a2,
+            "I17": izz5 + ixx6 + m6 * rz6**2,
+            "I18": m6 * rz6 * d23,
+            "I20": iyy5 + izz6 - ixx5 - ixx6 - m6 * rz6**2,
+            "I21": ixx4 + ixx5 - iyy4 - izz5,
+            "I22": m6 * rz6 * a3,
+            "I23": izz6,
+            **{f"Im{i + 1}": k.motor_inertia for i, k in enumerate(links)},
+            "g1": -g0 * (m2 * rx2 + m3456 * a2),
+            "g2": -g0 * (w4 - m3 * ry3),
+            "g3": g0 * m2 * ry2,
+            "g4": -g0 * (m3 * rx3 + m456 * a3),
+            "g5": -g0 * m6 * rz6,
+        }  # fmt: skip
+        return cls(tuple(d[n] for n in NAMES))
+
+
+# --------------------------------------------------------------------------------------------
+# The formulas. ``t`` holds (S2, C2, S3, C3, S4, C4, S5, C5, S23, C23), ``k`` the 33 constants in
+# NAMES order; both may be floats or broadcastable arrays (a batch of states, or unit vectors of
+# constants for the regressor). Monomial names list their factors: S4_S5_C23 = S4 * S5 * C23.
+# --------------------------------------------------------------------------------------------
+
+
+# fmt: off
+
+
+def _mass_entries(t: Any, k: Any) -> tuple[Any, ...]:
+    """Unique entries of A (MAPUMA); ``A_MAP`` says where each goes."""
+    S2, C2, S3, C3, S4, C4, S5, C5, S23, C23 = t
+    (I1, I2, I3, I4, I5, I6, I7, I8, I9, I10, I11, I12, I13, I14, I15, I16, I17, I18, I20, I21,
+     I22, I23, Im1, Im2, Im3, Im4, Im5, Im6, _, _, _, _, _,) = k
+    C2_C23 = C23 * C2
+    C2_S23 = C2 * S23
+    C2sq = C2 * C2
+    C3_S5 = C3 * S5
+    C4_C5 = C5 * C4
+    C4_S5 = S5 * C4
+    C4sq = C4 * C4
+    C5_C23 = C5 * C23
+    S23_C23 = C23 * S23
+    S23sq = S23 * S23
+    S2_C2 = C2 * S2
+    S3_C5 = S3 * C5
+    S4_S23 = S23 * S4
+    S4_S5 = S5 * S4
+    S5_S23 = S5 * S23
+    S5sq = S5 * S5
+    C2_C4_S5 = C4_S5 * C2
+    C2_C5_S23 = C2_S23 * C5
+    S4_C5 = C5 * S4
+    C2_S4_C5 = C2 * S4_C5
+    C3_C4_S5 = C3_S5 * C4
+    C4_C5_C23 = C4_C5 * C23
+    C4_S5_C23 = C4_S5 * C23
+    C4_S5_S23 = S5_S23 * C4
+    C5_S23_C23 = S23_C23 * C5
+    C5_S23sq = S23sq * C5
+    S2_S4_S5 = S4_S5 * S2
+    S3_C4_C5 = S3_C5 * C4
+    S3_S4_S5 = S4_S5 * S3
+    S4_C4_S23 = S4_S23 * C4
+    S4_C5_C23 = S4_C5 * C23
+    S4_C5_S23 = S4_C5 * S23
+    S4_S5_C23 = S4_S5 * C23
+    S4_S5_C5 = S4_C5 * S5
+    S4_S5_S23 = S5_S23 * S4
+    S5sq_C23 = S5sq * C23
+    C2_C4_S5_C23 = C4_S5_C23 * C2
+    C4_S5_C23sq = C4_S5_C23 * C23
+    C4_S5_C5_S23 = C4_S5_S23 * C5
+    C4_S5_S23_C23 = C4_S5_C23 * S23
+    C4sq_S23sq = S23sq * C4sq
+    S4_S5_C5_C23 = S4_C5_C23 * S5
+    S4sq = S4 * S4
+    S4sq_S5sq = S5sq * S4sq
+    S5sq_S23sq = S5sq * S23sq
+    C4_S5_C5_S23_C23 = C4_S5_C5_S23 * C23
+    S4_C4_S5sq_S23 = S4_S5_S23 * C4_S5
+    C4sq_S5sq_S23sq = C4sq_S23sq * S5sq
+    a15 = I23*S4_S5  # a26
+    a35 = I23*C5  # a46
+    a05 = I23*(C5_C23 - C4_S5_S23)  # a16
+    a23 = -I15*S4_S5 + I20*S4_S5_C5  # a34
+    a44 = (Im5 + I17)  # a55
+    a55 = (Im6 + I23)  # a66
+    a13 = a23 - I16*S3_S4_S5  # a24 = a34 + ...
+    a24 = I15*C4_C5 + I17*C4 + I22*S5  # a35
+    a33 = -I20*S5sq + (Im4 + I14)  # a44
+    a14 = a24 + I16*(C3_S5 + S3_C4_C5)  # a25 = a35 + ...
+    a04 = I15*S4_C5_S23 + I16*C2_S4_C5 + I17*S4_S23 + I18*(S5_S23 - C4_C5_C23) + I22*S4_C5_C23  # a15
+    a22 = 2*I15*C5 + I20*S4sq_S5sq - I21*C4sq + 2*I22*C4_S5 + (Im3 + I6)  # a33
+    a03 = I14*C23 + I15*C4_S5_S23 + I16*C2_C4_S5 + I18*S4_S5_C23 - I20*(S5sq_C23 + C4_S5_C5_S23) + I22*C4_S5_C23  # a14
+    a02 = I8*C23 + I13*S23 - I15*S4_S5_C23 - I18*(C5_C23 - C4_S5_S23) + I20*(S4_S5_C5_C23 - S4_C4_S5sq_S23) - I21*S4_C4_S23 + I22*S4_S5_S23  # a13
+    a12 = a22 + I5*S3 + I12*C3 + I16*(S3_C5 + C3_C4_S5) - Im3  # a23 = a33 + ...
+    a11 = a22 + 2*I5*S3 + 2*I12*C3 + 2*I16*(S3_C5 + C3_C4_S5) + (Im2 - Im3 + I2)  # a22 = a33 + ...
+    a01 = a02 + I4*S2 + I9*C2 + I16*S2_S4_S5  # a12 = a13 + ...
+    a00 = a33 + I3*C2sq + 2*I5*C2_S23 + I7*S23sq + I10*S23_C23 + I11*S2_C2 + 2*I12*C2_C23 + 2*I15*(C5_S23sq + C4_S5_S23_C23) + 2*I16*(C2_C5_S23 + C2_C4_S5_C23) + 2*I18*S4_S5 + I20*S5sq_S23sq + I20*C4sq_S5sq_S23sq - 2*I20*C4_S5_C5_S23_C23 + I21*C4sq_S23sq + 2*I22*(C5_S23_C23 + C4_S5_C23sq) + (Im1 - Im4 + I1 - I14)  # a11 = a44 + ...
+    return (a15, a35, a05, a23, a44, a55, a13, a24, a33, a14, a04, a22, a03, a02, a12, a11, a01,
+            a00,)
+
+
+def _velocity_entries(t: Any, k: Any) -> tuple[Any, ...]:
+    """Unique entries of B and C (COPUMA, CEPUMA); ``VEL_MAP`` says where each goes."""
+    S2, C2, S3, C3, S4, C4, S5, C5, S23, C23 = t
+    (_, _, I3, I4, I5, _, I7, I8, I9, I10, I11, I12, I13, I14, I15, I16, I17, I18, I20, I21, I22,
+     I23, _, _, _, _, _, _, _, _, _, _, _,) = k
+    C2_C23 = C23 * C2
+    C2_S23 = C2 * S23
+    C2sq = C2 * C2
+    C3_C5 = C3 * C5
+    C4_C5 = C5 * C4
+    C4_S23 = C4 * S23
+    C4_S5 = S5 * C4
+    C5_S23 = C5 * S23
+    S23_C23 = C23 * S23
+    S23sq = S23 * S23
+    S2_C2 = C2 * S2
+    S2_C23 = C23 * S2
+    S2_S23 = S2 * S23
+    S3_S5 = S3 * S5
+    S4_C23 = C23 * S4
+    S4_C4 = C4 * S4
+    S4_C5 = C5 * S4
+    S4_S5 = S5 * S4
+    S5_C23 = C23 * S5
+    S5_C5 = C5 * S5
+    C2_C4_C5 = C4_C5 * C2
+    C2_C5_C23 = C2_C23 * C5
+    C2_S4_S5 = S4_S5 * C2
+    C2_S5_S23 = C2_S23 * S5
+    C3_C4_C5 = C3_C5 * C4
+    C3_S4_S5 = S4_S5 * C3
+    C4_C5_C23 = C4_C5 * C23
+    C4_C5_S23 = C4_C5 * S23
+    C4_S23_C23 = S23_C23 * C4
+    C4_S5_C23 = C4_S5 * C23
+    C4_S5_C5 = C4_C5 * S5
+    C4_S5_S23 = C4_S5 * S23
+    C4sq_S23 = C4_S23 * C4
+    C5_S23_C23 = S23_C23 * C5
+    C5_S23sq = S23sq * C5
+    S2_C4_S5 = C4_S5 * S2
+    S2_C5_S23 = C5_S23 * S2
+    S2_S4_C5 = S4_C5 * S2
+    S3_C4_S5 = C4_S5 * S3
+    S3_S4_C5 = S4_C5 * S3
+    S4_C4_C23 = S4_C4 * C23
+    S4_C5_C23 = S4_C5 * C23
+    S4_C5_S23 = S4_C5 * S23
+    S4_S5_C23 = S4_C23 * S5
+    S4_S5_S23 = S4_S5 * S23
+    S4_S5sq = S4_S5 * S5
+    S5_C5_C23 = S5_C5 * C23
+    S5_S23_C23 = S23_C23 * S5
+    S5_S23sq = S23sq * S5
+    S5_S23 = S5 * S23
+    S5sq_S23 = S5 * S5_S23
+    C2_C4_C5_C23 = C4_C5_C23 * C2
+    C2_C4_S5_S23 = C2_S5_S23 * C4
+    C2_S4_S5_C23 = C2_S4_S5 * C23
+    C4_C5_S23_C23 = C4_C5_C23 * S23
+    C4_C5_S23sq = C4_C5_S23 * S23
+    C4_S5_C5_C23 = C4_C5_C23 * S5
+    C4_S5_S23_C23 = C4_S5_C23 * S23
+    C4_S5_S23sq = C4_S5_S23 * S23
+    C4_S5sq_S23 = S5sq_S23 * C4
+    C4sq_S23_C23 = C4sq_S23 * C23
+    C4sq_S5_C5 = C4_S5_C5 * C4
+    S2_C4_S5_C23 = C4_S5_C23 * S2
+    S4_C4_S23sq = S4_C4 * S23sq
+    S4_C4_S5sq = S4_S5sq * C4
+    S4_S5_C5_S23 = S4_S5_S23 * C5
+    S4_S5_S23_C23 = S4_S5_S23 * C23
+    S4_S5_S23sq = S4_S5_S23 * S23
+    S4_S5sq_C23 = S4_S5sq * C23
+    S5_C5_S23sq = C5_S23sq * S5
+    S5sq_S23_C23 = S5sq_S23 * C23
+    C4_S5_C5_S23sq = C4_S5_S23sq * C5
+    C4_S5sq_S23_C23 = S5sq_S23_C23 * C4
+    C4sq_S5sq_S23 = C4_S5sq_S23 * C4
+    S4_C4_S5_C5_S23 = S4_S5_C5_S23 * C4
+    S4_C4_S5sq_C23 = S4_S5sq_C23 * C4
+    S4_S5_C5_S23_C23 = S4_S5_S23_C23 * C5
+    C4sq_S5_C5_S23sq = C4_S5_C5_S23sq * C4
+    C4sq_S5sq_S23_C23 = C4_S5sq_S23_C23 * C4
+    S4_C4_S5sq_S23sq = C4_S5_S23sq * S4_S5
+    b0_13 = I23*S4_S5_S23  # b1,46
+    b1_13 = I23*C4_S5  # b2,46
+    b1_14 = I23*S4_C5  # b2,56
+    b3_12 = -2*I20*S5_C5  # b4,45
+    b3_14 = -I23*S5  # b4,56
+    b0_8 = -I23*(C5_S23 + C4_S5_C23)  # b1,26
+    b0_14 = -I23*(S5_C23 + C4_C5_S23)  # b1,56
+    c23 = -I15*C4_S5 + I20*C4_S5_C5  # c34
+    c24 = -I15*C4_S5 + I22*C5  # c35
+    b2_6 = 2*I20*S4_C4_S5sq + 2*I21*S4_C4 - 2*I22*S4_S5  # b3,24
+    b3_7 = (I17 + I20)*S4 - 2*I20*S4_S5sq  # b4,25
+    c13 = c23 - I16*S3_C4_S5  # c24 = c34 + ...
+    b1_5 = 2*I5*C3 - 2*I12*S3 + 2*I16*(C3_C5 - S3_C4_S5)  # b2,23
+    b1_6 = b2_6 - 2*I16*C3_S4_S5  # b2,24 = b3,24 + ...
+    b2_7 = -2*I15*S5 + 2*I20*(S5_C5 - C4sq_S5_C5) + 2*I22*C4_C5  # b3,25
+    b2_12 = b3_7 - 2*I15*S4_C5 - 2*I17*S4  # b3,45 = b4,25 + ...
+    b3_3 = (-I17 - I20)*C4_S23 - 2*I20*(S5_C5_C23 - C4_S5sq_S23)  # b4,15
+    c14 = c24 + I16*(C3_C5 - S3_C4_S5)  # c25 = c35 + ...
+    b1_12 = b2_12 - 2*I16*S3_S4_C5  # b2,45 = b3,45 + ...
+    c03 = -I15*S4_S5_S23 - I16*C2_S4_S5 + I18*C4_S5_C23 + I20*S4_S5_C5_S23 - I22*S4_S5_C23  # c14
+    c04 = c03 + I18*C5_S23 - I20*S4_S5_C5_S23  # c15 = c14 + ...
+    b0_6 = (-I14 + I21)*S23 - 2*I18*S4_S5_S23 + 2*I20*(S5sq_S23 - C4sq_S5sq_S23) - 2*I21*C4sq_S23  # b1,24
+    b0_7 = (I17 + I20)*S4_C23 + 2*I18*(S5_C23 + C4_C5_S23) - 2*I20*(S4_S5sq_C23 + S4_C4_S5_C5_S23)  # b1,25
+    b1_7 = b2_7 - 2*I16*(S3_S5 - C3_C4_C5)  # b2,25 = b3,25 + ...
+    b2_3 = -2*I15*S4_C5_C23 + (-I17 + I20)*S4_C23 - 2*I20*(S4_S5sq_C23 + S4_C4_S5_C5_S23) + 2*I22*S4_C5_S23  # b3,15
+    b1_3 = b2_3 + 2*I16*S2_S4_C5  # b2,15 = b3,15 + ...
+    b2_2 = (I14 + I21)*S23 - 2*I15*C4_S5_C23 + 2*I20*(C4_S5_C5_C23 - C4sq_S5sq_S23) - 2*I21*C4sq_S23 + 2*I22*C4_S5_S23  # b3,14
+    b0_2 = -2*I15*S4_S5_S23_C23 - 2*I16*C2_S4_S5_C23 + 2*I18*C4_S5 + 2*I20*(S4_S5_C5_S23_C23 - S4_C4_S5sq_S23sq) - 2*I21*S4_C4_S23sq - 2*I22*(S4_S5 - S4_S5_S23sq)  # b1,14
+    b0_12 = b3_3 + 2*I15*C4_C5_S23 + 2*I16*C2_C4_C5 + 2*I17*C4_S23 + 2*I18*S4_C5_C23 + 2*I22*C4_C5_C23  # b1,45 = b4,15 + ...
+    b1_2 = b2_2 + 2*I16*S2_C4_S5  # b2,14 = b3,14 + ...
+    b0_5 = -2*I8*S23 + 2*I13*C23 + 2*I15*S4_S5_S23 + 2*I18*(C5_S23 + C4_S5_C23) - 2*I20*(S4_S5_C5_S23 + S4_C4_S5sq_C23) - 2*I21*S4_C4_C23 + 2*I22*S4_S5_C23  # b1,23
+    c01 = 0.5*b0_5 + I4*C2 - I9*S2 + I16*C2_S4_S5  # c12 = 0.5*b1,23 + ...
+    b0_3 = b3_12 - 2*I15*(S5_S23sq - C4_C5_S23_C23) - 2*I16*(C2_S5_S23 - C2_C4_C5_C23) + 2*I18*S4_C5 - 2*I20*C4_S23_C23 + 4*I20*C4_S5sq_S23_C23 + 2*I20*C4sq_S5_C5_S23sq + 2*I20*S5_C5_S23sq + 2*I22*(C4_C5 - S5_S23_C23 - C4_C5_S23sq)  # b1,15 = b4,45 + ...
+    b0_1 = -2*c23 + 2*I5*C2_C23 + 2*I7*S23_C23 - 2*I10*S23sq - 2*I12*C2_S23 + 4*I15*(C5_S23_C23 - C4_S5_S23sq) + 2*I16*(C2_C5_C23 - C2_C4_S5_S23) + 2*I20*C4sq_S5sq_S23_C23 + 2*I20*S5sq_S23_C23 + 4*I20*C4_S5_C5_S23sq + 2*I21*C4sq_S23_C23 - 4*I22*C4_S5_S23_C23 + 2*I22*C5 - 4*I22*C5_S23sq + I10  # b1,13 = -2*c34 + ...
+    b0_0 = b0_1 - 2*I3*S2_C2 - 2*I5*S2_S23 + 2*I11*C2sq - 2*I12*S2_C23 - 2*I16*(S2_C5_S23 + S2_C4_S5_C23) - I11  # b1,12 = b1,13 + ...
+    return (b0_13, b1_13, b1_14, b3_12, b3_14, b0_8, b0_14, c23, c24, b2_6, b3_7, c13, b1_5, b1_6,
+            b2_7, b2_12, b3_3, c14, b1_12, c03, c04, b0_6, b0_7, b1_7, b2_3, b1_3, b2_2, b0_2,
+            b0_12, b1_2, b0_5, c01, b0_3, b0_1, b0_0,)
+
+
+def _gravity_entries(t: Any, k: Any) -> tuple[Any, ...]:
+    """The non-zero gravity torques (GRPUMA); ``G_MAP`` says where each goes."""
+    S2, C2, _, _, S4, C4, S5, C5, S23, C23 = t
+    (_, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, g1, g2,
+     g3, g4, g5,) = k
+    C5_S23 = C5 * S23
+    S5_C23 = C23 * S5
+    C4_C5_S23 = C5_S23 * C4
+    C4_S5_C23 = S5_C23 * C4
+    S4_S23 = S23 * S4
+    S4_S5_S23 = S5 * S4_S23
+    gt3 = -g5*S4_S5_S23  # g_4
+    gt4 = g5*(S5_C23 + C4_C5_S23)  # g_5
+    gt2 = g2*S23 + g4*C23 + g5*(C5_S23 + C4_S5_C23)  # g_3
+    gt1 = gt2 + g1*C2 + g3*S2  # g_2 = g_3 + ...
+    return (gt3, gt4, gt2, gt1,)
+
+
+A_MAP: tuple[tuple[str, int, int, int, float], ...] = (
+    ('A', 0, 0, 17, 1.0),
+    ('A', 0, 1, 16, 1.0),
+    ('A', 1, 0, 16, 1.0),
+    ('A', 0, 2, 13, 1.0),
+    ('A', 2, 0, 13, 1.0),
+    ('A', 0, 3, 12, 1.0),
+    ('A', 3, 0, 12, 1.0),
+    ('A', 0, 4, 10, 1.0),
+    ('A', 4, 0, 10, 1.0),
+    ('A', 0, 5, 2, 1.0),
+    ('A', 5, 0, 2, 1.0),
+    ('A', 1, 1, 15, 1.0),
+    ('A', 1, 2, 14, 1.0),
+    ('A', 2, 1, 14, 1.0),
+    ('A', 1, 3, 6, 1.0),
+    ('A', 3, 1, 6, 1.0),
+    ('A', 1, 4, 9, 1.0),
+    ('A', 4, 1, 9, 1.0),
+    ('A', 1, 5, 0, 1.0),
+    ('A', 5, 1, 0, 1.0),
+    ('A', 2, 2, 11, 1.0),
+    ('A', 2, 3, 3, 1.0),
+    ('A', 3, 2, 3, 1.0),
+    ('A', 2, 4, 7, 1.0),
+    ('A', 4, 2, 7, 1.0),
+    ('A', 2, 5, 0, 1.0),
+    ('A', 5, 2, 0, 1.0),
+    ('A', 3, 3, 8, 1.0),
+    ('A', 3, 5, 1, 1.0),
+    ('A', 5, 3, 1, 1.0),
+    ('A', 4, 4, 4, 1.0),
+    ('A', 5, 5, 5, 1.0),
+)
+"""(matrix, row, column, index into ``_mass_entries``, factor) of each non-zero entry."""
+
+
+VEL_MAP: tuple[tuple[str, int, int, int, float], ...] = (
+    ('B', 0, 0, 34, 1.0),
+    ('B', 0, 1, 33, 1.0),
+    ('B', 0, 2, 27, 1.0),
+    ('B', 0, 3, 32, 1.0),
+    ('B', 0, 5, 30, 1.0),
+    ('B', 0, 6, 21, 1.0),
+    ('B', 0, 7, 22, 1.0),
+    ('B', 0, 8, 5, 1.0),
+    ('B', 0, 9, 21, 1.0),
+    ('B', 0, 10, 22, 1.0),
+    ('B', 0, 11, 5, 1.0),
+    ('B', 0, 12, 28, 1.0),
+    ('B', 0, 13, 0, 1.0),
+    ('B', 0, 14, 6, 1.0),
+    ('B', 1, 2, 29, 1.0),
+    ('B', 1, 3, 25, 1.0),
+    ('B', 1, 4, 5, -1.0),
+    ('B', 1, 5, 12, 1.0),
+    ('B', 1, 6, 13, 1.0),
+    ('B', 1, 7, 23, 1.0),
+    ('B', 1, 9, 13, 1.0),
+    ('B', 1, 10, 23, 1.0),
+    ('B', 1, 12, 18, 1.0),
+    ('B', 1, 13, 1, 1.0),
+    ('B', 1, 14, 2, 1.0),
+    ('B', 2, 2, 26, 1.0),
+    ('B', 2, 3, 24, 1.0),
+    ('B', 2, 4, 5, -1.0),
+    ('B', 2, 6, 9, 1.0),
+    ('B', 2, 7, 14, 1.0),
+    ('B', 2, 9, 9, 1.0),
+    ('B', 2, 10, 14, 1.0),
+    ('B', 2, 12, 15, 1.0),
+    ('B', 2, 13, 1, 1.0),
+    ('B', 2, 14, 2, 1.0),
+    ('B', 3, 0, 29, -1.0),
+    ('B', 3, 1, 26, -1.0),
+    ('B', 3, 3, 16, 1.0),
+    ('B', 3, 4, 0, -1.0),
+    ('B', 3, 5, 9, -1.0),
+    ('B', 3, 7, 10, 1.0),
+    ('B', 3, 8, 1, -1.0),
+    ('B', 3, 10, 10, 1.0),
+    ('B', 3, 11, 1, -1.0),
+    ('B', 3, 12, 3, 1.0),
+    ('B', 3, 14, 4, 1.0),
+    ('B', 4, 0, 25, -1.0),
+    ('B', 4, 1, 24, -1.0),
+    ('B', 4, 2, 16, -1.0),
+    ('B', 4, 4, 6, -1.0),
+    ('B', 4, 5, 14, -1.0),
+    ('B', 4, 6, 10, -1.0),
+    ('B', 4, 8, 2, -1.0),
+    ('B', 4, 9, 10, -1.0),
+    ('B', 4, 11, 2, -1.0),
+    ('B', 4, 13, 4, -1.0),
+    ('B', 5, 0, 5, 1.0),
+    ('B', 5, 1, 5, 1.0),
+    ('B', 5, 2, 0, 1.0),
+    ('B', 5, 3, 6, 1.0),
+    ('B', 5, 6, 1, 1.0),
+    ('B', 5, 7, 2, 1.0),
+    ('B', 5, 9, 1, 1.0),
+    ('B', 5, 10, 2, 1.0),
+    ('B', 5, 12, 4, 1.0),
+    ('C', 0, 1, 31, 1.0),
+    ('C', 0, 2, 30, 0.5),
+    ('C', 0, 3, 19, 1.0),
+    ('C', 0, 4, 20, 1.0),
+    ('C', 1, 0, 34, -0.5),
+    ('C', 1, 2, 12, 0.5),
+    ('C', 1, 3, 11, 1.0),
+    ('C', 1, 4, 17, 1.0),
+    ('C', 2, 0, 33, -0.5),
+    ('C', 2, 1, 12, -0.5),
+    ('C', 2, 3, 7, 1.0),
+    ('C', 2, 4, 8, 1.0),
+    ('C', 3, 0, 27, -0.5),
+    ('C', 3, 1, 13, -0.5),
+    ('C', 3, 2, 9, -0.5),
+    ('C', 4, 0, 32, -0.5),
+    ('C', 4, 1, 23, -0.5),
+    ('C', 4, 2, 14, -0.5),
+    ('C', 4, 3, 3, -0.5),
+)
+"""(matrix, row, column, index into ``_velocity_entries``, factor) of each non-zero entry."""
+
+
+G_MAP: tuple[tuple[str, int, int, int, float], ...] = (
+    ('g', 1, 0, 3, 1.0),
+    ('g', 2, 0, 2, 1.0),
+    ('g', 3, 0, 0, 1.0),
+    ('g', 4, 0, 1, 1.0),
+)
+"""(matrix, row, column, index into ``_gravity_entries``, factor) of each non-zero entry."""
+# fmt: on
+
+
+# --------------------------------------------------------------------------------------------
+# Assembly
+# --------------------------------------------------------------------------------------------
+def _trig_one(q: FloatArray) -> tuple[float, ...]:
+    q2, q3, q4, q5 = float(q[1]), float(q[2]), float(q[3]), float(q[4])
+    return (
+        math.sin(q2), math.cos(q2), math.sin(q3), math.cos(q3), math.sin(q4), math.cos(q4),
+        math.sin(q5), math.cos(q5), math.sin(q2 + q3), math.cos(q2 + q3),
+    )  # fmt: skip
+
+
+def _trig_many(q: FloatArray) -> tuple[FloatArray, ...]:
+    angles = np.ascontiguousarray(q[:, 1:5].T)
+    s, c = np.sin(angles), np.cos(angles)
+    s23 = s[0] * c[1] + c[0] * s[1]  # sin(q2 + q3)
+    c23 = c[0] * c[1] - s[0] * s[1]  # cos(q2 + q3)
+    return (s[0], c[0], s[1], c[1], s[2], c[2], s[3], c[3], s23, c23)
+
+
+_SHAPES = {"A": (6, 6), "B": (6, 15), "C": (6, 6), "g": (6, 1)}
+
+
+def _fill(
+    shape: tuple[int, ...],
+    values: tuple[Any, ...],
+    where: tuple[tuple[str, int, int, int, float], ...],
+) -> dict[str, FloatArray]:
+    """Scatter unique entries into the matrices their map names, batch ``shape`` leading."""
+    out = {m: np.zeros((*shape, *_SHAPES[m])) for m in {w[0] for w in where}}
+    for m, i, j, u, f in where:
+        out[m][..., i, j] = values[u] if f == 1.0 else f * values[u]
+    return out
+
+
+def _matrices(
+    t: Any, k: Any, shape: tuple[int, ...]
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """A (..., 6, 6), B (..., 6, 15), C (..., 6, 6), g (..., 6) for trig ``t``, constants ``k``."""
+    a = _fill(shape, _mass_entries(t, k), A_MAP)["A"]
+    vel = _fill(shape, _velocity_entries(t, k), VEL_MAP)
+    g = _fill(shape, _gravity_entries(t, k), G_MAP)["g"][..., 0]
+    return a, vel["B"], vel["C"], g
+
+
+_J, _K = (np.array(ix) for ix in zip(*PAIRS, strict=True))
+
+
+def velocity_products(qd: FloatArray) -> FloatArray:
+    """``[qd qd]`` (..., 15): ``qd_j qd_k`` for the pairs of :data:`PAIRS`.
+
+    >>> velocity_products(np.arange(6.0))[:5].tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    out: FloatArray = qd[..., _J] * qd[..., _K]
+    return out
+
+
+# Contraction plans: for each unique entry, the motion terms it multiplies (index into the stacked
+# motion [qdd (6); [qd qd] (15); [qd^2] (6); 1]) and, per such term, the rows it adds to with
+# their factors. The product entry x motion is formed once however many rows receive it.
+_MOTION_OFFSET = {"A": 0, "B": 6, "C": 21, "g": 27}
+Plan = tuple[tuple[int, tuple[tuple[int, tuple[tuple[int, float], ...]], ...]], ...]
+
+
+def _plan(where: tuple[tuple[str, int, int, int, float], ...]) -> Plan:
+    by_unique: dict[int, dict[int, list[tuple[int, float]]]] = {}
+    for m, i, j, u, f in where:
+        by_unique.setdefault(u, {}).setdefault(_MOTION_OFFSET[m] + j, []).append((i, f))
+    return tuple(
+        (u, tuple((mot, tuple(rows)) for mot, rows in motions.items()))
+        for u, motions in sorted(by_unique.items())
+    )
+
+
+_PLANS = (_plan(A_MAP), _plan(VEL_MAP), _plan(G_MAP))
+
+
+def _contract(tau: FloatArray, values: tuple[Any, ...], plan: Plan, motion: FloatArray) -> None:
+    """``tau[row] += factor * value * motion[term]`` following a contraction plan (in place)."""
+    for u, terms in plan:
+        v = values[u]
+        for mot, rows in terms:
+            prod = v * motion[mot]
+            for i, f in rows:
+                if f == 1.0:
+                    tau[i] += prod
+                elif f == -1.0:
+                    tau[i] -= prod
+                else:
+                    tau[i] += f * prod
+
+
+def _cho_solve_many(m: FloatArray, rhs: FloatArray) -> FloatArray:
+    """Solve ``m[n] x[n] = rhs[n]`` for SPD (N, 6, 6) by a batched Cholesky factorisation."""
+    low = np.linalg.cholesky(m)
+    n = m.shape[-1]
+    y = np.empty_like(rhs)
+    for i in range(n):  # forward substitution L y = rhs
+        y[:, i] = (rhs[:, i] - np.einsum("nj,nj->n", low[:, i, :i], y[:, :i])) / low[:, i, i]
+    x = np.empty_like(rhs)
+    for i in reversed(range(n)):  # back substitution L^T x = y
+        s = np.einsum("nj,nj->n", low[:, i + 1 :, i], x[:, i + 1 :])
+        x[:, i] = (y[:, i] - s) / low[:, i, i]
+    return x
+
+
+class ExplicitDynamics:
+    """The explicit model as a dynamics backend (thesis IDPUMA replaced by closed forms).
+
+    Parameters
+    ----------
+    constants : ExplicitConstants
+        The model's 33 constants (e.g. ``ExplicitConstants.from_parameters(AKB86).scaled(0.1)``
+        for the thesis's biased controller model).
+    viscous, coulomb : (6,) float, optional
+        Joint friction added on the torque side (thesis eq. 4.26); default none.
+
+    >>> dyn = ExplicitDynamics.from_parameters(AKB86)
+    >>> q = np.zeros(6)
+    >>> np.round(dyn.gravity(q), 4).tolist()
+    [0.0, -36.9858, 0.2489, 0.0, 0.0, 0.0]
+    """
+
+    name = "explicit"
+    n = 6
+
+    def __init__(
+        self,
+        constants: ExplicitConstants,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+    ) -> None:
+        if not isinstance(constants, ExplicitConstants):
+            raise ValueError(f"constants must be ExplicitConstants, got {type(constants).__name__}")
+        self.constants = constants
+        self._k = constants.values
+        self.viscous = np.zeros(6) if viscous is None else check_vector("viscous", viscous, 6)
+        self.coulomb = np.zeros(6) if coulomb is None else check_vector("coulomb", coulomb, 6)
+
+    @classmethod
+    def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitDynamics:
+        """Constants computed from ``params``, friction taken from it too."""
+        return cls(ExplicitConstants.from_parameters(params), params.viscous, params.coulomb)
+
+    # -- the model's matrices ----------------------------------------------------------------
+    def matrices(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``A`` (6, 6), ``B`` (6, 15), ``C`` (6, 6), ``g`` (6,) at ``q`` (eq. 4.25)."""
+        q = check_vector("q", q, 6)
+        return _matrices(_trig_one(q), self._k, ())
+
+    def matrices_batch(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The same for ``q`` (N, 6): A (N, 6, 6), B (N, 6, 15), C (N, 6, 6), g (N, 6)."""
+        q = check_batch("q", q, 6)
+        return _matrices(_trig_many(q), self._k, (q.shape[0],))
+
+    # -- the interface -----------------------------------------------------------------------
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """tau : (6,) N m = A qdd + B [qd qd] + C [qd^2] + g + tau_f."""
+        qd = check_vector("qd", qd, 6)
+        qdd = check_vector("qdd", qdd, 6)
+        a, b, c, g = self.matrices(q)
+        tau: FloatArray = (
+            a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g
+            + friction_torque(self.viscous, self.coulomb, qd)
+        )  # fmt: skip
+        return tau
+
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """A : (6, 6) kg m^2, motor inertias on the diagonal (MAPUMA)."""
+        q = check_vector("q", q, 6)
+        return _fill((), _mass_entries(_trig_one(q), self._k), A_MAP)["A"]
+
+    def gravity(self, q: ArrayLike) -> FloatArray:
+        """g : (6,) N m (GRPUMA)."""
+        q = check_vector("q", q, 6)
+        return _fill((), _gravity_entries(_trig_one(q), self._k), G_MAP)["g"][:, 0]
+
+    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """h : (6,) N m = B [qd qd] + C [qd^2] + g + tau_f."""
+        return self.inverse_dynamics(q, qd, np.zeros(6))
+
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """qdd : (6,) rad/s^2 by a Cholesky solve of ``A qdd = tau - h``."""
+        tau = check_vector("tau", tau, 6)
+        qd = check_vector("qd", qd, 6)
+        a, b, c, g = self.matrices(q)
+        h = b @ velocity_products(qd) + c @ (qd * qd) + g
+        h += friction_torque(self.viscous, self.coulomb, qd)
+        return forward_dynamics_by_solve(a, h, tau)
+
+    # -- regressor ----------------------------------------------------------------------------
+    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """Y : (6, 33) with ``Y @ constants.vector + tau_f == inverse_dynamics(q, qd, qdd)``.
+
+        Column ``j`` is the torque the model gives with constant ``NAMES[j]`` set to 1 and all
+        others to 0: the same formulas, evaluated on unit vectors of constants. Friction is not
+        a constant of the model and is not in Y.
+        """
+        q = check_vector("q", q, 6)
+        qd = check_vector("qd", qd, 6)
+        qdd = check_vector("qdd", qdd, 6)
+        basis = tuple(np.eye(len(NAMES)))
+        a, b, c, g = _matrices(_trig_one(q), basis, (len(NAMES),))
+        y: FloatArray = (a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g).T
+        return y
+
+    # -- batches ------------------------------------------------------------------------------
+    def inverse_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """tau : (N, 6) for (N, 6) ``q, qd, qdd``; row n equals ``inverse_dynamics`` of row n.
+
+        The unique entries of A, B, C and g are contracted with the motion as they come,
+        without forming the matrices.
+        """
+        q = check_batch("q", q, 6)
+        qd = check_batch("qd", qd, 6, q.shape[0])
+        qdd = check_batch("qdd", qdd, 6, q.shape[0])
+        t = _trig_many(q)
+        motion = np.empty((28, q.shape[0]))
+        motion[:6] = qdd.T
+        motion[6:21] = velocity_products(qd).T
+        motion[21:27] = (qd * qd).T
+        motion[27] = 1.0
+        tau = friction_torque(self.viscous, self.coulomb, qd).T.copy()
+        for entries, plan in zip(
+            (_mass_entries, _velocity_entries, _gravity_entries), _PLANS, strict=True
+        ):
+            _contract(tau, entries(t, self._k), plan, motion)
+        out: FloatArray = tau.T
+        return out
+
+    def mass_matrix_batch(self, q: ArrayLike) -> FloatArray:
+        """A : (N, 6, 6) for (N, 6) ``q``."""
+        q = check_batch("q", q, 6)
+        return _fill((q.shape[0],), _mass_entries(_trig_many(q), self._k), A_MAP)["A"]
+
+    def gravity_batch(self, q: ArrayLike) -> FloatArray:
+        """g : (N, 6) for (N, 6) ``q``."""
+        q = check_batch("q", q, 6)
+        return _fill((q.shape[0],), _gravity_entries(_trig_many(q), self._k), G_MAP)["g"][..., 0]
+
+    def forward_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """qdd : (N, 6) for (N, 6) inputs, by batched Cholesky solves."""
+        q = check_batch("q", q, 6)
+        qd = check_batch("qd", qd, 6, q.shape[0])
+        tau = check_batch("tau", tau, 6, q.shape[0])
+        a, b, c, g = _matrices(_trig_many(q), self._k, (q.shape[0],))
+        h = (
+            np.einsum("nij,nj->ni", b, velocity_products(qd))
+            + np.einsum("nij,nj->ni", c, qd * qd)
+            + g
+            + friction_torque(self.viscous, self.coulomb, qd)
+        )
+        return _cho_solve_many(a, tau - h)

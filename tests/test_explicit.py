@@ -1,0 +1,172 @@
+"""The explicit model against Pinocchio, its structure, batches and regressor."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import accelerations, angles, payload_masses, velocities
+from hypothesis import given
+from hypothesis import strategies as st
+
+from puma_pin import AKB86, PinocchioDynamics
+from puma_pin.explicit import (
+    NAMES,
+    PAIRS,
+    QUOTED_AKB86,
+    ExplicitConstants,
+    ExplicitDynamics,
+)
+
+TOL = 1e-9  # N m and kg m^2: both models are the same rigid body, so only round-off differs
+EXPLICIT = ExplicitDynamics.from_parameters(AKB86)
+PIN = PinocchioDynamics()
+
+
+@given(q=angles, qd=velocities, qdd=accelerations, m=payload_masses)
+def test_agrees_with_pinocchio(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, m: float) -> None:
+    params = AKB86.with_payload(m)
+    ex, pn = ExplicitDynamics.from_parameters(params), PinocchioDynamics(params)
+    np.testing.assert_allclose(
+        ex.inverse_dynamics(q, qd, qdd), pn.inverse_dynamics(q, qd, qdd), atol=TOL, rtol=0
+    )
+    np.testing.assert_allclose(ex.mass_matrix(q), pn.mass_matrix(q), atol=TOL, rtol=0)
+    np.testing.assert_allclose(ex.gravity(q), pn.gravity(q), atol=TOL, rtol=0)
+    np.testing.assert_allclose(ex.bias_torques(q, qd), pn.bias_torques(q, qd), atol=TOL, rtol=0)
+    tau = pn.inverse_dynamics(q, qd, qdd)
+    np.testing.assert_allclose(
+        ex.forward_dynamics(q, qd, tau), pn.forward_dynamics(q, qd, tau), atol=TOL, rtol=0
+    )
+
+
+@given(q=angles, qd=velocities)
+def test_friction_matches_pinocchio(q: np.ndarray, qd: np.ndarray) -> None:
+    params = AKB86.with_thesis_friction()
+    ex, pn = ExplicitDynamics.from_parameters(params), PinocchioDynamics(params)
+    np.testing.assert_allclose(ex.bias_torques(q, qd), pn.bias_torques(q, qd), atol=TOL, rtol=0)
+
+
+@given(q=angles)
+def test_coriolis_centrifugal_split_matches_pinocchio(q: np.ndarray) -> None:
+    # C [qd^2] alone: a single joint moving; B [qd qd] then from two joints moving.
+    _, b, c, g = EXPLICIT.matrices(q)
+    for j in range(6):
+        e = np.zeros(6)
+        e[j] = 1.0
+        np.testing.assert_allclose(c[:, j], PIN.bias_torques(q, e) - g, atol=TOL, rtol=0)
+    for p, (j, k) in enumerate(PAIRS):
+        e = np.zeros(6)
+        e[[j, k]] = 1.0
+        expected = PIN.bias_torques(q, e) - g - c[:, j] - c[:, k]
+        np.testing.assert_allclose(b[:, p], expected, atol=TOL, rtol=0)
+
+
+@given(q=angles, shift=st.floats(-3.0, 3.0), joint=st.integers(0, 5))
+def test_a_ij_depends_only_on_later_joints(q: np.ndarray, shift: float, joint: int) -> None:
+    # a_ij depends only on q_k with k > min(i, j) (AKB86; 0-based here), never on q1 or q6.
+    a = EXPLICIT.mass_matrix(q)
+    q2 = q.copy()
+    q2[joint] += shift
+    a2 = EXPLICIT.mass_matrix(q2)
+    for i in range(6):
+        for j in range(6):
+            if joint <= min(i, j) or joint in (0, 5):
+                assert a2[i, j] == pytest.approx(a[i, j], abs=1e-14)
+
+
+def test_motor_inertias_only_on_the_diagonal() -> None:
+    q = np.array([0.3, -0.7, 1.1, 0.4, -0.9, 0.2])
+    c = ExplicitConstants.from_parameters(AKB86)
+    bumped = ExplicitDynamics(c.replace(**{f"Im{i}": c[f"Im{i}"] + i for i in range(1, 7)}))
+    np.testing.assert_allclose(
+        bumped.mass_matrix(q) - EXPLICIT.mass_matrix(q), np.diag(np.arange(1.0, 7.0)), atol=1e-15
+    )
+
+
+@given(q=angles)
+def test_listed_b_symmetries(q: np.ndarray) -> None:
+    _, b, _, _ = EXPLICIT.matrices(q)
+    col = {pair: p for p, pair in enumerate(PAIRS)}
+    for i in range(6):
+        for k in (
+            3,
+            4,
+            5,
+        ):  # b_i,2k = b_i,3k for k >= 4 (joints 2, 3 parallel), 0-based (1, k) (2, k)
+            assert b[i, col[(1, k)]] == pytest.approx(b[i, col[(2, k)]], abs=1e-14)
+    np.testing.assert_allclose(b[3, col[(0, 1)]], -b[1, col[(0, 3)]], atol=1e-14)  # b4,12 = -b2,14
+    np.testing.assert_allclose(b[5, col[(0, 1)]], -b[1, col[(0, 5)]], atol=1e-14)  # b6,12 = -b2,16
+
+
+@given(st.lists(st.tuples(angles, velocities, accelerations), min_size=1, max_size=8))
+def test_batch_equals_loop(states: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> None:
+    q, qd, qdd = (np.array(x) for x in zip(*states, strict=True))
+    dyn = ExplicitDynamics.from_parameters(AKB86.with_thesis_friction())
+    loop = np.array([dyn.inverse_dynamics(*s) for s in states])
+    np.testing.assert_allclose(dyn.inverse_dynamics_batch(q, qd, qdd), loop, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(
+        dyn.mass_matrix_batch(q), [dyn.mass_matrix(x) for x in q], atol=1e-13, rtol=0
+    )
+    np.testing.assert_allclose(
+        dyn.gravity_batch(q), [dyn.gravity(x) for x in q], atol=1e-13, rtol=0
+    )
+    np.testing.assert_allclose(dyn.forward_dynamics_batch(q, qd, loop), qdd, atol=1e-9, rtol=0)
+    for name, many in zip(("A", "B", "C", "g"), dyn.matrices_batch(q), strict=True):
+        one = np.array([dyn.matrices(x)[("A", "B", "C", "g").index(name)] for x in q])
+        np.testing.assert_allclose(many, one, atol=1e-13, rtol=0, err_msg=name)
+
+
+@given(q=angles, qd=velocities, qdd=accelerations, m=payload_masses)
+def test_regressor_identity(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, m: float) -> None:
+    dyn = ExplicitDynamics.from_parameters(AKB86.with_payload(m))
+    y = dyn.regressor(q, qd, qdd)
+    assert y.shape == (6, len(NAMES))
+    np.testing.assert_allclose(
+        y @ dyn.constants.vector, dyn.inverse_dynamics(q, qd, qdd), atol=1e-10, rtol=0
+    )
+
+
+def test_regressor_column_of_im1_is_qdd1() -> None:
+    q, qd, qdd = np.full(6, 0.2), np.full(6, -0.5), np.arange(6.0)
+    y = EXPLICIT.regressor(q, qd, qdd)
+    np.testing.assert_allclose(
+        y[:, NAMES.index("Im1")], [0.0, 0, 0, 0, 0, 0] + np.eye(6)[0] * qdd[0]
+    )
+
+
+def test_scaled_zero_is_identity_and_scaling_is_selective() -> None:
+    c = ExplicitConstants.from_parameters(AKB86)
+    assert c.scaled(0.0) == c
+    s = c.scaled(0.1)
+    for name in NAMES:
+        factor = 1.0 if name.startswith("g") else 1.1
+        assert s[name] == pytest.approx(factor * c[name], rel=1e-15)
+    with pytest.raises(ValueError, match="inertia_bias"):
+        c.scaled(-1.5)
+
+
+def test_constants_against_quoted_akb86() -> None:
+    # Every derived constant lies within the quoted uncertainty, except I1 and I3: the
+    # documented, unresolved disagreement (explicit_model.md section 2).
+    c = ExplicitConstants.from_parameters(AKB86)
+    outside = {n for n in NAMES if abs(c[n] - QUOTED_AKB86[n][0]) > QUOTED_AKB86[n][1]}
+    assert outside == {"I1", "I3"}
+
+
+def test_i19_is_absent_with_an_explanation() -> None:
+    with pytest.raises(KeyError, match="I19"):
+        ExplicitConstants.from_parameters(AKB86)["I19"]
+
+
+def test_rejects_params_outside_the_closed_form() -> None:
+    off_axis = AKB86.with_payload(1.0, com=(0.05, 0.0, 0.1))
+    with pytest.raises(ValueError, match="explicit model.s assumption"):
+        ExplicitConstants.from_parameters(off_axis)
+    with pytest.raises(ValueError, match="values"):
+        ExplicitConstants((1.0, 2.0))
+
+
+def test_bad_batch_input_names_argument() -> None:
+    with pytest.raises(ValueError, match="qd must have shape"):
+        EXPLICIT.inverse_dynamics_batch(np.zeros((3, 6)), np.zeros((2, 6)), np.zeros((3, 6)))
+    with pytest.raises(ValueError, match="q must have shape"):
+        EXPLICIT.mass_matrix_batch(np.zeros(6))
