@@ -1,16 +1,5 @@
-"""The registry of dynamics backends the shared property tests run over.
+"""The backends the shared property tests run over: the library's own registry."""
 
-Each later backend adds one line here and gets every interface property test for free.
-"""
+from puma_pin.backends import BACKENDS
 
-from __future__ import annotations
-
-from collections.abc import Callable
-
-from puma_pin import ArmParameters, Dynamics, PinocchioDynamics
-from puma_pin.explicit import ExplicitDynamics
-
-BACKENDS: dict[str, Callable[[ArmParameters], Dynamics]] = {
-    "pinocchio": PinocchioDynamics,
-    "explicit": ExplicitDynamics.from_parameters,
-}
+__all__ = ["BACKENDS"]

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import accelerations, angles, payload_masses, velocities
 from hypothesis import given
 from hypothesis import strategies as st
 
+from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, PinocchioDynamics
 from puma_pin.explicit import (
     NAMES,
@@ -159,7 +159,7 @@ def test_i19_is_absent_with_an_explanation() -> None:
 
 def test_rejects_params_outside_the_closed_form() -> None:
     off_axis = AKB86.with_payload(1.0, com=(0.05, 0.0, 0.1))
-    with pytest.raises(ValueError, match="explicit model.s assumption"):
+    with pytest.raises(ValueError, match=r"explicit model.s assumption"):
         ExplicitConstants.from_parameters(off_axis)
     with pytest.raises(ValueError, match="values"):
         ExplicitConstants((1.0, 2.0))

@@ -1,0 +1,51 @@
+"""The registry of dynamics backends: name -> factory taking an :class:`ArmParameters`.
+
+``puma-pin validate`` and the shared property tests iterate over it, so a backend registered
+here is checked against Pinocchio without further wiring.
+
+>>> sorted(BACKENDS)
+['explicit', 'lagrange_euler', 'newton_euler', 'newton_euler_wo3', 'pinocchio']
+>>> make("explicit").name
+'explicit'
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from functools import partial
+
+from .dynamics import Dynamics
+from .explicit import ExplicitDynamics
+from .lagrange_euler import LagrangeEulerDynamics
+from .newton_euler import NewtonEulerDynamics
+from .parameters import AKB86, ArmParameters
+from .pinocchio_backend import PinocchioDynamics
+
+__all__ = ["BACKENDS", "REFERENCE", "make"]
+
+BACKENDS: dict[str, Callable[[ArmParameters], Dynamics]] = {
+    "pinocchio": PinocchioDynamics,
+    "explicit": ExplicitDynamics.from_parameters,
+    "newton_euler": partial(NewtonEulerDynamics, mass_matrix="walker_orin_1"),
+    "newton_euler_wo3": partial(NewtonEulerDynamics, mass_matrix="walker_orin_3"),
+    "lagrange_euler": LagrangeEulerDynamics,
+}
+"""Every backend, by name; ``newton_euler`` uses Walker & Orin method 1, ``_wo3`` method 3."""
+
+REFERENCE = "pinocchio"
+"""The backend the others are validated against."""
+
+
+def make(name: str, params: ArmParameters = AKB86) -> Dynamics:
+    """Build backend ``name`` for ``params``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, listing the known ones.
+    """
+    try:
+        factory = BACKENDS[name]
+    except KeyError:
+        raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {name!r}") from None
+    return factory(params)

@@ -1,0 +1,69 @@
+"""``puma-pin validate``, ``describe`` and ``urdf`` from the command line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from puma_pin import AKB86, backends, cli
+from puma_pin.explicit import ExplicitConstants, ExplicitDynamics
+from puma_pin.validate import validate
+
+
+def test_validate_passes_and_reports_every_backend() -> None:
+    report = validate(samples=5, seed=3)
+    assert report["passed"]
+    assert set(report["backends"]) == set(backends.BACKENDS)
+    for name, entry in report["backends"].items():
+        lo, hi = entry["condition_number"]
+        assert 1.0 <= lo <= hi
+        if name != backends.REFERENCE:
+            assert entry["torque"]["max_abs"] <= report["tolerance"]
+
+
+def test_validate_catches_a_wrong_backend(monkeypatch: pytest.MonkeyPatch) -> None:
+    def wrong(params: object) -> ExplicitDynamics:
+        c = ExplicitConstants.from_parameters(AKB86)
+        return ExplicitDynamics(c.replace(I12=c["I12"] * 1.001))
+
+    monkeypatch.setitem(backends.BACKENDS, "wrong", wrong)
+    report = validate(samples=3, backends=["wrong"])
+    assert not report["passed"]
+    assert report["backends"]["wrong"]["mass_matrix"]["max_abs"] > 1e-6
+    with pytest.raises(ValueError, match="backends must be"):
+        validate(samples=1, backends=["nope"])
+    with pytest.raises(ValueError, match="samples"):
+        validate(samples=0)
+
+
+def test_cli_validate_writes_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "report.json"
+    assert (
+        cli.main(
+            ["validate", "--samples", "3", "--payload", "1.15", "--friction", "--out", str(out)]
+        )
+        == 0
+    )
+    text = capsys.readouterr().out
+    assert "PASSED" in text and "lagrange_euler" in text
+    data = json.loads(out.read_text())
+    assert data["samples"] == 3 and "+ 1.15 kg load" in data["params"]
+
+
+def test_cli_describe_shows_gravity_and_wrist(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["describe"]) == 0
+    text = capsys.readouterr().out
+    assert "0.4115     0.1501     0.4331" in text  # wrist centre at the zero pose (AKB86 frames)
+    assert "-36.99" in text  # g_2 at the zero pose: g1 + g4 = -37.23 + 0.249 N m
+
+
+def test_cli_urdf_roundtrip(tmp_path: Path) -> None:
+    out = tmp_path / "p.urdf"
+    assert cli.main(["urdf", "--out", str(out)]) == 0
+    from puma_pin.urdf import urdf_string
+
+    assert out.read_text() == urdf_string(AKB86)
+    assert np.isfinite(float(AKB86.gravity))
