@@ -67,3 +67,8 @@ def test_cli_urdf_roundtrip(tmp_path: Path) -> None:
 
     assert out.read_text() == urdf_string(AKB86)
     assert np.isfinite(float(AKB86.gravity))
+
+
+def test_constants_doc_is_current() -> None:
+    doc = Path(__file__).resolve().parents[1] / "docs" / "explicit_constants.md"
+    assert doc.read_text(encoding="utf-8") == cli.constants_report(), "run `puma-pin constants`"
