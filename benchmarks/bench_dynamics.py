@@ -165,9 +165,8 @@ def main() -> None:
     )
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
-    print(
-        f"# bench_dynamics ({platform.python_version()}, numpy {np.__version__}, pin {pin.__version__})\n"
-    )
+    versions = f"{platform.python_version()}, numpy {np.__version__}, pin {pin.__version__}"
+    print(f"# bench_dynamics ({versions})\n")
 
     rows = explicit_vs_rnea(args.quick)
     ref = dict(rows)["__ref__"]
@@ -185,8 +184,12 @@ def main() -> None:
     rec = recursive_per_call(args.quick)
     base = dict(rec)
     print("| algorithm | us / call | ratio to Pinocchio's counterpart |\n|---|---:|---:|")
-    pairs = {"Newton-Euler": "pin.rnea", "Walker-Orin method": "pin.crba", "forward dynamics": "pin.aba",
-             "Lagrange-Euler": "pin.rnea"}  # fmt: skip
+    pairs = {
+        "Newton-Euler": "pin.rnea",
+        "Walker-Orin method": "pin.crba",
+        "forward dynamics": "pin.aba",
+        "Lagrange-Euler": "pin.rnea",
+    }
     for name, t in rec:
         counterpart = next((v for k, v in pairs.items() if name.startswith(k)), None)
         ratio = f"{t / base[counterpart]:.0f}x {counterpart}" if counterpart else "1"
@@ -194,7 +197,7 @@ def main() -> None:
 
     print("\n## Floating-point operations for one state (instrumented)\n")
     print(
-        "| computation | mul | add | total | of which trivial (x0, x1, +0) | non-trivial | sin/cos | sqrt |"
+        "| computation | mul | add | total | trivial (x0, x1, +0) | non-trivial | sin/cos | sqrt |"
     )
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, c in operation_counts().items():
@@ -203,10 +206,8 @@ def main() -> None:
             f"| {name} | {c['mul']} | {c['add']} | {c['total']} | {trivial} | {c['nontrivial']} | "
             f"{c['trig']} | {c['sqrt']} |"
         )
-    print(
-        "\nAKB86 quotes 1560 operations for the recursive Newton-Euler, 1165 (739 mul + 426 add) for"
-    )
-    print("the full explicit model and 305 for its abbreviated form.")
+    print("\nAKB86 quotes 1560 operations for the recursive Newton-Euler, 1165 (739 mul + 426 add)")
+    print("for the full explicit model and 305 for its abbreviated form.")
 
 
 if __name__ == "__main__":

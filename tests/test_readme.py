@@ -15,4 +15,4 @@ def test_readme_python_blocks_run() -> None:
     assert blocks
     namespace: dict[str, object] = {"np": np}
     for block in blocks:
-        exec(compile(block, str(README), "exec"), namespace)  # noqa: S102
+        exec(compile(block, str(README), "exec"), namespace)
