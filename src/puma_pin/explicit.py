@@ -45,6 +45,7 @@ from .dynamics import (
     forward_dynamics_by_solve,
     friction_torque,
 )
+from .kinematics import check_puma_geometry
 from .parameters import AKB86, ArmParameters
 
 __all__ = [
@@ -85,9 +86,6 @@ QUOTED_AKB86: dict[str, tuple[float, float]] = {
 }  # fmt: skip
 """AKB86's printed constants (value, ±) as commonly quoted; not verified against the paper.
 For comparison only: the model uses constants computed from the link parameters."""
-
-
-_AKB_ALPHAS = (0.0, -math.pi / 2, 0.0, math.pi / 2, -math.pi / 2, math.pi / 2)
 
 
 def _require(ok: bool, what: str) -> None:
@@ -175,18 +173,12 @@ class ExplicitConstants:
             centres of mass r1 = 0 (or m1 = 0), rx3 = 0, r4 and r6 on their z axes, r5 = 0, no
             products of inertia, and a symmetric link 6 (Ixx6 = Iyy6).
         """
-        _require(params.n == 6, "six joints")
+        check_puma_geometry(params)
         links = params.links
-        for i, (link, alpha) in enumerate(zip(links, _AKB_ALPHAS, strict=True)):
-            _require(abs(link.alpha - alpha) < 1e-12, f"alpha of joint {i} is {alpha:+.4f} rad")
-            _require(link.theta == 0.0, f"joint {i} has no angle offset")
+        for i, link in enumerate(links):
             _require(
                 all(p == 0.0 for p in link.inertia[3:]), f"link {i} has no products of inertia"
             )
-        _require(links[0].a == links[0].d == links[1].a == 0.0, "a0 = d1 = a1 = 0")
-        _require(
-            links[4].a == links[4].d == links[5].a == links[5].d == 0.0, "a4 = d5 = a5 = d6 = 0"
-        )
         _require(links[0].mass == 0.0 or links[0].com[:2] == (0.0, 0.0), "r1 on axis 1")
         _require(links[2].com[0] == 0.0, "rx3 = 0")
         _require(links[3].com[:2] == (0.0, 0.0), "r4 on axis 4")

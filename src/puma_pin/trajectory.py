@@ -1,0 +1,391 @@
+"""Joint-space paths (thesis chapter 3, JPLAN): quintic, linear with parabolic blends, via
+points, and a Cartesian straight line approximated by joint-space via points.
+
+Every path has a ``duration`` (s) and ``evaluate(t) -> (q, qd, qdd)`` for a 1-D array of times,
+each ``(N, n)``; before 0 and after ``duration`` it holds its end state. ``sample(dt)`` returns
+``(t, q, qd, qdd)`` on a regular grid including both ends.
+
+References
+----------
+J. J. Craig, *Introduction to Robotics*, 2nd ed., 1989, chapter 7 (eq. 7.3-7.20).
+R. H. Taylor, "Planning and execution of straight line manipulator trajectories", IBM J. Res.
+Develop. 23(4), 1979.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import scipy.optimize
+from numpy.typing import ArrayLike
+
+from .dynamics import FloatArray, check_batch, check_vector
+from .kinematics import check_pose, inverse_kinematics, tool_pose
+from .parameters import AKB86, ArmParameters
+
+__all__ = [
+    "LSPB",
+    "Path",
+    "Quintic",
+    "StraightLine",
+    "ViaPath",
+    "sample",
+    "straight_line",
+    "thesis_path",
+]
+
+State = tuple[FloatArray, FloatArray, FloatArray]
+
+
+class Path(Protocol):
+    """A joint-space path: ``duration`` and ``evaluate``."""
+
+    @property
+    def duration(self) -> float:
+        """Length in time, s."""
+        ...
+
+    def evaluate(self, t: ArrayLike) -> State:
+        """``(q, qd, qdd)``, each (N, n), at the (N,) times ``t``."""
+        ...
+
+
+def _times(t: ArrayLike) -> FloatArray:
+    arr = np.asarray(t, dtype=np.float64)
+    if arr.ndim != 1 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"t must be a finite 1-D array of times, got shape {arr.shape}")
+    return arr
+
+
+def _positive(name: str, x: float) -> float:
+    if not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0.0:
+        raise ValueError(f"{name} must be a finite number > 0, got {x!r}")
+    return float(x)
+
+
+def sample(path: Path, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``(t, q, qd, qdd)`` on ``t = 0, dt, 2 dt, ..., duration`` (the end included)."""
+    _positive("dt", dt)
+    steps = max(1, round(path.duration / dt))
+    t = np.linspace(0.0, path.duration, steps + 1)
+    return (t, *path.evaluate(t))
+
+
+@dataclass(frozen=True)
+class Quintic:
+    """Quintic polynomial per joint between two states (thesis eq. 3.1-3.2, JPLAN).
+
+    ``q(t) = a0 + a1 t + ... + a5 t^5`` with ``a0 = qi, a1 = vi, a2 = ai / 2`` and
+    ``a3 = (20 qf - 20 qi - (8 vf + 12 vi) T - (3 ai - af) T^2) / (2 T^3)``,
+    ``a4 = (30 qi - 30 qf + (14 vf + 16 vi) T + (3 ai - 2 af) T^2) / (2 T^4)``,
+    ``a5 = (12 qf - 12 qi - (6 vf + 6 vi) T - (ai - af) T^2) / (2 T^5)``.
+
+    >>> path = Quintic.between(np.full(6, 0.1), np.full(6, 1.1), 0.5)
+    >>> q, qd, qdd = path.evaluate(np.array([0.25]))
+    >>> round(float(q[0, 0]), 12), round(float(qdd[0, 0]), 9)
+    (0.6, 0.0)
+    """
+
+    coefficients: FloatArray  # (6, n): a0..a5 per joint
+    duration: float
+
+    @classmethod
+    def between(
+        cls,
+        qi: ArrayLike,
+        qf: ArrayLike,
+        duration: float,
+        vi: ArrayLike | None = None,
+        vf: ArrayLike | None = None,
+        ai: ArrayLike | None = None,
+        af: ArrayLike | None = None,
+    ) -> Quintic:
+        """From end positions (n,), optional end velocities and accelerations (default 0)."""
+        t = _positive("duration", duration)
+        qi_ = np.atleast_1d(np.asarray(qi, dtype=np.float64))
+        n = qi_.shape[0]
+        q0 = check_vector("qi", qi_, n)
+        q1 = check_vector("qf", qf, n)
+        zero = np.zeros(n)
+        v0 = zero if vi is None else check_vector("vi", vi, n)
+        v1 = zero if vf is None else check_vector("vf", vf, n)
+        c0 = zero if ai is None else check_vector("ai", ai, n)
+        c1 = zero if af is None else check_vector("af", af, n)
+        a3 = (20 * q1 - 20 * q0 - (8 * v1 + 12 * v0) * t - (3 * c0 - c1) * t**2) / (2 * t**3)
+        a4 = (30 * q0 - 30 * q1 + (14 * v1 + 16 * v0) * t + (3 * c0 - 2 * c1) * t**2) / (2 * t**4)
+        a5 = (12 * q1 - 12 * q0 - (6 * v1 + 6 * v0) * t - (c0 - c1) * t**2) / (2 * t**5)
+        return cls(np.array([q0, v0, c0 / 2, a3, a4, a5]), t)
+
+    def evaluate(self, t: ArrayLike) -> State:
+        """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n); at rest beyond the ends."""
+        raw = _times(t)
+        return _at_rest_outside(
+            raw, self.duration, *self.polynomial(np.clip(raw, 0.0, self.duration))
+        )
+
+    def polynomial(self, t: FloatArray) -> State:
+        """The polynomial and its derivatives at times ``t`` (N,), no clipping."""
+        tt = t[:, None]
+        a = self.coefficients
+        q = a[0] + tt * (a[1] + tt * (a[2] + tt * (a[3] + tt * (a[4] + tt * a[5]))))
+        qd = a[1] + tt * (2 * a[2] + tt * (3 * a[3] + tt * (4 * a[4] + tt * 5 * a[5])))
+        qdd = 2 * a[2] + tt * (6 * a[3] + tt * (12 * a[4] + tt * 20 * a[5]))
+        return q, qd, qdd
+
+
+def _at_rest_outside(
+    t: FloatArray, duration: float, q: FloatArray, qd: FloatArray, qdd: FloatArray
+) -> State:
+    """Zero velocity and acceleration at times before 0 or after ``duration``."""
+    outside = ((t < 0.0) | (t > duration))[:, None]
+    return q, np.where(outside, 0.0, qd), np.where(outside, 0.0, qdd)
+
+
+@dataclass(frozen=True)
+class LSPB:
+    """Linear segment with parabolic blends per joint, at rest at both ends (eq. 3.3-3.7).
+
+    Blend time ``tb = T/2 - sqrt(acc^2 T^2 - 4 acc |qf - qi|) / (2 acc)``; it exists only if
+    ``acc >= 4 |qf - qi| / T^2``. Symmetric about the midpoint in time.
+    """
+
+    qi: FloatArray
+    qf: FloatArray
+    duration: float
+    acc: FloatArray  # (n,) signed blend accelerations
+    tb: FloatArray  # (n,) blend times
+
+    @classmethod
+    def between(cls, qi: ArrayLike, qf: ArrayLike, duration: float, acc: ArrayLike) -> LSPB:
+        """From end positions (n,), duration (s) and blend acceleration magnitudes (n,) or scalar.
+
+        Raises
+        ------
+        ValueError
+            Naming the joint whose acceleration is too small for the duration.
+        """
+        t = _positive("duration", duration)
+        q0 = np.atleast_1d(np.asarray(qi, dtype=np.float64))
+        n = q0.shape[0]
+        q0 = check_vector("qi", q0, n)
+        q1 = check_vector("qf", qf, n)
+        a = np.broadcast_to(np.asarray(acc, dtype=np.float64), (n,)).copy()
+        if not np.all(np.isfinite(a)) or np.any(a <= 0.0):
+            raise ValueError(f"acc must be finite and > 0, got {a.tolist()}")
+        h = np.abs(q1 - q0)
+        need = 4.0 * h / t**2
+        for j in range(n):
+            if a[j] < need[j] * (1.0 - 1e-12):
+                raise ValueError(
+                    f"acc of joint {j} must be >= 4 |qf - qi| / T^2 = {need[j]:.6g} rad/s^2 for a "
+                    f"blend to exist (eq. 3.6), got {a[j]:.6g}"
+                )
+        disc = np.maximum(a * a * t * t - 4.0 * a * h, 0.0)
+        tb = t / 2 - np.sqrt(disc) / (2 * a)
+        return cls(q0, q1, t, np.sign(q1 - q0) * a, tb)
+
+    def evaluate(self, t: ArrayLike) -> State:
+        """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n)."""
+        raw = _times(t)
+        tt = np.clip(raw, 0.0, self.duration)[:, None]
+        tf, tb, a, q0, q1 = self.duration, self.tb, self.acc, self.qi, self.qf
+        v = a * tb  # cruise velocity
+        qb = q0 + 0.5 * a * tb**2
+        first, last = tt < tb, tt > tf - tb
+        cruise = qb + v * (tt - tb)
+        q = np.where(
+            first, q0 + 0.5 * a * tt**2, np.where(last, q1 - 0.5 * a * (tf - tt) ** 2, cruise)
+        )
+        qd = np.where(first, a * tt, np.where(last, a * (tf - tt), v))
+        qdd = np.where(first, a, np.where(last, -a, 0.0))
+        return _at_rest_outside(raw, tf, q, qd, qdd)
+
+
+@dataclass(frozen=True)
+class ViaPath:
+    """Quintic segments through via points, continuous in position, velocity and acceleration.
+
+    Velocities at interior points follow Craig's heuristic (eq. 7.11): the mean of the adjacent
+    segments' average slopes where they have the same sign, else 0; accelerations at via points
+    are 0; the path starts and ends at rest.
+    """
+
+    segments: tuple[Quintic, ...]
+    times: FloatArray  # (K,) knot times, s
+
+    @classmethod
+    def through(cls, points: ArrayLike, times: ArrayLike) -> ViaPath:
+        """Path through ``points`` (K, n) at increasing ``times`` (K,), K >= 2."""
+        p = np.asarray(points, dtype=np.float64)
+        if p.ndim != 2 or p.shape[0] < 2:
+            raise ValueError(f"points must have shape (K, n) with K >= 2, got {p.shape}")
+        p = check_batch("points", p, p.shape[1])
+        tk = check_vector("times", times, p.shape[0])
+        dts = np.diff(tk)
+        if np.any(dts <= 0.0):
+            raise ValueError("times must be strictly increasing")
+        slopes = np.diff(p, axis=0) / dts[:, None]
+        v = np.zeros_like(p)
+        same = np.sign(slopes[:-1]) == np.sign(slopes[1:])
+        v[1:-1] = np.where(same, 0.5 * (slopes[:-1] + slopes[1:]), 0.0)
+        segs = tuple(
+            Quintic.between(p[k], p[k + 1], float(dts[k]), v[k], v[k + 1]) for k in range(len(dts))
+        )
+        return cls(segs, tk - tk[0])
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1])
+
+    def evaluate(self, t: ArrayLike) -> State:
+        """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n)."""
+        raw = _times(t)
+        tt = np.clip(raw, 0.0, self.duration)
+        k = np.clip(np.searchsorted(self.times, tt, side="right") - 1, 0, len(self.segments) - 1)
+        n = self.segments[0].coefficients.shape[1]
+        out = [np.empty((len(tt), n)) for _ in range(3)]
+        for s, seg in enumerate(self.segments):
+            mask = k == s
+            if np.any(mask):
+                local = np.clip(tt[mask] - self.times[s], 0.0, seg.duration)
+                for o, part in zip(out, seg.polynomial(local), strict=True):
+                    o[mask] = part
+        return _at_rest_outside(raw, self.duration, out[0], out[1], out[2])
+
+
+def thesis_path(duration: float = 0.5, start: float = 0.1, end: float = 1.1) -> Quintic:
+    """The thesis study's path: every joint from 0.1 to 1.1 rad by a quintic in 0.5 s, at rest at
+    both ends (thesis chapter 6)."""
+    return Quintic.between(np.full(6, start), np.full(6, end), duration)
+
+
+# --------------------------------------------------------------------------------------------
+# Straight line in Cartesian space by joint-space via points (Taylor 1979; thesis chapter 3)
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StraightLine:
+    """A joint-space via path whose flange position stays within ``max_deviation`` of a line.
+
+    Attributes
+    ----------
+    path : ViaPath
+    knots : (K, 6) float, rad
+        IK solutions of equally spaced points of the line (the via points).
+    max_deviation : float, m
+        Largest distance of the flange from the line along ``path`` (found by a dense scan of
+        every segment refined by a bounded scalar maximisation).
+    """
+
+    path: ViaPath
+    knots: FloatArray
+    max_deviation: float
+
+    @property
+    def duration(self) -> float:
+        return self.path.duration
+
+    def evaluate(self, t: ArrayLike) -> State:
+        return self.path.evaluate(t)
+
+
+def _distance_to_segment(p: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    ab = b - a
+    s = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-300), 0.0, 1.0)
+    out: FloatArray = np.linalg.norm(p - (a + s[:, None] * ab), axis=1)
+    return out
+
+
+def _slerp(r0: FloatArray, r1: FloatArray, s: float) -> FloatArray:
+    """Rotation a fraction ``s`` of the way from ``r0`` to ``r1``, about their relative axis."""
+    rel = r0.T @ r1
+    angle = math.acos(max(-1.0, min(1.0, (np.trace(rel) - 1.0) / 2.0)))
+    if angle < 1e-12:
+        same: FloatArray = r0.copy()
+        return same
+    axis = np.array([rel[2, 1] - rel[1, 2], rel[0, 2] - rel[2, 0], rel[1, 0] - rel[0, 1]])
+    axis /= 2.0 * math.sin(angle)
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    th = s * angle
+    out: FloatArray = r0 @ (np.eye(3) + math.sin(th) * k + (1 - math.cos(th)) * (k @ k))
+    return out
+
+
+def straight_line(
+    q_start: ArrayLike,
+    goal: ArrayLike,
+    duration: float,
+    tolerance: float,
+    params: ArmParameters = AKB86,
+    max_points: int = 257,
+) -> StraightLine:
+    """Move the flange along the straight line from its pose at ``q_start`` to ``goal``.
+
+    The line is cut into equally spaced points (orientation interpolated about a fixed axis);
+    each is converted by inverse kinematics, keeping the solution nearest the previous one; a
+    :class:`ViaPath` joins them at times proportional to distance. While the flange's largest
+    deviation from the line exceeds ``tolerance`` the number of points is doubled (Taylor 1979,
+    thesis chapter 3).
+
+    Parameters
+    ----------
+    q_start : (6,) float, rad
+    goal : (4, 4) float
+        Target flange pose in frame 0.
+    duration : float, s
+    tolerance : float, m
+        Largest allowed distance from the line.
+    max_points : int
+        Refinement stops with ``ValueError`` beyond this many via points.
+
+    Raises
+    ------
+    UnreachablePose
+        If a point of the line is out of reach.
+    """
+    q0 = check_vector("q_start", q_start, 6)
+    t_goal = check_pose("goal", goal)
+    _positive("duration", duration)
+    _positive("tolerance", tolerance)
+    t_start = tool_pose(q0, params)
+    a, b = t_start[:3, 3], t_goal[:3, 3]
+    segments = 1
+    while True:
+        count = segments + 1
+        knots = [q0]
+        for s in np.linspace(0.0, 1.0, count)[1:]:
+            target = np.eye(4)
+            target[:3, :3] = _slerp(t_start[:3, :3], t_goal[:3, :3], float(s))
+            target[:3, 3] = a + s * (b - a)
+            knots.append(inverse_kinematics(target, params).closest(knots[-1]))
+        path = ViaPath.through(np.array(knots), np.linspace(0.0, duration, count))
+        deviation = _max_deviation(path, a, b, params)
+        if deviation <= tolerance:
+            return StraightLine(path, np.array(knots), deviation)
+        segments *= 2
+        if segments + 1 > max_points:
+            raise ValueError(
+                f"max_points: {max_points} via points keep the flange only within "
+                f"{deviation:.3g} m of the line, not {tolerance:.3g} m"
+            )
+
+
+def _max_deviation(path: ViaPath, a: FloatArray, b: FloatArray, params: ArmParameters) -> float:
+    def dist(t: float) -> float:
+        q = path.evaluate(np.array([t]))[0][0]
+        return float(_distance_to_segment(tool_pose(q, params)[None, :3, 3], a, b)[0])
+
+    worst = 0.0
+    for k in range(len(path.segments)):
+        t0, t1 = float(path.times[k]), float(path.times[k + 1])
+        grid = np.linspace(t0, t1, 17)
+        values = [dist(t) for t in grid]
+        i = int(np.argmax(values))
+        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+        res = scipy.optimize.minimize_scalar(
+            lambda t: -dist(t), bounds=(lo, hi), method="bounded", options={"xatol": 1e-9}
+        )
+        worst = max(worst, values[i], -float(res.fun))
+    return worst

@@ -1,0 +1,143 @@
+"""Quintic, LSPB, via-point and straight-line paths."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from conftest import vec
+from puma_pin.kinematics import tool_pose
+from puma_pin.trajectory import LSPB, Path, Quintic, ViaPath, sample, straight_line, thesis_path
+
+durations = st.floats(0.1, 5.0)
+
+
+def _fd_check(path: Path, t: np.ndarray, h: float = 1e-6) -> None:
+    _, qd, qdd = path.evaluate(t)
+    qp, qdp, _ = path.evaluate(t + h)
+    qm, qdm, _ = path.evaluate(t - h)
+    np.testing.assert_allclose((qp - qm) / (2 * h), qd, atol=1e-5 * (1 + np.abs(qd).max()))
+    np.testing.assert_allclose((qdp - qdm) / (2 * h), qdd, atol=1e-4 * (1 + np.abs(qdd).max()))
+
+
+@given(qi=vec(2.0), qf=vec(2.0), vi=vec(1.0), vf=vec(1.0), ai=vec(3.0), af=vec(3.0), T=durations)
+def test_quintic_end_conditions_and_derivatives(
+    qi: np.ndarray,
+    qf: np.ndarray,
+    vi: np.ndarray,
+    vf: np.ndarray,
+    ai: np.ndarray,
+    af: np.ndarray,
+    T: float,
+) -> None:
+    path = Quintic.between(qi, qf, T, vi, vf, ai, af)
+    q, qd, qdd = path.polynomial(np.array([0.0, T]))
+    scale = 1 + max(np.abs([qi, qf, vi, vf, ai, af]).max(), 1.0)
+    np.testing.assert_allclose(q, [qi, qf], atol=1e-9 * scale)
+    np.testing.assert_allclose(qd, [vi, vf], atol=1e-8 * scale / T)
+    np.testing.assert_allclose(qdd, [ai, af], atol=1e-7 * scale / T**2)
+    _fd_check(path, np.linspace(0.05 * T, 0.95 * T, 7))
+
+
+def test_thesis_path() -> None:
+    path = thesis_path()
+    t, q, qd, qdd = sample(path, 0.001)
+    assert t.shape == (501,) and q.shape == qd.shape == qdd.shape == (501, 6)
+    np.testing.assert_allclose(q[0], 0.1)
+    np.testing.assert_allclose(q[-1], 1.1)
+    np.testing.assert_allclose([qd[0], qd[-1], qdd[0], qdd[-1]], 0.0, atol=1e-9)
+    # symmetric rest-to-rest quintic: peak velocity 15/8 (qf - qi) / T at the midpoint
+    assert qd[250, 0] == pytest.approx(15 / 8 * 1.0 / 0.5)
+    q_after, qd_after, _ = path.evaluate(np.array([-1.0, 2.0]))
+    np.testing.assert_allclose(q_after, [[0.1] * 6, [1.1] * 6])
+    np.testing.assert_allclose(qd_after, 0.0)
+
+
+@given(qi=vec(2.0), qf=vec(2.0), T=durations, extra=st.floats(1.0, 4.0))
+def test_lspb_continuity_and_symmetry(
+    qi: np.ndarray, qf: np.ndarray, T: float, extra: float
+) -> None:
+    acc = extra * 4 * np.abs(qf - qi) / T**2 + 1e-3
+    path = LSPB.between(qi, qf, T, acc)
+    q, qd, _ = path.evaluate(np.array([0.0, T]))
+    np.testing.assert_allclose(q, [qi, qf], atol=1e-12 * (1 + np.abs(qi).max() + np.abs(qf).max()))
+    np.testing.assert_allclose(qd, 0.0, atol=1e-12)
+    eps = 1e-9
+    for j in range(6):  # continuity at both blends: jumps no larger than the slope times 2 eps
+        for tb in (float(path.tb[j]), T - float(path.tb[j])):
+            (q2, qd2, _) = path.evaluate(np.array([tb - eps, tb + eps]))
+            v, a = abs(float(path.acc[j] * path.tb[j])), abs(float(path.acc[j]))
+            assert abs(q2[1, j] - q2[0, j]) <= 2 * eps * v + 1e-12
+            assert abs(qd2[1, j] - qd2[0, j]) <= 2 * eps * a + 1e-9
+    # symmetric about the midpoint: q(t) - qi = qf - q(T - t)
+    t = np.linspace(0, T, 11)
+    qa, _, _ = path.evaluate(t)
+    qb, _, _ = path.evaluate(T - t)
+    np.testing.assert_allclose(qa - qi, qf - qb, atol=1e-10 * (1 + np.abs(qf - qi).max()))
+
+
+def test_lspb_rejects_too_small_acceleration() -> None:
+    with pytest.raises(ValueError, match="acc of joint 2"):
+        LSPB.between(np.zeros(6), np.array([0, 0, 1.0, 0, 0, 0]), 1.0, 3.9)
+    with pytest.raises(ValueError, match="duration"):
+        LSPB.between(np.zeros(6), np.ones(6), -1.0, 10.0)
+
+
+@given(
+    points=st.lists(vec(2.0), min_size=2, max_size=6),
+    gaps=st.lists(st.floats(0.2, 2.0), min_size=5, max_size=5),
+)
+def test_via_path_passes_through_points_continuously(
+    points: list[np.ndarray], gaps: list[float]
+) -> None:
+    p = np.array(points)
+    times = np.concatenate([[0.0], np.cumsum(gaps[: len(p) - 1])])
+    path = ViaPath.through(p, times)
+    q, qd, _ = path.evaluate(times)
+    np.testing.assert_allclose(q, p, atol=1e-9)
+    np.testing.assert_allclose([qd[0], qd[-1]], 0.0, atol=1e-9)
+    eps = 1e-7
+    for tk in times[1:-1]:
+        (qa, qda, qdda), (qb, qdb, qddb) = (
+            path.evaluate(np.array([tk - eps])),
+            path.evaluate(np.array([tk + eps])),
+        )
+        np.testing.assert_allclose(qa, qb, atol=1e-5)
+        np.testing.assert_allclose(qda, qdb, atol=1e-4)
+        np.testing.assert_allclose(qdda, qddb, atol=1e-2)
+    _fd_check(path, times[:-1] + 0.37 * np.diff(times))
+
+
+def test_via_path_rejects_bad_times() -> None:
+    with pytest.raises(ValueError, match="increasing"):
+        ViaPath.through(np.zeros((3, 6)), [0.0, 1.0, 1.0])
+    with pytest.raises(ValueError, match="times must have shape"):
+        ViaPath.through(np.zeros((3, 6)), [0.0, 1.0])
+
+
+def _deviation(line: Path, a: np.ndarray, b: np.ndarray, samples: int) -> float:
+    t = np.linspace(0.0, line.duration, samples)
+    q = line.evaluate(t)[0]
+    p = np.array([tool_pose(x)[:3, 3] for x in q])
+    ab = b - a
+    s = np.clip((p - a) @ ab / (ab @ ab), 0, 1)
+    return float(np.max(np.linalg.norm(p - (a + s[:, None] * ab), axis=1)))
+
+
+def test_straight_line_within_bound_and_refines() -> None:
+    q0 = np.array([0.2, -0.4, 2.6, 0.3, 0.7, 0.1])
+    start = tool_pose(q0)
+    goal = start.copy()
+    goal[:3, 3] += [0.15, -0.2, 0.1]
+    a, b = start[:3, 3], goal[:3, 3]
+    counts = []
+    for tol in (1e-2, 1e-3, 1e-4):
+        line = straight_line(q0, goal, 1.0, tol)
+        counts.append(len(line.knots))
+        assert line.max_deviation <= tol
+        # an independent dense scan finds nothing beyond the reported maximum
+        assert _deviation(line, a, b, 4000) <= line.max_deviation + 1e-12
+        np.testing.assert_allclose(tool_pose(line.knots[-1]), goal, atol=1e-9)
+    assert counts[0] < counts[1] < counts[2]
