@@ -95,3 +95,28 @@ def test_bad_input_names_argument(name: str, args: tuple[object, ...], bad: str)
         dyn.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(7))
     with pytest.raises(ValueError, match=r"^q must"):
         dyn.mass_matrix(np.zeros((6, 6)))
+
+
+@names
+def test_energy_conserved_in_torque_free_motion(name: str) -> None:
+    # With tau = 0 and no friction, kinetic (motor inertias included) plus potential energy is
+    # constant along the motion; integrate forward_dynamics tightly for 0.2 s.
+    from scipy.integrate import solve_ivp
+
+    from puma_pin.dynamics import kinetic_energy
+    from puma_pin.kinematics import potential_energy
+
+    dyn = PLAIN[name]
+    zero = np.zeros(6)
+
+    def rhs(_t: float, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[6:], dyn.forward_dynamics(x[:6], x[6:], zero)])
+
+    x0 = np.array([0.3, -0.6, 1.1, 0.4, 0.8, -0.2, 1.0, -0.5, 0.8, 2.0, -1.5, 3.0])
+    sol = solve_ivp(
+        rhs, (0.0, 0.2), x0, method="DOP853", rtol=1e-10, atol=1e-12, dense_output=False
+    )
+    assert sol.success
+    energy = [kinetic_energy(dyn, x[:6], x[6:]) + potential_energy(x[:6]) for x in sol.y.T]
+    assert max(energy) - min(energy) < 1e-7 * max(abs(e) for e in energy)
+    assert np.ptp(sol.y[6:, -1] - x0[6:]) > 0.1  # the motion was not trivial

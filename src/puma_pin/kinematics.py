@@ -34,6 +34,7 @@ __all__ = [
     "manipulability",
     "matrix_to_euler_zyx",
     "pose",
+    "potential_energy",
     "singularities",
     "tool_pose",
 ]
@@ -71,6 +72,18 @@ def link_transforms(q: ArrayLike, params: ArmParameters = AKB86) -> FloatArray:
         t = t @ link_transform(link.alpha, link.a, q[i] + link.theta, link.d)
         out[i] = t
     return out
+
+
+def potential_energy(q: ArrayLike, params: ArmParameters = AKB86) -> float:
+    """Gravitational potential energy ``sum_i m_i g z_i`` of the link centres of mass, J.
+
+    >>> lowered = np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.0])  # q2 > 0 swings the upper arm down
+    >>> potential_energy(lowered) < potential_energy(np.zeros(6))
+    True
+    """
+    ts = link_transforms(q, params)
+    heights = [(t @ np.append(k.com_array, 1.0))[2] for t, k in zip(ts, params.links, strict=True)]
+    return float(params.gravity * np.dot(params.masses, heights))
 
 
 def tool_pose(

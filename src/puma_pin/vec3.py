@@ -20,7 +20,6 @@ __all__ = [
     "matvec",
     "matvec_t",
     "scale",
-    "sub",
     "transpose",
 ]
 
@@ -35,11 +34,6 @@ def add(a: Vec, b: Vec) -> Vec:
     (2.0, 3.0, 4.0)
     """
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-def sub(a: Vec, b: Vec) -> Vec:
-    """``a - b``."""
-    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
 def scale(s: Any, a: Vec) -> Vec:
