@@ -653,8 +653,8 @@ _J, _K = (np.array(ix) for ix in zip(*PAIRS, strict=True))
 def velocity_products(qd: FloatArray) -> FloatArray:
     """``[qd qd]`` (..., 15): ``qd_j qd_k`` for the pairs of :data:`PAIRS`.
 
-    >>> velocity_products(np.arange(6.0))[:5].tolist()
-    [0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> velocity_products(np.arange(1.0, 7.0))[:3].tolist()  # qd1 qd2, qd1 qd3, qd1 qd4
+    [2.0, 3.0, 4.0]
     """
     out: FloatArray = qd[..., _J] * qd[..., _K]
     return out
@@ -710,7 +710,7 @@ def _cho_solve_many(m: FloatArray, rhs: FloatArray) -> FloatArray:
 
 
 class ExplicitDynamics:
-    """The explicit model as a dynamics backend (thesis IDPUMA replaced by closed forms).
+    """The explicit model as a dynamics backend (thesis MAPUMA, COPUMA, CEPUMA, GRPUMA).
 
     Parameters
     ----------
