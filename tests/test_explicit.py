@@ -102,17 +102,14 @@ def test_batch_equals_loop(states: list[tuple[np.ndarray, np.ndarray, np.ndarray
     q, qd, qdd = (np.array(x) for x in zip(*states, strict=True))
     dyn = ExplicitDynamics.from_parameters(AKB86.with_thesis_friction())
     loop = np.array([dyn.inverse_dynamics(*s) for s in states])
-    np.testing.assert_allclose(dyn.inverse_dynamics_batch(q, qd, qdd), loop, atol=1e-12, rtol=0)
-    np.testing.assert_allclose(
-        dyn.mass_matrix_batch(q), [dyn.mass_matrix(x) for x in q], atol=1e-13, rtol=0
-    )
-    np.testing.assert_allclose(
-        dyn.gravity_batch(q), [dyn.gravity(x) for x in q], atol=1e-13, rtol=0
-    )
+    # the same operations in the same order: equal bit for bit
+    np.testing.assert_array_equal(dyn.inverse_dynamics_batch(q, qd, qdd), loop)
+    np.testing.assert_array_equal(dyn.mass_matrix_batch(q), [dyn.mass_matrix(x) for x in q])
+    np.testing.assert_array_equal(dyn.gravity_batch(q), [dyn.gravity(x) for x in q])
     np.testing.assert_allclose(dyn.forward_dynamics_batch(q, qd, loop), qdd, atol=1e-9, rtol=0)
     for name, many in zip(("A", "B", "C", "g"), dyn.matrices_batch(q), strict=True):
         one = np.array([dyn.matrices(x)[("A", "B", "C", "g").index(name)] for x in q])
-        np.testing.assert_allclose(many, one, atol=1e-13, rtol=0, err_msg=name)
+        np.testing.assert_array_equal(many, one, err_msg=name)
 
 
 @given(q=angles, qd=velocities, qdd=accelerations, m=payload_masses)

@@ -607,18 +607,19 @@ G_MAP: tuple[tuple[str, int, int, int, float], ...] = (
 # Assembly
 # --------------------------------------------------------------------------------------------
 def _trig_one(q: FloatArray) -> tuple[float, ...]:
-    q2, q3, q4, q5 = float(q[1]), float(q[2]), float(q[3]), float(q[4])
-    return (
-        math.sin(q2), math.cos(q2), math.sin(q3), math.cos(q3), math.sin(q4), math.cos(q4),
-        math.sin(q5), math.cos(q5), math.sin(q2 + q3), math.cos(q2 + q3),
-    )  # fmt: skip
+    """(S2, C2, ..., S23, C23) as floats, computed exactly as :func:`_trig_many` does."""
+    s, c = np.sin(q[1:5]).tolist(), np.cos(q[1:5]).tolist()
+    s23 = s[0] * c[1] + c[0] * s[1]  # sin(q2 + q3)
+    c23 = c[0] * c[1] - s[0] * s[1]  # cos(q2 + q3)
+    return (s[0], c[0], s[1], c[1], s[2], c[2], s[3], c[3], s23, c23)
 
 
 def _trig_many(q: FloatArray) -> tuple[FloatArray, ...]:
+    """The same for a batch (N, 6): each entry (N,)."""
     angles = np.ascontiguousarray(q[:, 1:5].T)
     s, c = np.sin(angles), np.cos(angles)
-    s23 = s[0] * c[1] + c[0] * s[1]  # sin(q2 + q3)
-    c23 = c[0] * c[1] - s[0] * s[1]  # cos(q2 + q3)
+    s23 = s[0] * c[1] + c[0] * s[1]
+    c23 = c[0] * c[1] - s[0] * s[1]
     return (s[0], c[0], s[1], c[1], s[2], c[2], s[3], c[3], s23, c23)
 
 
@@ -760,15 +761,37 @@ class ExplicitDynamics:
 
     # -- the interface -----------------------------------------------------------------------
     def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
-        """tau : (6,) N m = A qdd + B [qd qd] + C [qd^2] + g + tau_f."""
+        """tau : (6,) N m = A qdd + B [qd qd] + C [qd^2] + g + tau_f.
+
+        The unique entries are contracted with the motion directly, in the same order of
+        operations as :meth:`inverse_dynamics_batch`, so a batch row equals this bit for bit.
+        """
+        q = check_vector("q", q, 6)
         qd = check_vector("qd", qd, 6)
         qdd = check_vector("qdd", qdd, 6)
-        a, b, c, g = self.matrices(q)
-        tau: FloatArray = (
-            a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g
-            + friction_torque(self.viscous, self.coulomb, qd)
-        )  # fmt: skip
-        return tau
+        return self._inverse_dynamics(_trig_one(q), qd, qdd, ())
+
+    def _inverse_dynamics(
+        self, t: tuple[Any, ...], qd: FloatArray, qdd: FloatArray, shape: tuple[int, ...]
+    ) -> FloatArray:
+        """Shared by the single (``shape == ()``) and the batch (``shape == (N,)``) paths."""
+        motion: Any
+        if shape:
+            motion = np.empty((28, *shape))
+            motion[:6] = qdd.T
+            motion[6:21] = velocity_products(qd).T
+            motion[21:27] = (qd * qd).T
+            motion[27] = 1.0
+            tau: Any = friction_torque(self.viscous, self.coulomb, qd).T.copy()
+        else:
+            motion = [*qdd.tolist(), *velocity_products(qd).tolist(), *(qd * qd).tolist(), 1.0]
+            tau = friction_torque(self.viscous, self.coulomb, qd).tolist()
+        for entries, plan in zip(
+            (_mass_entries, _velocity_entries, _gravity_entries), _PLANS, strict=True
+        ):
+            _contract(tau, entries(t, self._k), plan, motion)
+        out: FloatArray = np.asarray(tau, dtype=np.float64).T
+        return out
 
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """A : (6, 6) kg m^2, motor inertias on the diagonal (MAPUMA)."""
@@ -819,19 +842,7 @@ class ExplicitDynamics:
         q = check_batch("q", q, 6)
         qd = check_batch("qd", qd, 6, q.shape[0])
         qdd = check_batch("qdd", qdd, 6, q.shape[0])
-        t = _trig_many(q)
-        motion = np.empty((28, q.shape[0]))
-        motion[:6] = qdd.T
-        motion[6:21] = velocity_products(qd).T
-        motion[21:27] = (qd * qd).T
-        motion[27] = 1.0
-        tau = friction_torque(self.viscous, self.coulomb, qd).T.copy()
-        for entries, plan in zip(
-            (_mass_entries, _velocity_entries, _gravity_entries), _PLANS, strict=True
-        ):
-            _contract(tau, entries(t, self._k), plan, motion)
-        out: FloatArray = tau.T
-        return out
+        return self._inverse_dynamics(_trig_many(q), qd, qdd, (q.shape[0],))
 
     def mass_matrix_batch(self, q: ArrayLike) -> FloatArray:
         """A : (N, 6, 6) for (N, 6) ``q``."""
