@@ -44,7 +44,7 @@ def states(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def explicit_vs_rnea(quick: bool) -> list[tuple[str, float]]:
     """Per-state inverse dynamics: explicit single, explicit batch, pin.rnea loop, in parallel."""
     rows = []
-    rep = 3 if quick else 7
+    rep = 3 if quick else 15
     model = PinocchioDynamics().model
     data = model.createData()
     q, qd, qdd = states(1000)
@@ -72,7 +72,7 @@ def explicit_vs_rnea(quick: bool) -> list[tuple[str, float]]:
 
 def recursive_per_call(quick: bool) -> list[tuple[str, float]]:
     """Per-call times of the recursive algorithms and Pinocchio's."""
-    rep = 3 if quick else 7
+    rep = 3 if quick else 15
     model = PinocchioDynamics().model
     data = model.createData()
     q, qd, qdd = (x[0] for x in states(1))
