@@ -1,15 +1,17 @@
-"""The committed URDF is the generator's output and encodes the modified-DH frames."""
+"""The committed URDF is the generator's output; its joint frames are the modified-DH frames.
+
+(The AKB86 frames against Pinocchio are also checked in test_kinematics.)
+"""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from puma_pin import AKB86, POSES
+from puma_pin import AKB86
 from puma_pin.urdf import DEFAULT_URDF, urdf_string, write_urdf
 
 
@@ -27,28 +29,21 @@ def test_urdf_loads_in_pinocchio() -> None:
         np.testing.assert_allclose(model.inertias[j].lever, link.com, atol=1e-15)
 
 
-def _mdh(alpha: float, a: float, theta: float, d: float) -> np.ndarray:
-    ca, sa, ct, st = math.cos(alpha), math.sin(alpha), math.cos(theta), math.sin(theta)
-    return np.array(
-        [
-            [ct, -st, 0.0, a],
-            [st * ca, ct * ca, -sa, -sa * d],
-            [st * sa, ct * sa, ca, ca * d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
+def test_joint_angle_offsets_reach_the_urdf() -> None:
+    # theta offsets take the generator's general roll-pitch-yaw path.
+    from dataclasses import replace
+
+    from puma_pin.kinematics import link_transforms
+
+    offsets = (0.3, -1.2, 0.7, 2.9, -0.4, 1.6)
+    params = AKB86.with_links(
+        [replace(k, theta=th) for k, th in zip(AKB86.links, offsets, strict=True)], "offsets"
     )
-
-
-@pytest.mark.parametrize("pose", sorted(POSES))
-def test_joint_frames_are_modified_dh(pose: str) -> None:
-    # Craig's modified-DH link transform, written out as a matrix, against Pinocchio's frames.
-    q = np.array(POSES[pose]) + np.array([0.3, -0.2, 0.1, 0.7, -0.4, 1.1])
-    model = pin.buildModelFromUrdf(str(DEFAULT_URDF))
+    model = pin.buildModelFromXML(urdf_string(params))
     data = model.createData()
+    q = np.array([0.1, 0.2, -0.3, 0.4, -0.5, 0.6])
     pin.forwardKinematics(model, data, q)
-    t = np.eye(4)
-    for j, link in enumerate(AKB86.links, start=1):
-        t = t @ _mdh(link.alpha, link.a, q[j - 1] + link.theta, link.d)
+    for j, t in enumerate(link_transforms(q, params), start=1):
         np.testing.assert_allclose(data.oMi[j].homogeneous, t, atol=1e-12)
 
 

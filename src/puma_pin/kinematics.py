@@ -35,6 +35,10 @@ __all__ = [
     "matrix_to_euler_zyx",
     "pose",
     "potential_energy",
+    "rigid_inverse",
+    "rot_x",
+    "rot_y",
+    "rot_z",
     "singularities",
     "tool_pose",
 ]
@@ -157,6 +161,19 @@ def pose(
     t[:3, :3] = euler_zyx_to_matrix(alpha, beta, gamma)
     t[:3, 3] = check_vector("position", position, 3)
     return t
+
+
+def rigid_inverse(t: FloatArray) -> FloatArray:
+    """(4, 4) inverse of a rigid transform, ``[R^T, -R^T p]`` (no general matrix inverse).
+
+    >>> t = pose((1.0, 2.0, 3.0), 0.3, 0.2, 0.1)
+    >>> bool(np.allclose(rigid_inverse(t) @ t, np.eye(4)))
+    True
+    """
+    out = np.eye(4)
+    out[:3, :3] = t[:3, :3].T
+    out[:3, 3] = -t[:3, :3].T @ t[:3, 3]
+    return out
 
 
 def check_pose(name: str, t: ArrayLike, tol: float = 1e-9) -> FloatArray:
@@ -316,11 +333,7 @@ def inverse_kinematics(
     check_puma_geometry(params)
     target = check_pose("t", t)
     if tool is not None:
-        tool_t = check_pose("tool", tool)
-        inv = np.eye(4)
-        inv[:3, :3] = tool_t[:3, :3].T
-        inv[:3, 3] = -tool_t[:3, :3].T @ tool_t[:3, 3]
-        target = target @ inv
+        target = target @ rigid_inverse(check_pose("tool", tool))
     links = params.links
     d23, a2, a3, d4 = links[1].d + links[2].d, links[2].a, links[3].a, links[3].d
     px, py, pz = target[:3, 3]

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .dynamics import FloatArray, check_vector, forward_dynamics_by_solve, friction_torque
-from .kinematics import link_transform
+from .kinematics import link_transform, rigid_inverse
 from .parameters import AKB86, ArmParameters
 
 __all__ = ["LagrangeEulerDynamics", "pseudo_inertia"]
@@ -49,13 +49,6 @@ def pseudo_inertia(mass: float, com: FloatArray, inertia_com: FloatArray) -> Flo
     j[:3, 3] = j[3, :3] = mass * com
     j[3, 3] = mass
     return j
-
-
-def _rigid_inverse(t: FloatArray) -> FloatArray:
-    out = np.eye(4)
-    out[:3, :3] = t[:3, :3].T
-    out[:3, 3] = -t[:3, :3].T @ t[:3, 3]
-    return out
 
 
 class LagrangeEulerDynamics:
@@ -91,7 +84,7 @@ class LagrangeEulerDynamics:
         for ai in a:
             t = t @ ai
             t0.append(t)
-        inv = [_rigid_inverse(x) for x in t0]
+        inv = [rigid_inverse(x) for x in t0]
 
         def rel(j: int, p: int) -> FloatArray:  # T_{j+1}^{p+1}
             return inv[j] @ t0[p]

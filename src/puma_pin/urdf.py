@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ._io import write_text_atomic
+from .kinematics import rot_x, rot_z
 from .parameters import AKB86, ArmParameters, Link
 
 __all__ = ["DEFAULT_URDF", "urdf_string", "write_urdf"]
@@ -39,16 +40,6 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
-def _rot_x(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _rot_z(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def _rpy(r: np.ndarray) -> tuple[float, float, float]:
     """URDF roll-pitch-yaw of R = Rz(yaw) Ry(pitch) Rx(roll)."""
     pitch = math.atan2(-r[2, 0], math.hypot(r[0, 0], r[1, 0]))
@@ -62,7 +53,7 @@ def _joint_origin(link: Link) -> tuple[tuple[float, float, float], tuple[float, 
     if link.theta == 0.0:
         rpy = (link.alpha, 0.0, 0.0)
     else:
-        rpy = _rpy(_rot_x(link.alpha) @ _rot_z(link.theta))
+        rpy = _rpy(rot_x(link.alpha) @ rot_z(link.theta))
     xyz = (link.a, -math.sin(link.alpha) * link.d, math.cos(link.alpha) * link.d)
     return xyz, rpy
 
