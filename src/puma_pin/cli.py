@@ -25,7 +25,7 @@ def _fmt_row(values: Iterable[float], width: int = 10, prec: int = 4) -> str:
 
 def describe(params: ArmParameters = AKB86) -> str:
     """The parameter table and, at the zero and ready poses, M, g and the wrist position."""
-    from .pinocchio_backend import PinocchioDynamics, build_model
+    from .pinocchio_backend import PinocchioDynamics
 
     out = [f"{params.name}", "", params.source, ""]
     out.append(
@@ -42,7 +42,7 @@ def describe(params: ArmParameters = AKB86) -> str:
         )
     out.append("(joints indexed 0..5; AKB86 and the thesis number them 1..6)")
     dyn = PinocchioDynamics(params)
-    model = build_model(params)
+    model = dyn.model  # the same model, a separate Data for the kinematics
     import pinocchio as pin
 
     data = model.createData()
