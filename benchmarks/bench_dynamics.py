@@ -5,7 +5,8 @@
 
 Times are the best of several repeats (``timeit``), per state or per call; compare the ratios,
 not the absolute figures, the machines are shared and noisy. Operation counts are instrumented
-(:mod:`puma_pin.opcount`): every multiplication and addition the code executes on one state.
+(:mod:`puma_pin.dynamics.opcount`): every multiplication and addition the code executes on one
+state.
 """
 
 from __future__ import annotations
@@ -19,12 +20,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from puma_pin import AKB86, PinocchioDynamics
-from puma_pin import explicit as ex
-from puma_pin.lagrange_euler import LagrangeEulerDynamics
-from puma_pin.newton_euler import NewtonEulerDynamics, build_chain, rne
-from puma_pin.opcount import OpCounter
-from puma_pin.walker_orin import cholesky_solve, mass_matrix_1, mass_matrix_3
+from puma_pin import AKB86, LagrangeEulerDynamics, NewtonEulerDynamics, PinocchioDynamics
+from puma_pin.dynamics import explicit as ex
+from puma_pin.dynamics.newton_euler import build_chain, rne
+from puma_pin.dynamics.opcount import OpCounter
+from puma_pin.dynamics.walker_orin import cholesky_solve, mass_matrix_1, mass_matrix_3
 
 
 def best(fn: Callable[[], Any], number: int, repeat: int) -> float:

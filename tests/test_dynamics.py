@@ -9,7 +9,7 @@ from hypothesis import given
 from backends import BACKENDS
 from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, Dynamics
-from puma_pin.dynamics import coupling_coefficients, mass_matrix_from_inverse
+from puma_pin.dynamics.interface import coupling_coefficients, mass_matrix_from_inverse
 
 PLAIN = {name: make(AKB86) for name, make in BACKENDS.items()}
 RUBBING = {
@@ -67,7 +67,7 @@ def test_mass_matrix_equals_inverse_dynamics_columns(name: str, q: np.ndarray) -
 def test_payload_adds_its_gravity_moment(name: str, q: np.ndarray, m: float) -> None:
     # Hand computation: a point mass m at link 6's centre of mass p needs, at joint i with axis z_i
     # through o_i, the holding torque -(z_i x (p - o_i)) . (m g_vec), g_vec = (0, 0, -9.81).
-    from puma_pin.kinematics import link_transforms
+    from puma_pin.kinematics.forward import link_transforms
 
     ts = link_transforms(q)
     p = (ts[5] @ np.append(AKB86.links[5].com_array, 1.0))[:3]
@@ -79,17 +79,24 @@ def test_payload_adds_its_gravity_moment(name: str, q: np.ndarray, m: float) -> 
 
 @names
 @pytest.mark.parametrize(
-    ("args", "bad"),
+    ("args", "bad", "error"),
     [
-        ((np.zeros(5), np.zeros(6), np.zeros(6)), "q"),
-        ((np.zeros(6), np.zeros((6, 1)), np.zeros(6)), "qd"),
-        ((np.zeros(6), np.zeros(6), [0, 0, 0, 0, 0, np.nan]), "qdd"),
-        ((np.zeros(6), np.zeros(6), "abc"), "qdd"),
+        ((np.zeros(5), np.zeros(6), np.zeros(6)), "q", ValueError),
+        ((np.zeros(6), np.zeros((6, 1)), np.zeros(6)), "qd", ValueError),
+        ((np.zeros(6), np.zeros(6), [0, 0, 0, 0, 0, np.nan]), "qdd", ValueError),
+        ((np.zeros(6), np.full(6, np.inf), np.zeros(6)), "qd", ValueError),
+        ((np.zeros(6), np.zeros(6), "abc"), "qdd", TypeError),
+        ((np.zeros(6), np.zeros(6), np.full(6, "1.0")), "qdd", TypeError),
+        ((np.zeros(6, complex), np.zeros(6), np.zeros(6)), "q", TypeError),
+        ((np.zeros(6), np.zeros(6, bool), np.zeros(6)), "qd", TypeError),
+        ((np.zeros(6), [0.0] * 5 + [[0.0]], np.zeros(6)), "qd", TypeError),
     ],
 )
-def test_bad_input_names_argument(name: str, args: tuple[object, ...], bad: str) -> None:
+def test_bad_input_names_argument(
+    name: str, args: tuple[object, ...], bad: str, error: type[Exception]
+) -> None:
     dyn = PLAIN[name]
-    with pytest.raises(ValueError, match=rf"^{bad} must"):
+    with pytest.raises(error, match=rf"^{bad} must"):
         dyn.inverse_dynamics(*args)
     with pytest.raises(ValueError, match=r"^tau must"):
         dyn.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(7))
@@ -103,8 +110,8 @@ def test_energy_conserved_in_torque_free_motion(name: str) -> None:
     # constant along the motion; integrate forward_dynamics tightly for 0.2 s.
     from scipy.integrate import solve_ivp
 
-    from puma_pin.dynamics import kinetic_energy
-    from puma_pin.kinematics import potential_energy
+    from puma_pin.dynamics.interface import kinetic_energy
+    from puma_pin.kinematics.forward import potential_energy
 
     dyn = PLAIN[name]
     zero = np.zeros(6)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, PinocchioDynamics
-from puma_pin.explicit import (
+from puma_pin.dynamics.explicit import (
     NAMES,
     PAIRS,
     QUOTED_AKB86,
@@ -116,9 +116,9 @@ def test_batch_equals_loop(states: list[tuple[np.ndarray, np.ndarray, np.ndarray
 def test_regressor_identity(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, m: float) -> None:
     dyn = ExplicitDynamics.from_parameters(AKB86.with_payload(m))
     y = dyn.regressor(q, qd, qdd)
-    assert y.shape == (6, len(NAMES))
+    assert y.shape == (6, len(NAMES) + 12)
     np.testing.assert_allclose(
-        y @ dyn.constants.vector, dyn.inverse_dynamics(q, qd, qdd), atol=1e-10, rtol=0
+        y @ dyn.parameters(), dyn.inverse_dynamics(q, qd, qdd), atol=1e-10, rtol=0
     )
 
 

@@ -11,8 +11,9 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from conftest import angles
-from puma_pin import AKB86, POSES
-from puma_pin.kinematics import (
+from puma_pin import (
+    AKB86,
+    POSES,
     UnreachablePose,
     euler_zyx_to_matrix,
     inverse_kinematics,
@@ -25,7 +26,7 @@ from puma_pin.kinematics import (
     singularities,
     tool_pose,
 )
-from puma_pin.pinocchio_backend import build_model
+from puma_pin.dynamics.pinocchio_backend import build_model
 
 MODEL = build_model()
 

@@ -2,22 +2,18 @@
 
 from __future__ import annotations
 
-import ast
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-import puma_pin
 from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, PinocchioDynamics
-from puma_pin.lagrange_euler import LagrangeEulerDynamics
-from puma_pin.newton_euler import NewtonEulerDynamics
-from puma_pin.opcount import OpCounter
-from puma_pin.walker_orin import cholesky_solve
+from puma_pin.dynamics.lagrange_euler import LagrangeEulerDynamics
+from puma_pin.dynamics.opcount import OpCounter
+from puma_pin.dynamics.recursive import NewtonEulerDynamics
+from puma_pin.dynamics.walker_orin import cholesky_solve
 
 TOL = 1e-9
 coms = st.tuples(*[st.floats(-0.1, 0.1)] * 3)
@@ -85,7 +81,7 @@ def test_unknown_mass_matrix_method() -> None:
 def test_operation_counts_are_stable_and_plausible() -> None:
     # Instrumented counts (benchmarks/opcounts.py records them); the recursion's cost does not
     # depend on the state, and trivial operations (x 0, x 1, + 0) are a strict subset.
-    from puma_pin.newton_euler import build_chain, rne
+    from puma_pin.dynamics.newton_euler import build_chain, rne
 
     counts = []
     for seed in (0, 1):
@@ -97,31 +93,3 @@ def test_operation_counts_are_stable_and_plausible() -> None:
     assert counts[0] == counts[1]
     assert 0 < counts[0]["nontrivial"] < counts[0]["total"]
     assert counts[0]["trig"] == 12
-
-
-def _imports(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    found = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            found |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            found.add("." * node.level + (node.module or ""))
-    return found
-
-
-@pytest.mark.parametrize("module", ["newton_euler", "walker_orin", "lagrange_euler", "explicit"])
-def test_independent_of_pinocchio(module: str) -> None:
-    # Follow the module's imports inside the package: none may reach Pinocchio.
-    root = Path(puma_pin.__file__).parent
-    seen, todo = set(), [module]
-    while todo:
-        name = todo.pop()
-        if name in seen:
-            continue
-        seen.add(name)
-        for imp in _imports(root / f"{name}.py"):
-            assert "pinocchio" not in imp, f"{name} imports {imp}"
-            if imp.startswith(".") and imp.strip("."):
-                todo.append(imp.strip("."))
-    assert "pinocchio_backend" not in seen

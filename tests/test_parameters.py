@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from puma_pin import AKB86, FULL_LOAD, HALF_LOAD, Link
-from puma_pin.parameters import parallel_axis
+from puma_pin.model.parameters import parallel_axis
 
 
 def test_akb86_anchor_values() -> None:

@@ -9,7 +9,7 @@ from hypothesis import given
 
 from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, PinocchioDynamics
-from puma_pin.pinocchio_backend import example_robot_urdf
+from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
 
 DYN = PinocchioDynamics()
 
@@ -35,9 +35,7 @@ def test_regressor_with_payload_armature_friction(
     dyn = PinocchioDynamics(AKB86.with_payload(m, com=(0.01, -0.02, 0.1)).with_thesis_friction())
     y = dyn.regressor(q, qd, qdd)
     assert y.shape == (6, 78)
-    np.testing.assert_allclose(
-        y @ dyn.parameter_vector(), dyn.inverse_dynamics(q, qd, qdd), atol=1e-9
-    )
+    np.testing.assert_allclose(y @ dyn.parameters(), dyn.inverse_dynamics(q, qd, qdd), atol=1e-9)
 
 
 @given(q=angles, qd=velocities, qdd=accelerations, w=velocities)
@@ -59,7 +57,7 @@ def test_two_instances_do_not_share_data() -> None:
     ga = a.gravity(q)
     b.gravity(-q)
     np.testing.assert_array_equal(a.gravity(q), ga)
-    assert a._data is not b._data
+    assert a.unchecked.data is not b.unchecked.data
 
 
 def test_other_urdf_ur5() -> None:
@@ -71,8 +69,6 @@ def test_other_urdf_ur5() -> None:
         assert np.linalg.eigvalsh(m)[0] > 0.0
         tau = ur5.inverse_dynamics(q, qd, qdd)
         np.testing.assert_allclose(ur5.forward_dynamics(q, qd, tau), qdd, atol=1e-9)
-        np.testing.assert_allclose(
-            ur5.regressor(q, qd, qdd) @ ur5.parameter_vector(), tau, atol=1e-9
-        )
+        np.testing.assert_allclose(ur5.regressor(q, qd, qdd) @ ur5.parameters(), tau, atol=1e-9)
     with pytest.raises(ValueError, match="armature"):
         PinocchioDynamics.from_urdf(example_robot_urdf(), armature=np.zeros(5))

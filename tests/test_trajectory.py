@@ -8,8 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from conftest import vec
-from puma_pin.kinematics import tool_pose
-from puma_pin.trajectory import LSPB, Path, Quintic, ViaPath, sample, straight_line, thesis_path
+from puma_pin import LSPB, Quintic, ViaPath, sample, straight_line, thesis_path, tool_pose
+from puma_pin.trajectory.paths import Path
 
 durations = st.floats(0.1, 5.0)
 

@@ -12,7 +12,7 @@ import pinocchio as pin
 import pytest
 
 from puma_pin import AKB86
-from puma_pin.urdf import DEFAULT_URDF, urdf_string, write_urdf
+from puma_pin.model.urdf import DEFAULT_URDF, urdf_string, write_urdf
 
 
 def test_committed_urdf_is_generated() -> None:
@@ -33,7 +33,7 @@ def test_joint_angle_offsets_reach_the_urdf() -> None:
     # theta offsets take the generator's general roll-pitch-yaw path.
     from dataclasses import replace
 
-    from puma_pin.kinematics import link_transforms
+    from puma_pin.kinematics.forward import link_transforms
 
     offsets = (0.3, -1.2, 0.7, 2.9, -0.4, 1.6)
     params = AKB86.with_links(

@@ -8,20 +8,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from puma_pin import AKB86, backends, cli
-from puma_pin.explicit import ExplicitConstants, ExplicitDynamics
-from puma_pin.validate import validate
+from puma_pin import AKB86, cli
+from puma_pin.dynamics import backends
+from puma_pin.dynamics.explicit import ExplicitConstants, ExplicitDynamics
+from puma_pin.dynamics.validate import validate
+from puma_pin.report.text import constants_report
 
 
 def test_validate_passes_and_reports_every_backend() -> None:
     report = validate(samples=5, seed=3)
-    assert report["passed"]
-    assert set(report["backends"]) == set(backends.BACKENDS)
-    for name, entry in report["backends"].items():
-        lo, hi = entry["condition_number"]
+    assert report.passed
+    assert {b.name for b in report.backends} == set(backends.BACKENDS)
+    for entry in report.backends:
+        lo, hi = entry.condition_number
         assert 1.0 <= lo <= hi
-        if name != backends.REFERENCE:
-            assert entry["torque"]["max_abs"] <= report["tolerance"]
+        assert entry.is_reference == (entry.name == backends.REFERENCE)
+        if not entry.is_reference:
+            assert entry.max_abs["torque"] <= report.tolerance
 
 
 def test_validate_catches_a_wrong_backend(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -31,8 +34,10 @@ def test_validate_catches_a_wrong_backend(monkeypatch: pytest.MonkeyPatch) -> No
 
     monkeypatch.setitem(backends.BACKENDS, "wrong", wrong)
     report = validate(samples=3, backends=["wrong"])
-    assert not report["passed"]
-    assert report["backends"]["wrong"]["mass_matrix"]["max_abs"] > 1e-6
+    assert not report.passed
+    wrong_entry = report.backends[1]
+    assert wrong_entry.name == "wrong" and wrong_entry.max_abs["mass_matrix"] > 1e-6
+    assert ("wrong", "mass_matrix", wrong_entry.max_abs["mass_matrix"]) in report.failures()
     with pytest.raises(ValueError, match="backends must be"):
         validate(samples=1, backends=["nope"])
     with pytest.raises(ValueError, match="samples"):
@@ -63,7 +68,7 @@ def test_cli_describe_shows_gravity_and_wrist(capsys: pytest.CaptureFixture[str]
 def test_cli_urdf_roundtrip(tmp_path: Path) -> None:
     out = tmp_path / "p.urdf"
     assert cli.main(["urdf", "--out", str(out)]) == 0
-    from puma_pin.urdf import urdf_string
+    from puma_pin.model.urdf import urdf_string
 
     assert out.read_text() == urdf_string(AKB86)
     assert np.isfinite(float(AKB86.gravity))
@@ -71,4 +76,4 @@ def test_cli_urdf_roundtrip(tmp_path: Path) -> None:
 
 def test_constants_doc_is_current() -> None:
     doc = Path(__file__).resolve().parents[1] / "docs" / "explicit_constants.md"
-    assert doc.read_text(encoding="utf-8") == cli.constants_report(), "run `puma-pin constants`"
+    assert doc.read_text(encoding="utf-8") == constants_report(), "run `puma-pin constants`"

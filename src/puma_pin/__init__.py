@@ -1,20 +1,122 @@
 """puma_pin: dynamics, simulation and control of the PUMA 560 arm, backed by Pinocchio.
 
 Joints are indexed 0..5 in code (1..6 in the thesis and in AKB86). SI units, radians.
+
+Every public name is importable from here; each is loaded from its subpackage on first use, so
+``from puma_pin import ExplicitDynamics`` does not load Pinocchio. The layers, bottom up (imports
+only go down): ``model`` < ``kinematics`` < ``dynamics``, ``trajectory`` < ``control`` < ``sim``
+< ``study`` < ``report`` < ``cli``.
 """
 
-from .dynamics import Dynamics
-from .parameters import AKB86, FULL_LOAD, HALF_LOAD, POSES, ArmParameters, Link
-from .pinocchio_backend import PinocchioDynamics
+from __future__ import annotations
 
-__all__ = [
-    "AKB86",
-    "FULL_LOAD",
-    "HALF_LOAD",
-    "POSES",
-    "ArmParameters",
-    "Dynamics",
-    "Link",
-    "PinocchioDynamics",
-]
-__version__ = "0.1.0"
+import importlib
+from importlib import metadata
+from typing import TYPE_CHECKING, Any
+
+try:
+    __version__ = metadata.version("puma_pin")
+except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0+unknown"
+
+_PUBLIC: dict[str, str] = {
+    # model
+    "AKB86": "model.parameters",
+    "FULL_LOAD": "model.parameters",
+    "HALF_LOAD": "model.parameters",
+    "POSES": "model.parameters",
+    "ArmParameters": "model.parameters",
+    "Link": "model.parameters",
+    "urdf_string": "model.urdf",
+    "write_urdf": "model.urdf",
+    # kinematics
+    "link_transforms": "kinematics.forward",
+    "tool_pose": "kinematics.forward",
+    "potential_energy": "kinematics.forward",
+    "IKSolutions": "kinematics.inverse",
+    "UnreachablePose": "kinematics.inverse",
+    "inverse_kinematics": "kinematics.inverse",
+    "inverse_kinematics_euler": "kinematics.inverse",
+    "jacobian": "kinematics.jacobian",
+    "manipulability": "kinematics.jacobian",
+    "singularities": "kinematics.jacobian",
+    "Singularities": "kinematics.jacobian",
+    "pose": "kinematics.rotations",
+    "euler_zyx_to_matrix": "kinematics.rotations",
+    "matrix_to_euler_zyx": "kinematics.rotations",
+    # dynamics
+    "Dynamics": "dynamics.interface",
+    "LinearInParameters": "dynamics.interface",
+    "DynamicsError": "dynamics.interface",
+    "NonFiniteResult": "dynamics.interface",
+    "SingularMassMatrix": "dynamics.interface",
+    "coupling_coefficients": "dynamics.interface",
+    "kinetic_energy": "dynamics.interface",
+    "PinocchioDynamics": "dynamics.pinocchio_backend",
+    "ExplicitConstants": "dynamics.explicit",
+    "ExplicitDynamics": "dynamics.explicit",
+    "NewtonEulerDynamics": "dynamics.recursive",
+    "LagrangeEulerDynamics": "dynamics.lagrange_euler",
+    "BACKENDS": "dynamics.backends",
+    "make_backend": "dynamics.backends",
+    "validate": "dynamics.validate",
+    # trajectory
+    "Quintic": "trajectory.paths",
+    "LSPB": "trajectory.paths",
+    "ViaPath": "trajectory.paths",
+    "sample": "trajectory.paths",
+    "thesis_path": "trajectory.paths",
+    "straight_line": "trajectory.cartesian",
+    "StraightLine": "trajectory.cartesian",
+}
+"""Public name -> the module (below ``puma_pin``) that defines it."""
+
+_ALIASES = {"make_backend": "make"}
+
+__all__ = ["__version__", *sorted(_PUBLIC)]
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        module = _PUBLIC[name]
+    except KeyError:
+        raise AttributeError(f"module 'puma_pin' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f".{module}", __name__), _ALIASES.get(name, name))
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_PUBLIC})
+
+
+if TYPE_CHECKING:  # static checkers see the names eagerly
+    from .dynamics.backends import BACKENDS
+    from .dynamics.backends import make as make_backend
+    from .dynamics.explicit import ExplicitConstants, ExplicitDynamics
+    from .dynamics.interface import (
+        Dynamics,
+        DynamicsError,
+        LinearInParameters,
+        NonFiniteResult,
+        SingularMassMatrix,
+        coupling_coefficients,
+        kinetic_energy,
+    )
+    from .dynamics.lagrange_euler import LagrangeEulerDynamics
+    from .dynamics.pinocchio_backend import PinocchioDynamics
+    from .dynamics.recursive import NewtonEulerDynamics
+    from .dynamics.validate import validate
+    from .kinematics.forward import link_transforms, potential_energy, tool_pose
+    from .kinematics.inverse import (
+        IKSolutions,
+        UnreachablePose,
+        inverse_kinematics,
+        inverse_kinematics_euler,
+    )
+    from .kinematics.jacobian import Singularities, jacobian, manipulability, singularities
+    from .kinematics.rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, pose
+    from .model.parameters import AKB86, FULL_LOAD, HALF_LOAD, POSES, ArmParameters, Link
+    from .model.urdf import urdf_string, write_urdf
+    from .trajectory.cartesian import StraightLine, straight_line
+    from .trajectory.paths import LSPB, Quintic, ViaPath, sample, thesis_path

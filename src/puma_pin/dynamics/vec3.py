@@ -1,10 +1,10 @@
 """Tiny 3-D primitives on tuples, generic in the scalar type.
 
-The hand-written recursions (:mod:`~puma_pin.newton_euler`, :mod:`~puma_pin.walker_orin`) are
-written with these so that one code path runs on floats for results and on
-:class:`~puma_pin.opcount.CountingFloat` for operation counts. A vector is a 3-tuple, a matrix a
-3-tuple of row 3-tuples; nothing here knows about frames, each caller says which frame a vector
-is in.
+The hand-written recursions (:mod:`~puma_pin.dynamics.newton_euler`,
+:mod:`~puma_pin.dynamics.walker_orin`) are written with these so that one code path runs on floats
+for results and on :class:`~puma_pin.dynamics.opcount.CountingFloat` for operation counts. A vector
+is a 3-tuple, a matrix a 3-tuple of row 3-tuples; nothing here knows about frames, each caller says
+which frame a vector is in.
 """
 
 from __future__ import annotations

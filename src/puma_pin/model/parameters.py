@@ -1,8 +1,8 @@
 """Kinematic and inertial parameters of the PUMA 560: the one source of truth.
 
 Every number the library uses for the arm lives here, in frozen dataclasses. The URDF
-(:mod:`puma_pin.urdf`), the Pinocchio model, the explicit model's constants and the hand-written
-recursions are all built from an :class:`ArmParameters` object; nothing else holds a copy.
+(:mod:`puma_pin.model.urdf`), the Pinocchio model, the explicit model's constants and the hand-
+written recursions are all built from an :class:`ArmParameters` object; nothing else holds a copy.
 
 Joints are indexed 0..5 in code; the thesis and AKB86 number them 1..6 (``links[0]`` is AKB86's
 link 1).

@@ -20,8 +20,9 @@ with ``R = ^iR_{i+1}`` and ``p_{i+1} = ^iP_{i+1}``. Gravity enters as a base acc
 ``vd_0 = -g`` (pointing up), and an external load as the force ``f_7`` and moment ``n_7`` of the
 imaginary link 7 (the force the hand exerts on the environment, at frame 6's origin).
 
-The recursion is written with :mod:`~puma_pin.vec3` on any scalar type, so the same code yields
-floats or operation counts (:mod:`~puma_pin.opcount`). This module does not use Pinocchio.
+The recursion is written with :mod:`~puma_pin.dynamics.vec3` on any scalar type, so the same code
+yields floats or operation counts (:mod:`~puma_pin.dynamics.opcount`). This module does not use
+Pinocchio.
 """
 
 from __future__ import annotations
@@ -31,14 +32,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-from numpy.typing import ArrayLike
-
-from .dynamics import FloatArray, check_vector, friction_torque
-from .parameters import AKB86, ArmParameters
+from ..model.dh import dh_origin, dh_rotation
+from ..model.parameters import AKB86, ArmParameters  # noqa: F401 (doctest)
 from .vec3 import Mat, Vec, add, cross, matvec, matvec_t, scale
 
-__all__ = ["ChainLink", "NewtonEulerDynamics", "build_chain", "link_rotation", "rne"]
+__all__ = ["ChainLink", "build_chain", "link_rotation", "rne"]
 
 SinCos = Callable[[Any], tuple[Any, Any]]
 ZERO: Vec = (0.0, 0.0, 0.0)
@@ -95,7 +93,7 @@ def build_chain(params: ArmParameters) -> tuple[ChainLink, ...]:
             ChainLink(
                 ca=ca,
                 sa=sa,
-                p=(link.a, -sa * link.d + 0.0, ca * link.d + 0.0),
+                p=dh_origin(ca, sa, link.a, link.d),
                 theta=link.theta,
                 m=link.mass,
                 pc=link.com,
@@ -107,11 +105,7 @@ def build_chain(params: ArmParameters) -> tuple[ChainLink, ...]:
 
 def link_rotation(link: ChainLink, s: Any, c: Any) -> Mat:
     """``^{i-1}R_i = Rx(alpha_{i-1}) Rz(theta_i)`` from ``s, c = sin, cos theta_i``."""
-    return (
-        (c, -s, 0.0),
-        (s * link.ca, c * link.ca, -link.sa),
-        (s * link.sa, c * link.sa, link.ca),
-    )
+    return dh_rotation(link.ca, link.sa, c, s)
 
 
 def rne(
@@ -170,95 +164,3 @@ def rne(
         nm = add(add(add(moments[i], rn), cross(link.pc, forces[i])), cross(p_next, rf))
         tau[i] = nm[2]
     return tau
-
-
-class NewtonEulerDynamics:
-    """Dynamics by Newton-Euler (IDPUMA) and Walker & Orin (DYPUMA), without Pinocchio.
-
-    Parameters
-    ----------
-    params : ArmParameters
-    mass_matrix : {"walker_orin_1", "walker_orin_3"}
-        Walker & Orin 1982 method 1 (one Newton-Euler pass per column, thesis eq. 4.14) or
-        method 3 (composite rigid bodies).
-
-    >>> dyn = NewtonEulerDynamics(AKB86)
-    >>> np.round(dyn.gravity(np.zeros(6)), 4).tolist()
-    [0.0, -36.9858, 0.2489, 0.0, 0.0, 0.0]
-    """
-
-    name = "newton_euler"  # "newton_euler_wo3" with method 3
-
-    def __init__(self, params: ArmParameters = AKB86, mass_matrix: str = "walker_orin_1") -> None:
-        from . import walker_orin
-
-        methods = {
-            "walker_orin_1": walker_orin.mass_matrix_1,
-            "walker_orin_3": walker_orin.mass_matrix_3,
-        }
-        if mass_matrix not in methods:
-            raise ValueError(f"mass_matrix must be one of {sorted(methods)}, got {mass_matrix!r}")
-        self.params = params
-        self.n = params.n
-        self.chain = build_chain(params)
-        self.method = mass_matrix
-        self._mass = methods[mass_matrix]
-        self._cholesky_solve = walker_orin.cholesky_solve
-        self._up: Vec = (0.0, 0.0, params.gravity)
-        self._im = params.motor_inertias
-        self._zero = [0.0] * self.n
-        if mass_matrix == "walker_orin_3":
-            self.name = "newton_euler_wo3"
-
-    def _friction(self, qd: FloatArray) -> FloatArray:
-        return friction_torque(self.params.viscous, self.params.coulomb, qd)
-
-    def inverse_dynamics(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: ArrayLike | None = None
-    ) -> FloatArray:
-        """tau : (n,) N m; ``f_ext`` (6,) as in :meth:`PinocchioDynamics.inverse_dynamics`.
-
-        ``f_ext = [force; moment]`` applied *to* link n by the environment, in frame n about its
-        origin, so Craig's ``f_{n+1}, n_{n+1}`` (what the hand applies to the environment) is
-        ``-f_ext``.
-        """
-        q = check_vector("q", q, self.n)
-        qd = check_vector("qd", qd, self.n)
-        qdd = check_vector("qdd", qdd, self.n)
-        f_tip, n_tip = ZERO, ZERO
-        if f_ext is not None:
-            w = -check_vector("f_ext", f_ext, 6)
-            f_tip, n_tip = (w[0], w[1], w[2]), (w[3], w[4], w[5])
-        tau = rne(self.chain, q.tolist(), qd.tolist(), qdd.tolist(), self._up, f_tip, n_tip)
-        out: FloatArray = np.array(tau) + self._im * qdd + self._friction(qd)
-        return out
-
-    def mass_matrix(self, q: ArrayLike) -> FloatArray:
-        """M : (n, n) kg m^2 by the chosen Walker & Orin method, motor inertias on the diagonal.
-
-        Method 1's columns are symmetric only to round-off; the upper triangle is mirrored.
-        """
-        q = check_vector("q", q, self.n)
-        m = np.array(self._mass(self.chain, q.tolist(), self._im.tolist()))
-        out: FloatArray = np.triu(m) + np.triu(m, 1).T
-        return out
-
-    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """h : (n,) N m, one Newton-Euler pass with ``qdd = 0`` (Walker & Orin's ``b``)."""
-        q = check_vector("q", q, self.n)
-        qd = check_vector("qd", qd, self.n)
-        tau = rne(self.chain, q.tolist(), qd.tolist(), self._zero, self._up)
-        out: FloatArray = np.array(tau) + self._friction(qd)
-        return out
-
-    def gravity(self, q: ArrayLike) -> FloatArray:
-        """g : (n,) N m, one pass with ``qd = qdd = 0``."""
-        q = check_vector("q", q, self.n)
-        return np.array(rne(self.chain, q.tolist(), self._zero, self._zero, self._up))
-
-    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """qdd : (n,) rad/s^2 = M^{-1} (tau - b), thesis eq. 4.14 (DYPUMA), by Cholesky."""
-        tau = check_vector("tau", tau, self.n)
-        b = self.bias_torques(q, qd)
-        m = self.mass_matrix(q)
-        return np.array(self._cholesky_solve(m.tolist(), (tau - b).tolist()))

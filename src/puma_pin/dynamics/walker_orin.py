@@ -10,7 +10,7 @@
 
 Then ``qdd = M^{-1} (tau - b)`` with ``b`` the torque of one Newton-Euler pass at ``qdd = 0``,
 solved by Cholesky (:func:`cholesky_solve`, written out so that its operations count too).
-Generic in the scalar type like :mod:`~puma_pin.newton_euler`; does not use Pinocchio.
+Generic in the scalar type like :mod:`~puma_pin.dynamics.newton_euler`; does not use Pinocchio.
 
 References
 ----------

@@ -24,11 +24,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .dynamics import FloatArray, check_vector, forward_dynamics_by_solve, friction_torque
-from .kinematics import link_transform, rigid_inverse
-from .parameters import AKB86, ArmParameters
+from .._checks import FloatArray, check_vector
+from ..kinematics.rotations import rigid_inverse
+from ..model.dh import link_transform
+from ..model.parameters import AKB86, ArmParameters
+from .interface import CheckedDynamics, KernelBase
 
-__all__ = ["LagrangeEulerDynamics", "pseudo_inertia"]
+__all__ = ["LagrangeEulerDynamics", "LagrangeEulerKernel", "pseudo_inertia"]
 
 _Q = np.zeros((4, 4))
 _Q[0, 1], _Q[1, 0] = -1.0, 1.0
@@ -51,19 +53,13 @@ def pseudo_inertia(mass: float, com: FloatArray, inertia_com: FloatArray) -> Flo
     return j
 
 
-class LagrangeEulerDynamics:
-    """The Lagrange-Euler model as a dynamics backend: O(n^4), a reference, not for speed.
+class LagrangeEulerKernel(KernelBase):
+    """Unchecked Lagrange-Euler on a parameter set (the :class:`Kernel` contract)."""
 
-    >>> dyn = LagrangeEulerDynamics(AKB86)
-    >>> np.round(dyn.gravity(np.zeros(6)), 4).tolist()
-    [0.0, -36.9858, 0.2489, 0.0, 0.0, 0.0]
-    """
-
-    name = "lagrange_euler"
-
-    def __init__(self, params: ArmParameters = AKB86) -> None:
+    def __init__(self, params: ArmParameters) -> None:
         self.params = params
         self.n = params.n
+        self._set_friction(params.viscous, params.coulomb)
         self._j = np.array(
             [pseudo_inertia(k.mass, k.com_array, k.inertia_matrix) for k in params.links]
         )
@@ -112,49 +108,57 @@ class LagrangeEulerDynamics:
         g: FloatArray = -np.einsum("p,a,piab,pb->i", self._mass, self._g, u, self._com)
         return g
 
-    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
         """D + diag(Im) : (n, n) kg m^2 (eq. 4.9a, 4.11)."""
-        q = check_vector("q", q, self.n)
         return self._mass_matrix(self._derivatives(q, second=False)[0])
 
-    def gravity(self, q: ArrayLike) -> FloatArray:
+    def gravity(self, q: FloatArray) -> FloatArray:
         """G : (n,) N m (eq. 4.9c)."""
-        q = check_vector("q", q, self.n)
         return self._gravity(self._derivatives(q, second=False)[0])
-
-    def velocity_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """h : (n,) N m, Coriolis and centrifugal torques ``sum_km h_ikm qd_k qd_m`` (eq. 4.9b)."""
-        q = check_vector("q", q, self.n)
-        qd = check_vector("qd", qd, self.n)
-        u, u2 = self._derivatives(q, second=True)
-        assert u2 is not None
-        return self._velocity(u, u2, qd)
 
     def _velocity(self, u: FloatArray, u2: FloatArray, qd: FloatArray) -> FloatArray:
         h_ikm = np.einsum("pkmab,pbc,piac->ikm", u2, self._j, u)
         h: FloatArray = np.einsum("ikm,k,m->i", h_ikm, qd, qd)
         return h
 
-    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+    def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
         """tau : (n,) N m = (D + Im) qdd + h + G + tau_f (eq. 4.1)."""
-        q = check_vector("q", q, self.n)
-        qd = check_vector("qd", qd, self.n)
-        qdd = check_vector("qdd", qdd, self.n)
         u, u2 = self._derivatives(q, second=True)
         assert u2 is not None
         tau: FloatArray = (
             self._mass_matrix(u) @ qdd
             + self._velocity(u, u2, qd)
             + self._gravity(u)
-            + friction_torque(self.params.viscous, self.params.coulomb, qd)
+            + self.friction(qd)
         )
         return tau
 
-    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """h + G + tau_f : (n,) N m."""
-        return self.inverse_dynamics(q, qd, np.zeros(self.n))
 
-    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """qdd = D^{-1} (tau - h - G - tau_f), eq. 4.10, by Cholesky."""
-        tau = check_vector("tau", tau, self.n)
-        return forward_dynamics_by_solve(self.mass_matrix(q), self.bias_torques(q, qd), tau)
+class LagrangeEulerDynamics(CheckedDynamics):
+    """The Lagrange-Euler model as a dynamics backend: O(n^4), a reference, not for speed.
+
+    ``bias_torques`` and ``forward_dynamics`` come from the interface's defaults (inverse
+    dynamics at ``qdd = 0``; a Cholesky solve with ``D + diag(Im)``, eq. 4.10).
+
+    >>> dyn = LagrangeEulerDynamics(AKB86)
+    >>> np.round(dyn.gravity(np.zeros(6)), 4).tolist()
+    [0.0, -36.9858, 0.2489, 0.0, 0.0, 0.0]
+    """
+
+    name = "lagrange_euler"
+    unchecked: LagrangeEulerKernel
+
+    def __init__(self, params: ArmParameters = AKB86) -> None:
+        if not isinstance(params, ArmParameters):
+            raise TypeError(f"params must be an ArmParameters, got {type(params).__name__}")
+        self.params = params
+        self.n = params.n
+        self.unchecked = LagrangeEulerKernel(params)
+
+    def velocity_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """h : (n,) N m, Coriolis and centrifugal torques ``sum_km h_ikm qd_k qd_m`` (eq. 4.9b)."""
+        k = self.unchecked
+        q, qd = check_vector("q", q, self.n), check_vector("qd", qd, self.n)
+        u, u2 = k._derivatives(q, second=True)
+        assert u2 is not None
+        return k._velocity(u, u2, qd)

@@ -38,23 +38,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .dynamics import (
-    FloatArray,
-    check_batch,
-    check_vector,
-    forward_dynamics_by_solve,
-    friction_torque,
-)
-from .kinematics import check_puma_geometry
-from .parameters import AKB86, ArmParameters
+from .._checks import FloatArray, check_batch, check_vector
+from ..model.dh import check_puma_geometry
+from ..model.parameters import AKB86, ArmParameters
+from .interface import CheckedDynamics, KernelBase, friction_names, friction_torque, solve_spd
 
 __all__ = [
     "INERTIAL",
     "NAMES",
     "PAIRS",
+    "PARAMETER_NAMES",
     "QUOTED_AKB86",
     "ExplicitConstants",
     "ExplicitDynamics",
+    "ExplicitKernel",
     "velocity_products",
 ]
 
@@ -123,7 +120,9 @@ class ExplicitConstants:
         try:
             return self.values[NAMES.index(name)]
         except ValueError:
-            hint = " (the model has no I19: see puma_pin.explicit)" if name == "I19" else ""
+            hint = (
+                " (the model has no I19: see puma_pin.dynamics.explicit)" if name == "I19" else ""
+            )
             raise KeyError(f"no constant named {name!r}{hint}") from None
 
     @property
@@ -710,71 +709,38 @@ def _cho_solve_many(m: FloatArray, rhs: FloatArray) -> FloatArray:
     return x
 
 
-class ExplicitDynamics:
-    """The explicit model as a dynamics backend (thesis MAPUMA, COPUMA, CEPUMA, GRPUMA).
+class ExplicitKernel(KernelBase):
+    """The explicit model, unchecked, for one arm or for N arms (one per batch row).
 
-    Parameters
-    ----------
-    constants : ExplicitConstants
-        The model's 33 constants (e.g. ``ExplicitConstants.from_parameters(AKB86).scaled(0.1)``
-        for the thesis's biased controller model).
-    viscous, coulomb : (6,) float, optional
-        Joint friction added on the torque side (thesis eq. 4.26); default none.
-
-    >>> dyn = ExplicitDynamics.from_parameters(AKB86)
-    >>> q = np.zeros(6)
-    >>> np.round(dyn.gravity(q), 4).tolist()
-    [0.0, -36.9858, 0.2489, 0.0, 0.0, 0.0]
+    ``k`` holds the 33 constants as floats (one arm) or as (N,) arrays (N arms: the batch
+    methods then take exactly N rows and evaluate row i with arm i's constants); ``viscous`` and
+    ``coulomb`` are (6,) or (N, 6).
     """
 
-    name = "explicit"
     n = 6
 
     def __init__(
-        self,
-        constants: ExplicitConstants,
-        viscous: ArrayLike | None = None,
-        coulomb: ArrayLike | None = None,
+        self, k: tuple[Any, ...], viscous: FloatArray, coulomb: FloatArray, arms: int | None
     ) -> None:
-        if not isinstance(constants, ExplicitConstants):
-            raise ValueError(f"constants must be ExplicitConstants, got {type(constants).__name__}")
-        self.constants = constants
-        self._k = constants.values
-        self.viscous = np.zeros(6) if viscous is None else check_vector("viscous", viscous, 6)
-        self.coulomb = np.zeros(6) if coulomb is None else check_vector("coulomb", coulomb, 6)
+        self._k = k
+        self.arms = arms
+        self._set_friction(viscous, coulomb)
 
-    @classmethod
-    def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitDynamics:
-        """Constants computed from ``params``, friction taken from it too."""
-        return cls(ExplicitConstants.from_parameters(params), params.viscous, params.coulomb)
-
-    # -- the model's matrices ----------------------------------------------------------------
-    def matrices(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """``A`` (6, 6), ``B`` (6, 15), ``C`` (6, 6), ``g`` (6,) at ``q`` (eq. 4.25)."""
-        q = check_vector("q", q, 6)
-        return _matrices(_trig_one(q), self._k, ())
-
-    def matrices_batch(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """The same for ``q`` (N, 6): A (N, 6, 6), B (N, 6, 15), C (N, 6, 6), g (N, 6)."""
-        q = check_batch("q", q, 6)
-        return _matrices(_trig_many(q), self._k, (q.shape[0],))
-
-    # -- the interface -----------------------------------------------------------------------
-    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
-        """tau : (6,) N m = A qdd + B [qd qd] + C [qd^2] + g + tau_f.
-
-        The unique entries are contracted with the motion directly, in the same order of
-        operations as :meth:`inverse_dynamics_batch`, so a batch row equals this bit for bit.
-        """
-        q = check_vector("q", q, 6)
-        qd = check_vector("qd", qd, 6)
-        qdd = check_vector("qdd", qdd, 6)
-        return self._inverse_dynamics(_trig_one(q), qd, qdd, ())
+    def _single(self) -> None:
+        if self.arms is not None:
+            raise ValueError(
+                f"this explicit model holds {self.arms} arms (per-arm constants): "
+                "use the *_batch methods with one row per arm"
+            )
 
     def _inverse_dynamics(
         self, t: tuple[Any, ...], qd: FloatArray, qdd: FloatArray, shape: tuple[int, ...]
     ) -> FloatArray:
-        """Shared by the single (``shape == ()``) and the batch (``shape == (N,)``) paths."""
+        """Shared by the single (``shape == ()``) and the batch (``shape == (N,)``) paths.
+
+        The unique entries of A, B, C and g are contracted with the motion as they come, in the
+        same order of operations on both paths, so a batch row equals the single call bit for bit.
+        """
         motion: Any
         if shape:
             motion = np.empty((28, *shape))
@@ -793,73 +759,54 @@ class ExplicitDynamics:
         out: FloatArray = np.asarray(tau, dtype=np.float64).T
         return out
 
-    def mass_matrix(self, q: ArrayLike) -> FloatArray:
-        """A : (6, 6) kg m^2, motor inertias on the diagonal (MAPUMA)."""
-        q = check_vector("q", q, 6)
+    def _batch(self, q: FloatArray) -> tuple[tuple[FloatArray, ...], tuple[int, ...]]:
+        if self.arms is not None and q.shape[0] != self.arms:
+            raise ValueError(f"q must have {self.arms} rows, one per arm, got {q.shape[0]}")
+        return _trig_many(q), (q.shape[0],)
+
+    # -- one state -----------------------------------------------------------------------------
+    def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        self._single()
+        return self._inverse_dynamics(_trig_one(q), qd, qdd, ())
+
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
+        self._single()
         return _fill((), _mass_entries(_trig_one(q), self._k), A_MAP)["A"]
 
-    def gravity(self, q: ArrayLike) -> FloatArray:
-        """g : (6,) N m (GRPUMA)."""
-        q = check_vector("q", q, 6)
+    def gravity(self, q: FloatArray) -> FloatArray:
+        self._single()
         return _fill((), _gravity_entries(_trig_one(q), self._k), G_MAP)["g"][:, 0]
 
-    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """h : (6,) N m = B [qd qd] + C [qd^2] + g + tau_f."""
+    def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray:
         return self.inverse_dynamics(q, qd, np.zeros(6))
 
-    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """qdd : (6,) rad/s^2 by a Cholesky solve of ``A qdd = tau - h``."""
-        tau = check_vector("tau", tau, 6)
-        qd = check_vector("qd", qd, 6)
-        a, b, c, g = self.matrices(q)
+    def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        self._single()
+        a, b, c, g = _matrices(_trig_one(q), self._k, ())
         h = b @ velocity_products(qd) + c @ (qd * qd) + g
-        h += friction_torque(self.viscous, self.coulomb, qd)
-        return forward_dynamics_by_solve(a, h, tau)
+        if self.has_friction:
+            h += friction_torque(self.viscous, self.coulomb, qd)
+        return solve_spd(a, tau - h)
 
-    # -- regressor ----------------------------------------------------------------------------
-    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
-        """Y : (6, 33) with ``Y @ constants.vector + tau_f == inverse_dynamics(q, qd, qdd)``.
+    # -- batches ---------------------------------------------------------------------------------
+    def inverse_dynamics_batch(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        t, shape = self._batch(q)
+        return self._inverse_dynamics(t, qd, qdd, shape)
 
-        Column ``j`` is the torque the model gives with constant ``NAMES[j]`` set to 1 and all
-        others to 0: the same formulas, evaluated on unit vectors of constants. Friction is not
-        a constant of the model and is not in Y.
-        """
-        q = check_vector("q", q, 6)
-        qd = check_vector("qd", qd, 6)
-        qdd = check_vector("qdd", qdd, 6)
-        basis = tuple(np.eye(len(NAMES)))
-        a, b, c, g = _matrices(_trig_one(q), basis, (len(NAMES),))
-        y: FloatArray = (a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g).T
-        return y
+    def mass_matrix_batch(self, q: FloatArray) -> FloatArray:
+        t, shape = self._batch(q)
+        return _fill(shape, _mass_entries(t, self._k), A_MAP)["A"]
 
-    # -- batches ------------------------------------------------------------------------------
-    def inverse_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
-        """tau : (N, 6) for (N, 6) ``q, qd, qdd``; row n equals ``inverse_dynamics`` of row n.
+    def gravity_batch(self, q: FloatArray) -> FloatArray:
+        t, shape = self._batch(q)
+        return _fill(shape, _gravity_entries(t, self._k), G_MAP)["g"][..., 0]
 
-        The unique entries of A, B, C and g are contracted with the motion as they come,
-        without forming the matrices.
-        """
-        q = check_batch("q", q, 6)
-        qd = check_batch("qd", qd, 6, q.shape[0])
-        qdd = check_batch("qdd", qdd, 6, q.shape[0])
-        return self._inverse_dynamics(_trig_many(q), qd, qdd, (q.shape[0],))
+    def bias_torques_batch(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        return self.inverse_dynamics_batch(q, qd, np.zeros_like(qd))
 
-    def mass_matrix_batch(self, q: ArrayLike) -> FloatArray:
-        """A : (N, 6, 6) for (N, 6) ``q``."""
-        q = check_batch("q", q, 6)
-        return _fill((q.shape[0],), _mass_entries(_trig_many(q), self._k), A_MAP)["A"]
-
-    def gravity_batch(self, q: ArrayLike) -> FloatArray:
-        """g : (N, 6) for (N, 6) ``q``."""
-        q = check_batch("q", q, 6)
-        return _fill((q.shape[0],), _gravity_entries(_trig_many(q), self._k), G_MAP)["g"][..., 0]
-
-    def forward_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
-        """qdd : (N, 6) for (N, 6) inputs, by batched Cholesky solves."""
-        q = check_batch("q", q, 6)
-        qd = check_batch("qd", qd, 6, q.shape[0])
-        tau = check_batch("tau", tau, 6, q.shape[0])
-        a, b, c, g = _matrices(_trig_many(q), self._k, (q.shape[0],))
+    def forward_dynamics_batch(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        t, shape = self._batch(q)
+        a, b, c, g = _matrices(t, self._k, shape)
         h = (
             np.einsum("nij,nj->ni", b, velocity_products(qd))
             + np.einsum("nij,nj->ni", c, qd * qd)
@@ -867,3 +814,119 @@ class ExplicitDynamics:
             + friction_torque(self.viscous, self.coulomb, qd)
         )
         return _cho_solve_many(a, tau - h)
+
+
+PARAMETER_NAMES: tuple[str, ...] = (*NAMES, *friction_names(6))
+"""The explicit backend's parameters: the 33 constants, then ``viscous1..6``, ``coulomb1..6``."""
+
+
+class ExplicitDynamics(CheckedDynamics):
+    """The explicit model as a dynamics backend (thesis MAPUMA, COPUMA, CEPUMA, GRPUMA).
+
+    Parameters
+    ----------
+    constants : ExplicitConstants, or (33,) / (N, 33) float
+        The model's constants (e.g. ``ExplicitConstants.from_parameters(AKB86).scaled(0.1)``
+        for the thesis's biased controller model). An (N, 33) array holds N arms, one per row:
+        the batch methods then take one row per arm, each evaluated with its own constants.
+    viscous, coulomb : (6,) or (N, 6) float, optional
+        Joint friction added on the torque side (thesis eq. 4.26); default none.
+
+    >>> dyn = ExplicitDynamics.from_parameters(AKB86)
+    >>> q = np.zeros(6)
+    >>> np.round(dyn.gravity(q), 4).tolist()
+    [0.0, -36.9858, 0.2489, 0.0, 0.0, 0.0]
+    """
+
+    name = "explicit"
+    n = 6
+    parameter_names = PARAMETER_NAMES
+    unchecked: ExplicitKernel
+
+    def __init__(
+        self,
+        constants: ExplicitConstants | ArrayLike,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+    ) -> None:
+        if isinstance(constants, ExplicitConstants):
+            table = constants.vector[None, :]
+            arms = None
+        else:
+            table = np.asarray(constants, dtype=np.float64)
+            if table.ndim == 1:
+                table = check_vector("constants", table, len(NAMES))[None, :]
+                arms = None
+            elif table.ndim == 2 and table.shape[1] == len(NAMES) and len(table) > 0:
+                arms = table.shape[0]
+            else:
+                raise ValueError(
+                    f"constants must be ExplicitConstants or an array of shape (33,) or "
+                    f"(N, 33), got {table.shape}"
+                )
+            if not np.all(np.isfinite(table)):
+                raise ValueError("constants must be finite")
+        self.arms = arms
+        self.constants = ExplicitConstants(tuple(table[0].tolist())) if arms is None else None
+        self.constants_table = table
+        k = tuple(table[0].tolist()) if arms is None else tuple(np.ascontiguousarray(table.T))
+        self.unchecked = ExplicitKernel(
+            k, self._friction_arg("viscous", viscous), self._friction_arg("coulomb", coulomb), arms
+        )
+
+    def _friction_arg(self, name: str, x: ArrayLike | None) -> FloatArray:
+        """(6,) friction coefficients, or (N, 6) for a model of N arms; copied."""
+        if x is None:
+            return np.zeros(6)
+        if self.arms is not None and np.ndim(x) == 2:
+            out: FloatArray = check_batch(name, x, 6, self.arms).copy()
+        elif np.ndim(x) != 1 and self.arms is not None:
+            raise ValueError(f"{name} must have shape (6,) or ({self.arms}, 6), got {np.shape(x)}")
+        else:
+            out = check_vector(name, x, 6).copy()
+        return out
+
+    @classmethod
+    def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitDynamics:
+        """Constants computed from ``params``, friction taken from it too."""
+        return cls(ExplicitConstants.from_parameters(params), params.viscous, params.coulomb)
+
+    # -- the model's matrices ----------------------------------------------------------------
+    def matrices(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``A`` (6, 6), ``B`` (6, 15), ``C`` (6, 6), ``g`` (6,) at ``q`` (eq. 4.25)."""
+        q = check_vector("q", q, 6)
+        self.unchecked._single()
+        return _matrices(_trig_one(q), self.unchecked._k, ())
+
+    def matrices_batch(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The same for ``q`` (N, 6): A (N, 6, 6), B (N, 6, 15), C (N, 6, 6), g (N, 6)."""
+        (q,) = self._rows(q=q)
+        t, shape = self.unchecked._batch(q)
+        return _matrices(t, self.unchecked._k, shape)
+
+    # -- linear in the parameters -------------------------------------------------------------
+    def parameters(self) -> FloatArray:
+        """theta : (45,) the 33 constants, then the viscous and Coulomb coefficients."""
+        self.unchecked._single()
+        k = self.unchecked
+        return np.concatenate([self.constants_table[0], k.viscous, k.coulomb])
+
+    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """Y : (6, 45) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``.
+
+        Column ``j < 33`` is the torque the model gives with constant ``NAMES[j]`` set to 1 and
+        all others to 0: the same formulas, evaluated on unit vectors of constants. Then
+        ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb).
+        """
+        q = check_vector("q", q, 6)
+        qd = check_vector("qd", qd, 6)
+        qdd = check_vector("qdd", qdd, 6)
+        basis = tuple(np.eye(len(NAMES)))
+        a, b, c, g = _matrices(_trig_one(q), basis, (len(NAMES),))
+        y: FloatArray = (a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g).T
+        return np.hstack([y, np.diag(qd), np.diag(np.sign(qd))])
+
+    def with_parameters(self, theta: ArrayLike) -> ExplicitDynamics:
+        """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order."""
+        th = check_vector("theta", theta, len(PARAMETER_NAMES))
+        return ExplicitDynamics(th[:33], th[33:39], th[39:])

@@ -1,7 +1,8 @@
 """The registry of dynamics backends: name -> factory taking an :class:`ArmParameters`.
 
 ``puma-pin validate`` and the shared property tests iterate over it, so a backend registered
-here is checked against Pinocchio without further wiring.
+here is checked against Pinocchio without further wiring. Each key is the backend's own
+``name`` (a test holds them equal).
 
 >>> sorted(BACKENDS)
 ['explicit', 'lagrange_euler', 'newton_euler', 'newton_euler_wo3', 'pinocchio']
@@ -14,12 +15,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from functools import partial
 
-from .dynamics import Dynamics
+from ..model.parameters import AKB86, ArmParameters
 from .explicit import ExplicitDynamics
+from .interface import Dynamics
 from .lagrange_euler import LagrangeEulerDynamics
-from .newton_euler import NewtonEulerDynamics
-from .parameters import AKB86, ArmParameters
 from .pinocchio_backend import PinocchioDynamics
+from .recursive import NewtonEulerDynamics
 
 __all__ = ["BACKENDS", "REFERENCE", "make"]
 

@@ -1,11 +1,11 @@
 """Floating-point operation counting by instrumentation.
 
-:class:`CountingFloat` is a ``float`` that tallies every multiplication (and division) and
-addition (and subtraction) it takes part in, in a :class:`OpCounter`. Running a generic-scalar
-algorithm (:mod:`~puma_pin.newton_euler`, :mod:`~puma_pin.walker_orin`) on such numbers counts
-the operations it really executes. Operations with an exact 0 or an exact +-1 (a multiplication
-by 0 or +-1, an addition of 0) are tallied apart as *trivial*: code specialised to the PUMA's
-kinematic structure (twists of 0 and +-90 degrees) would not perform them.
+:class:`CountingFloat` is a ``float`` that tallies every multiplication (and division) and addition
+(and subtraction) it takes part in, in a :class:`OpCounter`. Running a generic-scalar algorithm
+(:mod:`~puma_pin.dynamics.newton_euler`, :mod:`~puma_pin.dynamics.walker_orin`) on such numbers
+counts the operations it really executes. Operations with an exact 0 or an exact +-1 (a
+multiplication by 0 or +-1, an addition of 0) are tallied apart as *trivial*: code specialised to
+the PUMA's kinematic structure (twists of 0 and +-90 degrees) would not perform them.
 
 >>> c = OpCounter()
 >>> x, y = c.wrap(2.0), c.wrap(3.0)

@@ -1,14 +1,15 @@
-"""URDF generation from an :class:`~puma_pin.parameters.ArmParameters` set.
+"""URDF generation from an :class:`~puma_pin.model.parameters.ArmParameters` set.
 
-``models/puma560.urdf`` is this module's output for :data:`~puma_pin.parameters.AKB86`
+``models/puma560.urdf`` is this module's output for :data:`~puma_pin.model.parameters.AKB86`
 (``puma-pin urdf`` rewrites it; a test proves the committed file is current). Each
 joint ``joint{i}`` carries the fixed part of Craig's modified-DH transform,
 ``Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)``, as its origin and turns about its own ``z``
 axis, so Pinocchio's joint frame ``i`` *is* the modified-DH frame ``i`` of AKB86. Inertials are
 written in the link frames: centre of mass and inertia about it.
 
-URDF has no field for reflected motor inertia; :func:`puma_pin.pinocchio_backend.build_model`
-sets ``model.armature`` from the same parameters. Friction is written to ``<dynamics>`` for other
+URDF has no field for reflected motor inertia;
+:func:`puma_pin.dynamics.pinocchio_backend.build_model` sets ``model.armature`` from the same
+parameters. Friction is written to ``<dynamics>`` for other
 tools' sake; Pinocchio ignores it in its dynamics and the library adds it explicitly.
 """
 
@@ -19,13 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import write_text_atomic
-from .kinematics import rot_x, rot_z
+from .._io import write_text_atomic
+from .dh import link_transform
 from .parameters import AKB86, ArmParameters, Link
 
 __all__ = ["DEFAULT_URDF", "urdf_string", "write_urdf"]
 
-DEFAULT_URDF = Path(__file__).resolve().parents[2] / "models" / "puma560.urdf"
+DEFAULT_URDF = Path(__file__).resolve().parents[3] / "models" / "puma560.urdf"
 """Path of the committed URDF in a source checkout."""
 
 # URDF requires effort and velocity limits on a revolute joint; AKB86 gives neither.
@@ -50,12 +51,9 @@ def _rpy(r: np.ndarray) -> tuple[float, float, float]:
 
 def _joint_origin(link: Link) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """xyz and rpy of ``Rx(alpha) Tx(a) Rz(theta) Tz(d)`` (the q-independent part)."""
-    if link.theta == 0.0:
-        rpy = (link.alpha, 0.0, 0.0)
-    else:
-        rpy = _rpy(rot_x(link.alpha) @ rot_z(link.theta))
-    xyz = (link.a, -math.sin(link.alpha) * link.d, math.cos(link.alpha) * link.d)
-    return xyz, rpy
+    t = link_transform(link.alpha, link.a, link.theta, link.d)
+    rpy = (link.alpha, 0.0, 0.0) if link.theta == 0.0 else _rpy(t[:3, :3])
+    return (float(t[0, 3]), float(t[1, 3]), float(t[2, 3])), rpy
 
 
 def urdf_string(params: ArmParameters = AKB86, robot_name: str = "puma560") -> str:

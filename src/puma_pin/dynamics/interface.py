@@ -1,0 +1,399 @@
+"""The dynamics interface every backend implements: the contract, and what follows from it.
+
+Modern names (the thesis swaps them): ``inverse_dynamics(q, qd, qdd) -> tau`` (the thesis's
+"forward dynamics", IDPUMA) and ``forward_dynamics(q, qd, tau) -> qdd`` (its "inverse dynamics",
+DYPUMA). The model of every backend is
+
+    tau = M(q) qdd + c(q, qd) + g(q) + tau_f(qd),
+    tau_f = viscous * qd + coulomb * sign(qd)          (thesis eq. 4.26, FRIC)
+
+with ``M`` the rigid-body mass matrix plus the reflected motor inertias ``diag(Im)`` (Pinocchio's
+armature), ``c`` the Coriolis and centrifugal torque, ``g`` the holding torque against gravity.
+
+The contract (:class:`Dynamics`)
+--------------------------------
+============================== ============ ===================================================
+method                         returns      equals
+============================== ============ ===================================================
+``inverse_dynamics(q,qd,qdd)`` (n,) N m     ``M qdd + c + g + tau_f``
+``mass_matrix(q)``             (n, n)       ``M``, symmetric positive definite, ``Im`` included
+``bias_torques(q, qd)``        (n,) N m     ``c + g + tau_f`` = ``inverse_dynamics(q, qd, 0)``
+``gravity(q)``                 (n,) N m     ``g`` = ``inverse_dynamics(q, 0, 0)``
+``friction(qd)``               (n,) N m     ``tau_f``; the rigid-body bias is ``bias - friction``
+``forward_dynamics(q,qd,tau)`` (n,) rad/s^2 ``M^-1 (tau - bias)``
+``*_batch``                    (N, ...)     row k equals the single call on row k
+``unchecked``                  a kernel     the same methods without input validation
+============================== ============ ===================================================
+
+Public methods validate their input once (:mod:`puma_pin._checks`: shape ``(n,)`` or ``(N, n)``,
+real, finite; :class:`TypeError` / :class:`ValueError` naming the argument) and never return a
+non-finite result: :class:`NonFiniteResult` or :class:`SingularMassMatrix` instead. Inner loops
+(the simulator) call ``dyn.unchecked``, a :class:`Kernel` that assumes validated float64 arrays.
+
+A backend is a :class:`KernelBase` subclass (the physics, unchecked; defaults derive gravity,
+bias, forward dynamics and the batches from the rest, and a backend overrides them for speed)
+wrapped by a :class:`CheckedDynamics` subclass (validation, shared by all).
+
+Backends that are linear in their parameters also satisfy :class:`LinearInParameters`:
+``regressor(q, qd, qdd) @ parameters() == inverse_dynamics(q, qd, qdd)``, with the same name for
+the same physical quantity on every backend (``Im1``..``Im6`` the motor inertias,
+``viscous1``..``viscous6`` and ``coulomb1``..``coulomb6`` the friction coefficients).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, check_batch, check_state, check_vector
+
+__all__ = [
+    "CheckedDynamics",
+    "Dynamics",
+    "DynamicsError",
+    "Kernel",
+    "KernelBase",
+    "LinearInParameters",
+    "NonFiniteResult",
+    "SingularMassMatrix",
+    "coupling_coefficients",
+    "friction_names",
+    "friction_torque",
+    "kinetic_energy",
+    "mass_matrix_from_inverse",
+    "solve_spd",
+]
+
+
+def friction_names(n: int) -> tuple[str, ...]:
+    """Parameter names of the friction coefficients: ``viscous1..n``, then ``coulomb1..n``.
+
+    >>> friction_names(2)
+    ('viscous1', 'viscous2', 'coulomb1', 'coulomb2')
+    """
+    return (*(f"viscous{i}" for i in range(1, n + 1)), *(f"coulomb{i}" for i in range(1, n + 1)))
+
+
+class DynamicsError(ValueError):
+    """A dynamics computation that has no finite answer."""
+
+
+class SingularMassMatrix(DynamicsError):
+    """The mass matrix is not positive definite (a model with non-physical parameters)."""
+
+
+class NonFiniteResult(DynamicsError):
+    """A computation on finite input produced NaN or inf (an absurd state, an overflow)."""
+
+
+# --------------------------------------------------------------------------------------------
+# The contract
+# --------------------------------------------------------------------------------------------
+@runtime_checkable
+class Kernel(Protocol):
+    """The physics without validation: float64 arrays of the right shape are assumed."""
+
+    n: int
+
+    def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray: ...
+    def mass_matrix(self, q: FloatArray) -> FloatArray: ...
+    def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray: ...
+    def gravity(self, q: FloatArray) -> FloatArray: ...
+    def friction(self, qd: FloatArray) -> FloatArray: ...
+    def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray: ...
+    def inverse_dynamics_batch(
+        self, q: FloatArray, qd: FloatArray, qdd: FloatArray
+    ) -> FloatArray: ...
+    def mass_matrix_batch(self, q: FloatArray) -> FloatArray: ...
+    def bias_torques_batch(self, q: FloatArray, qd: FloatArray) -> FloatArray: ...
+    def gravity_batch(self, q: FloatArray) -> FloatArray: ...
+    def forward_dynamics_batch(
+        self, q: FloatArray, qd: FloatArray, tau: FloatArray
+    ) -> FloatArray: ...
+
+
+@runtime_checkable
+class Dynamics(Protocol):
+    """What a dynamics backend provides (see the module's contract table).
+
+    Attributes
+    ----------
+    n : int
+        Number of joints.
+    name : str
+        Backend name, the key it has in :data:`puma_pin.dynamics.backends.BACKENDS`.
+    unchecked : Kernel
+        The same physics without input validation, for inner loops.
+    """
+
+    n: int
+    name: str
+
+    @property
+    def unchecked(self) -> Kernel: ...
+
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray: ...
+    def mass_matrix(self, q: ArrayLike) -> FloatArray: ...
+    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray: ...
+    def gravity(self, q: ArrayLike) -> FloatArray: ...
+    def friction(self, qd: ArrayLike) -> FloatArray: ...
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray: ...
+    def inverse_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray: ...
+    def mass_matrix_batch(self, q: ArrayLike) -> FloatArray: ...
+    def bias_torques_batch(self, q: ArrayLike, qd: ArrayLike) -> FloatArray: ...
+    def gravity_batch(self, q: ArrayLike) -> FloatArray: ...
+    def forward_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray: ...
+
+
+@runtime_checkable
+class LinearInParameters(Protocol):
+    """A model linear in a parameter vector ``theta``: ``tau = Y(q, qd, qdd) theta``.
+
+    Attributes
+    ----------
+    parameter_names : tuple of str
+        One name per entry of ``theta``; the same quantity has the same name on every backend.
+    """
+
+    parameter_names: tuple[str, ...]
+
+    def parameters(self) -> FloatArray:
+        """theta : (p,) the backend's current parameters, in ``parameter_names`` order."""
+        ...
+
+    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """Y : (n, p) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``."""
+        ...
+
+    def with_parameters(self, theta: ArrayLike) -> Any:
+        """A new backend of the same kind with parameters ``theta`` (p,); this one is unchanged."""
+        ...
+
+
+# --------------------------------------------------------------------------------------------
+# Shared numerics
+# --------------------------------------------------------------------------------------------
+def friction_torque(viscous: FloatArray, coulomb: FloatArray, qd: FloatArray) -> FloatArray:
+    """Joint friction, thesis eq. 4.26 (FRIC): ``viscous * qd + coulomb * sign(qd)``.
+
+    Works on ``(n,)`` and, broadcasting, on ``(N, n)`` velocities. ``sign(0) = 0``: a joint at
+    rest carries no friction torque (static friction is not modelled).
+
+    >>> friction_torque(np.array([0.1]), np.array([0.5]), np.array([-2.0]))
+    array([-0.7])
+    """
+    out: FloatArray = viscous * qd + coulomb * np.sign(qd)
+    return out
+
+
+def solve_spd(m: FloatArray, rhs: FloatArray) -> FloatArray:
+    """``x = M^{-1} rhs`` by a Cholesky factorisation (no inverse is formed).
+
+    Raises
+    ------
+    SingularMassMatrix
+        If ``M`` is not positive definite.
+    """
+    try:
+        c, low = scipy.linalg.cho_factor(m, check_finite=False)
+    except np.linalg.LinAlgError as exc:
+        raise SingularMassMatrix(f"mass matrix is not positive definite: {exc}") from None
+    out: FloatArray = scipy.linalg.cho_solve((c, low), rhs, check_finite=False)
+    return out
+
+
+class KernelBase:
+    """Defaults every kernel gets for free; a backend overrides what it computes faster.
+
+    A subclass sets ``n``, ``viscous`` and ``coulomb`` ((n,) or, for per-arm batches, (N, n))
+    and implements ``inverse_dynamics`` and ``mass_matrix``. Then ``gravity`` is inverse dynamics
+    at rest, ``bias_torques`` inverse dynamics at ``qdd = 0``, ``forward_dynamics`` a Cholesky
+    solve with ``M``, and each batch method a loop over single calls (so a batch row equals the
+    single call exactly).
+    """
+
+    n: int
+    viscous: FloatArray
+    coulomb: FloatArray
+
+    def _set_friction(self, viscous: FloatArray, coulomb: FloatArray) -> None:
+        self.viscous, self.coulomb = viscous, coulomb
+        self.has_friction = bool(np.any(viscous) or np.any(coulomb))
+
+    def friction(self, qd: FloatArray) -> FloatArray:
+        """tau_f : friction torque (eq. 4.26); zeros when the model has none."""
+        if not self.has_friction:
+            return np.zeros(qd.shape)
+        return friction_torque(self.viscous, self.coulomb, qd)
+
+    def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        raise NotImplementedError
+
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
+        raise NotImplementedError
+
+    def gravity(self, q: FloatArray) -> FloatArray:
+        z = np.zeros(self.n)
+        return self.inverse_dynamics(q, z, z)
+
+    def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        return self.inverse_dynamics(q, qd, np.zeros(self.n))
+
+    def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        return solve_spd(self.mass_matrix(q), tau - self.bias_torques(q, qd))
+
+    def inverse_dynamics_batch(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        return np.array([self.inverse_dynamics(*row) for row in zip(q, qd, qdd, strict=True)])
+
+    def mass_matrix_batch(self, q: FloatArray) -> FloatArray:
+        return np.array([self.mass_matrix(row) for row in q]).reshape(len(q), self.n, self.n)
+
+    def bias_torques_batch(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        return np.array([self.bias_torques(*row) for row in zip(q, qd, strict=True)])
+
+    def gravity_batch(self, q: FloatArray) -> FloatArray:
+        return np.array([self.gravity(row) for row in q]).reshape(len(q), self.n)
+
+    def forward_dynamics_batch(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        return np.array([self.forward_dynamics(*row) for row in zip(q, qd, tau, strict=True)])
+
+
+def _finite(name: str, x: FloatArray) -> FloatArray:
+    """``x`` if finite, else :class:`NonFiniteResult` (a sum of a vector's entries is finite
+    exactly when they all are, or it overflowed: then the full test decides)."""
+    total = sum(x.tolist()) if x.ndim == 1 else float(x.sum())
+    if not math.isfinite(total) and not np.all(np.isfinite(x)):
+        raise NonFiniteResult(f"{name} is not finite for this input ({x.tolist()})")
+    return x
+
+
+_QQT = ("q", "qd", "tau")
+
+
+class CheckedDynamics:
+    """The public, validated front of a kernel: every :class:`Dynamics` method, checked once.
+
+    Subclasses set ``name``, ``n`` and ``unchecked`` (a :class:`Kernel`) in ``__init__``.
+    """
+
+    name: str
+    n: int
+    unchecked: Kernel
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.name!r}, {self.n} joints>"
+
+    # -- single states ---------------------------------------------------------------------
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """tau : (n,) N m, the joint torque producing ``qdd`` at ``(q, qd)``.
+
+        Parameters
+        ----------
+        q, qd, qdd : (n,) float, rad, rad/s, rad/s^2
+        """
+        return self.unchecked.inverse_dynamics(*check_state(self.n, q, qd, qdd))
+
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """M : (n, n) kg m^2, symmetric positive definite, motor inertias included."""
+        return self.unchecked.mass_matrix(check_vector("q", q, self.n))
+
+    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """h : (n,) N m = Coriolis + centrifugal + gravity + friction = ``tau(q, qd, 0)``."""
+        n = self.n
+        return self.unchecked.bias_torques(check_vector("q", q, n), check_vector("qd", qd, n))
+
+    def gravity(self, q: ArrayLike) -> FloatArray:
+        """g : (n,) N m, the torque that holds the arm still at ``q``."""
+        return self.unchecked.gravity(check_vector("q", q, self.n))
+
+    def friction(self, qd: ArrayLike) -> FloatArray:
+        """tau_f : (n,) N m = ``viscous * qd + coulomb * sign(qd)`` (eq. 4.26)."""
+        return self.unchecked.friction(check_vector("qd", qd, self.n))
+
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """qdd : (n,) rad/s^2 solving ``M qdd = tau - h``.
+
+        Raises
+        ------
+        NonFiniteResult
+            If the result is not finite (an absurd state).
+        """
+        qdd = self.unchecked.forward_dynamics(*check_state(self.n, q, qd, tau, _QQT))
+        return _finite("forward_dynamics", qdd)
+
+    # -- batches -----------------------------------------------------------------------------
+    def _rows(self, **arrays: ArrayLike) -> list[FloatArray]:
+        out: list[FloatArray] = []
+        for name, x in arrays.items():
+            out.append(check_batch(name, x, self.n, out[0].shape[0] if out else None))
+        return out
+
+    def inverse_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """tau : (N, n) for (N, n) ``q, qd, qdd``; row k equals ``inverse_dynamics`` of row k."""
+        return self.unchecked.inverse_dynamics_batch(*self._rows(q=q, qd=qd, qdd=qdd))
+
+    def mass_matrix_batch(self, q: ArrayLike) -> FloatArray:
+        """M : (N, n, n) for (N, n) ``q``."""
+        return self.unchecked.mass_matrix_batch(*self._rows(q=q))
+
+    def bias_torques_batch(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """h : (N, n) for (N, n) ``q, qd``."""
+        return self.unchecked.bias_torques_batch(*self._rows(q=q, qd=qd))
+
+    def gravity_batch(self, q: ArrayLike) -> FloatArray:
+        """g : (N, n) for (N, n) ``q``."""
+        return self.unchecked.gravity_batch(*self._rows(q=q))
+
+    def forward_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """qdd : (N, n) for (N, n) ``q, qd, tau``."""
+        qdd = self.unchecked.forward_dynamics_batch(*self._rows(q=q, qd=qd, tau=tau))
+        return _finite("forward_dynamics_batch", qdd)
+
+
+# --------------------------------------------------------------------------------------------
+# What follows from the interface
+# --------------------------------------------------------------------------------------------
+def mass_matrix_from_inverse(dyn: Dynamics, q: ArrayLike) -> FloatArray:
+    """M built column by column from ``inverse_dynamics(q, 0, e_j) - g(q)``.
+
+    A slow, backend-independent check (Walker & Orin 1982, method 1, in terms of the interface).
+    """
+    g = dyn.gravity(q)
+    zero = np.zeros(dyn.n)
+    cols = [dyn.inverse_dynamics(q, zero, e) - g for e in np.eye(dyn.n)]
+    return np.column_stack(cols)
+
+
+def kinetic_energy(dyn: Dynamics, q: ArrayLike, qd: ArrayLike) -> float:
+    """``0.5 qd^T M(q) qd``, J (motor inertias included)."""
+    v = check_vector("qd", qd, dyn.n)
+    return 0.5 * float(v @ dyn.mass_matrix(q) @ v)
+
+
+def coupling_coefficients(m: FloatArray) -> FloatArray:
+    """Tourassis & Neuman's coupling coefficients ``k_ij = |D_ij| / sqrt(D_ii D_jj)``.
+
+    Parameters
+    ----------
+    m : (n, n) float
+        A symmetric positive definite mass matrix.
+
+    Returns
+    -------
+    (n, n) float in [0, 1], ones on the diagonal.
+
+    References
+    ----------
+    V. D. Tourassis, C. P. Neuman, "Properties and structure of dynamic robot models for
+    control engineering applications", Mechanism and Machine Theory 20(1), 1985.
+
+    >>> float(coupling_coefficients(np.array([[4.0, 1.0], [1.0, 1.0]]))[0, 1])
+    0.5
+    """
+    d = np.sqrt(np.diag(m))
+    out: FloatArray = np.abs(m) / np.outer(d, d)
+    return out

@@ -1,0 +1,277 @@
+"""Pinocchio backend: RNEA, CRBA, ABA, Coriolis matrix and regressor on the generated URDF.
+
+The model is built from :func:`puma_pin.model.urdf.urdf_string` of a parameter set, then
+``model.armature`` is set to the reflected motor inertias (URDF has no field for them) and
+``model.gravity`` to ``-gravity * z0``. Pinocchio's RNEA, CRBA and ABA include the armature
+(``armature * qdd`` and ``diag(armature)`` on M). Pinocchio ignores joint friction in its
+dynamics, so the backend adds ``tau_f = viscous * qd + coulomb * sign(qd)`` on the torque side.
+
+References
+----------
+J. Carpentier et al., "The Pinocchio C++ library", IEEE/SICE SII 2019.
+R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008 (RNEA, CRBA, ABA).
+"""
+
+from __future__ import annotations
+
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, check_real, check_state, check_vector
+from ..model.parameters import AKB86, ArmParameters
+from ..model.urdf import urdf_string
+from .interface import CheckedDynamics, KernelBase, friction_names
+
+__all__ = ["LINK_PARAMETERS", "PinocchioDynamics", "build_model", "example_robot_urdf"]
+
+LINK_PARAMETERS = ("m", "MX", "MY", "MZ", "XX", "XY", "YY", "XZ", "YZ", "ZZ")
+"""Per-link dynamic parameters in Pinocchio's order, named as Khalil's: mass, first moments
+``m c`` and the inertia about the joint frame's origin, in that frame (``MX2`` is link 2's)."""
+
+
+def build_model(params: ArmParameters = AKB86, inertia_bias: float = 0.0) -> pin.Model:
+    """Pinocchio model of a parameter set: URDF from the generator, plus armature and gravity.
+
+    Parameters
+    ----------
+    params : ArmParameters
+    inertia_bias : float
+        The thesis's controller-model bias (CONST ``bias``): link masses, inertias and armature
+        times ``1 + inertia_bias``, gravity divided by it, so every inertial constant of the
+        explicit model scales by ``1 + inertia_bias`` and the gravity torques do not change
+        (equal to ``ExplicitConstants.scaled(inertia_bias)``).
+
+    >>> model = build_model()
+    >>> model.nv, float(model.armature[1])
+    (6, 4.71)
+    """
+    bias = check_real("inertia_bias", inertia_bias)
+    if bias <= -1.0:
+        raise ValueError(f"inertia_bias must be > -1, got {bias}")
+    model = pin.buildModelFromXML(urdf_string(params))
+    f = 1.0 + bias
+    if bias != 0.0:
+        for j in range(1, model.njoints):
+            y = model.inertias[j]
+            model.inertias[j] = pin.Inertia(f * y.mass, y.lever, f * y.inertia)
+    model.armature = f * params.motor_inertias
+    model.gravity = pin.Motion(np.array([0.0, 0.0, -params.gravity / f, 0.0, 0.0, 0.0]))
+    return model
+
+
+def example_robot_urdf(relative: str = "ur_description/urdf/ur5_robot.urdf") -> Path:
+    """Path of a URDF shipped by the ``example-robot-data`` package (default: the UR5)."""
+    dist = metadata.distribution("example-robot-data")
+    path = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{relative}")))
+    if not path.is_file():
+        raise FileNotFoundError(f"example-robot-data has no file {relative!r} (looked at {path})")
+    return path
+
+
+def _inertia(pi: FloatArray, link: int) -> pin.Inertia:
+    """``pin.Inertia`` from ``[m, m c, XX, XY, YY, XZ, YZ, ZZ]``, a massless link included."""
+    if pi[0] != 0.0:
+        return pin.Inertia.FromDynamicParameters(pi)
+    if np.any(pi[1:4] != 0.0):
+        raise ValueError(f"theta: link {link} has zero mass but a first moment {pi[1:4].tolist()}")
+    xx, xy, yy, xz, yz, zz = pi[4:]
+    i_o = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    return pin.Inertia(0.0, np.zeros(3), i_o)
+
+
+class PinocchioKernel(KernelBase):
+    """Unchecked Pinocchio calls on a private ``pin.Data`` (the :class:`Kernel` contract)."""
+
+    def __init__(self, model: pin.Model, viscous: FloatArray, coulomb: FloatArray) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.n = int(model.nv)
+        self._set_friction(viscous, coulomb)
+
+    def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        tau: FloatArray = pin.rnea(self.model, self.data, q, qd, qdd)
+        return tau + self.friction(qd) if self.has_friction else tau
+
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
+        m: FloatArray = pin.crba(self.model, self.data, q)  # pin >= 3: full symmetric copy
+        return m
+
+    def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        h: FloatArray = pin.nonLinearEffects(self.model, self.data, q, qd)
+        return h + self.friction(qd) if self.has_friction else h
+
+    def gravity(self, q: FloatArray) -> FloatArray:
+        g: FloatArray = pin.computeGeneralizedGravity(self.model, self.data, q)
+        return g
+
+    def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        if self.has_friction:
+            tau = tau - self.friction(qd)
+        qdd: FloatArray = pin.aba(self.model, self.data, q, qd, tau)
+        return qdd
+
+
+class PinocchioDynamics(CheckedDynamics):
+    """Dynamics by Pinocchio on the model of a parameter set (or any serial-arm URDF).
+
+    Parameters
+    ----------
+    source : ArmParameters or pinocchio.Model
+        Default AKB86; payload and friction variants work alike. A ``pin.Model`` (with
+        ``nq == nv``) is used as given, its armature included; it is copied.
+    viscous, coulomb : (n,) float, optional
+        Friction for a ``pin.Model`` source; a parameter set carries its own.
+    inertia_bias : float
+        For a parameter set: the thesis's biased controller model (see :func:`build_model`).
+
+    Notes
+    -----
+    Each instance owns a private ``pin.Data``; it is never shared, so two instances can be used
+    side by side (a plant and a controller model) without interfering.
+
+    >>> dyn = PinocchioDynamics()
+    >>> q = np.zeros(6)
+    >>> bool(np.allclose(dyn.gravity(q), dyn.inverse_dynamics(q, q, q)))
+    True
+    """
+
+    name = "pinocchio"
+    unchecked: PinocchioKernel
+
+    def __init__(
+        self,
+        source: ArmParameters | pin.Model = AKB86,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+        inertia_bias: float = 0.0,
+    ) -> None:
+        self.params: ArmParameters | None
+        if isinstance(source, ArmParameters):
+            if viscous is not None or coulomb is not None:
+                raise ValueError("viscous and coulomb come from the parameter set; pass neither")
+            model = build_model(source, inertia_bias)
+            v, c = source.viscous, source.coulomb
+            self.params = source
+        elif isinstance(source, pin.Model):
+            if inertia_bias != 0.0:
+                raise ValueError("inertia_bias applies to a parameter set, not to a pin.Model")
+            model = pin.Model(source)
+            if model.nq != model.nv:
+                raise ValueError(
+                    "source: only models with nq == nv (revolute or prismatic joints) are "
+                    f"supported, got nq = {model.nq}, nv = {model.nv}"
+                )
+            n = int(model.nv)
+            v = np.zeros(n) if viscous is None else check_vector("viscous", viscous, n).copy()
+            c = np.zeros(n) if coulomb is None else check_vector("coulomb", coulomb, n).copy()
+            self.params = None
+        else:
+            raise TypeError(
+                f"source must be an ArmParameters or a pinocchio.Model, got {type(source).__name__}"
+            )
+        self.inertia_bias = float(inertia_bias)
+        self.unchecked = PinocchioKernel(model, v, c)
+        self.model = model
+        self.n = self.unchecked.n
+        self.parameter_names = (
+            *(f"{p}{j}" for j in range(1, self.n + 1) for p in LINK_PARAMETERS),
+            *(f"Im{j}" for j in range(1, self.n + 1)),
+            *friction_names(self.n),
+        )
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        armature: ArrayLike | None = None,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+    ) -> PinocchioDynamics:
+        """Backend for any serial-arm URDF, with optional armature and friction ``(nv,)``.
+
+        >>> ur5 = PinocchioDynamics.from_urdf(example_robot_urdf())
+        >>> ur5.n
+        6
+        """
+        model = pin.buildModelFromUrdf(str(path))
+        if armature is not None:
+            model.armature = check_vector("armature", armature, int(model.nv)).copy()
+        return cls(model, viscous, coulomb)
+
+    # -- extras -------------------------------------------------------------------------------
+    def inverse_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: ArrayLike | None = None
+    ) -> FloatArray:
+        """tau : (n,) N m by RNEA, plus armature and friction.
+
+        Parameters
+        ----------
+        q, qd, qdd : (n,) float, rad, rad/s, rad/s^2
+        f_ext : (6,) float, optional
+            Wrench ``[force (N); moment (N m)]`` the environment applies to the last link,
+            in the last joint's frame, about its origin (Pinocchio's ``fext`` convention;
+            Craig's / the thesis's ``f7, n7`` is its negative).
+        """
+        q, qd, qdd = check_state(self.n, q, qd, qdd)
+        k = self.unchecked
+        if f_ext is None:
+            return k.inverse_dynamics(q, qd, qdd)
+        forces = [pin.Force.Zero() for _ in range(self.model.njoints)]
+        forces[-1] = pin.Force(check_vector("f_ext", f_ext, 6))
+        tau: FloatArray = pin.rnea(self.model, k.data, q, qd, qdd, forces)
+        return tau + k.friction(qd)
+
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """C : (n, n) with ``C qd`` the Coriolis and centrifugal torque and ``Mdot - 2C`` skew."""
+        q, qd = check_vector("q", q, self.n), check_vector("qd", qd, self.n)
+        c = pin.computeCoriolisMatrix(self.model, self.unchecked.data, q, qd)
+        return np.array(c, dtype=np.float64)
+
+    # -- linear in the parameters ---------------------------------------------------------------
+    def parameters(self) -> FloatArray:
+        """theta : (13 n,) in ``parameter_names`` order.
+
+        Per link, :data:`LINK_PARAMETERS` (Pinocchio's dynamic parameters ``[m, m c, I_o]``, the
+        inertia about the joint frame's origin, in that frame); then the ``n`` armatures
+        (``Im``), the ``n`` viscous and the ``n`` Coulomb coefficients.
+        """
+        links = [self.model.inertias[j].toDynamicParameters() for j in range(1, self.model.njoints)]
+        k = self.unchecked
+        return np.concatenate([*links, self.model.armature, k.viscous, k.coulomb])
+
+    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """Y : (n, 13 n) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``.
+
+        Pinocchio's joint-torque regressor (which has neither armature nor friction) followed by
+        ``diag(qdd)`` (armature), ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb).
+        """
+        n = self.n
+        q, qd, qdd = check_vector("q", q, n), check_vector("qd", qd, n), check_vector("qdd", qdd, n)
+        y = pin.computeJointTorqueRegressor(self.model, self.unchecked.data, q, qd, qdd)
+        return np.hstack([y, np.diag(qdd), np.diag(qd), np.diag(np.sign(qd))])
+
+    def with_parameters(self, theta: ArrayLike) -> PinocchioDynamics:
+        """A new backend with parameters ``theta`` (13 n,) in ``parameter_names`` order.
+
+        Link inertias need not be physically consistent (adaptive estimates need not be); the
+        result keeps this backend's kinematics and gravity.
+
+        >>> dyn = PinocchioDynamics()
+        >>> theta = dyn.parameters()
+        >>> theta[dyn.parameter_names.index("Im2")] = 5.0
+        >>> float(dyn.with_parameters(theta).model.armature[1])
+        5.0
+        """
+        n = self.n
+        th = check_vector("theta", theta, 13 * n)
+        model = pin.Model(self.model)
+        for j in range(1, model.njoints):
+            model.inertias[j] = _inertia(th[10 * (j - 1) : 10 * j], j)
+        model.armature = th[10 * n : 11 * n].copy()
+        out = PinocchioDynamics(model, th[11 * n : 12 * n], th[12 * n :])
+        out.params = None
+        return out

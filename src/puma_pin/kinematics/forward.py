@@ -1,0 +1,62 @@
+"""Forward kinematics in Craig's modified DH convention (thesis KPUMA / RPUMA).
+
+``T(i-1 -> i) = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i + theta_i) Tz(d_i)``; frame 0 has ``z0`` up
+on axis 1 at shoulder height.
+
+References
+----------
+J. J. Craig, *Introduction to Robotics: Mechanics and Control*, 2nd ed., 1989, eq. 3.6.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, check_vector
+from ..model.dh import link_transform
+from ..model.parameters import AKB86, ArmParameters
+
+__all__ = ["link_transforms", "potential_energy", "tool_pose"]
+
+
+def link_transforms(q: ArrayLike, params: ArmParameters = AKB86) -> FloatArray:
+    """(n, 4, 4) poses ``T_0^i`` of every link frame i = 1..n in frame 0 (KPUMA).
+
+    >>> t = link_transforms(np.zeros(6))
+    >>> np.round(t[3][:3, 3], 4).tolist()  # the wrist centre at the zero pose
+    [0.4115, 0.1501, 0.4331]
+    """
+    q = check_vector("q", q, params.n)
+    out = np.empty((params.n, 4, 4))
+    t = np.eye(4)
+    for i, link in enumerate(params.links):
+        t = t @ link_transform(link.alpha, link.a, q[i] + link.theta, link.d)
+        out[i] = t
+    return out
+
+
+def potential_energy(q: ArrayLike, params: ArmParameters = AKB86) -> float:
+    """Gravitational potential energy ``sum_i m_i g z_i`` of the link centres of mass, J.
+
+    >>> lowered = np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.0])  # q2 > 0 swings the upper arm down
+    >>> potential_energy(lowered) < potential_energy(np.zeros(6))
+    True
+    """
+    ts = link_transforms(q, params)
+    heights = [(t @ np.append(k.com_array, 1.0))[2] for t, k in zip(ts, params.links, strict=True)]
+    return float(params.gravity * np.dot(params.masses, heights))
+
+
+def tool_pose(
+    q: ArrayLike, params: ArmParameters = AKB86, tool: ArrayLike | None = None
+) -> FloatArray:
+    """(4, 4) pose of the last frame, ``T_0^n``, optionally times a ``tool`` (4, 4) transform."""
+    t = link_transforms(q, params)[-1]
+    if tool is not None:
+        tool_t = np.asarray(tool, dtype=np.float64)
+        if tool_t.shape != (4, 4):
+            raise ValueError(f"tool must have shape (4, 4), got {tool_t.shape}")
+        t = t @ tool_t
+    out: FloatArray = t
+    return out

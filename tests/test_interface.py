@@ -1,0 +1,262 @@
+"""The dynamics seam: friction apart, the regressor contract, batches, per-arm constants, the
+biased Pinocchio model, unchecked kernels and the errors of the checked front."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import example, given
+from hypothesis import strategies as st
+
+from backends import BACKENDS
+from conftest import accelerations, angles, payload_masses, velocities
+from puma_pin import (
+    AKB86,
+    Dynamics,
+    ExplicitConstants,
+    ExplicitDynamics,
+    LinearInParameters,
+    NonFiniteResult,
+    PinocchioDynamics,
+    SingularMassMatrix,
+)
+from puma_pin.dynamics.backends import make
+
+# Viscous and Coulomb coefficients differ from each other and from joint to joint, so a swap of
+# the two, or of two joints, changes every friction torque.
+VISCOUS = np.array([0.31, 0.47, 0.11, 0.023, 0.017, 0.052])
+COULOMB = np.array([0.9, 1.7, 0.6, 0.13, 0.21, 0.08])
+RUBBING = AKB86.with_payload(1.15).with_friction(VISCOUS, COULOMB)
+
+ALL = {name: make(name, RUBBING) for name in BACKENDS}
+LINEAR = {name: dyn for name, dyn in ALL.items() if isinstance(dyn, LinearInParameters)}
+names = pytest.mark.parametrize("name", sorted(BACKENDS))
+linear = pytest.mark.parametrize("name", sorted(LINEAR))
+
+
+def test_registry_names_are_the_backends_names() -> None:
+    for name in BACKENDS:
+        dyn = make(name)
+        assert dyn.name == name
+        assert isinstance(dyn, Dynamics)
+    assert sorted(LINEAR) == ["explicit", "pinocchio"]
+    with pytest.raises(ValueError, match="backend must be one of"):
+        make("nope")
+
+
+@names
+@given(qd=velocities)
+@example(qd=np.array([1.0, -1.0, 0.0, 2.0, -0.5, 1e-300]))
+def test_friction_apart(name: str, qd: np.ndarray) -> None:
+    dyn = ALL[name]
+    want = VISCOUS * qd + COULOMB * np.sign(qd)
+    np.testing.assert_allclose(dyn.friction(qd), want, rtol=1e-15, atol=0)
+    q = np.linspace(-1.0, 1.0, 6)
+    frictionless = make(name, RUBBING.without_friction())
+    np.testing.assert_allclose(
+        dyn.bias_torques(q, qd) - dyn.friction(qd), frictionless.bias_torques(q, qd), atol=1e-12
+    )
+    np.testing.assert_array_equal(frictionless.friction(qd), np.zeros(6))
+
+
+@linear
+@given(q=angles, qd=velocities, qdd=accelerations)
+def test_regressor_identity(name: str, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> None:
+    dyn = LINEAR[name]
+    y, theta = dyn.regressor(q, qd, qdd), dyn.parameters()
+    assert y.shape == (6, len(dyn.parameter_names)) and theta.shape == (y.shape[1],)
+    np.testing.assert_allclose(y @ theta, dyn.inverse_dynamics(q, qd, qdd), atol=1e-9, rtol=0)
+
+
+@linear
+def test_shared_names_mean_the_same_quantity(name: str) -> None:
+    dyn = LINEAR[name]
+    theta = dict(zip(dyn.parameter_names, dyn.parameters(), strict=True))
+    for i in range(6):
+        assert theta[f"Im{i + 1}"] == RUBBING.links[i].motor_inertia
+        assert theta[f"viscous{i + 1}"] == VISCOUS[i]
+        assert theta[f"coulomb{i + 1}"] == COULOMB[i]
+    # the friction columns are diag(qd) and diag(sign qd); Im_i's is qdd_i on row i
+    q, qd, qdd = np.full(6, 0.4), np.array([1.0, -2.0, 3.0, -4.0, 5.0, -6.0]), np.arange(1.0, 7.0)
+    y = dyn.regressor(q, qd, qdd)
+    col = dyn.parameter_names.index
+    for i in range(6):
+        np.testing.assert_array_equal(y[:, col(f"viscous{i + 1}")], np.eye(6)[i] * qd[i])
+        np.testing.assert_array_equal(y[:, col(f"coulomb{i + 1}")], np.eye(6)[i] * np.sign(qd[i]))
+        np.testing.assert_allclose(y[:, col(f"Im{i + 1}")], np.eye(6)[i] * qdd[i], atol=1e-15)
+
+
+@linear
+@given(
+    q=angles,
+    qd=velocities,
+    qdd=accelerations,
+    scale=st.floats(0.5, 2.0),
+    which=st.integers(0, 10_000),
+)
+def test_with_parameters_round_trip(
+    name: str, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, scale: float, which: int
+) -> None:
+    dyn = LINEAR[name]
+    theta = dyn.parameters()
+    same = dyn.with_parameters(theta)
+    np.testing.assert_allclose(same.parameters(), theta, atol=1e-15, rtol=1e-15)
+    np.testing.assert_allclose(
+        same.inverse_dynamics(q, qd, qdd), dyn.inverse_dynamics(q, qd, qdd), atol=1e-10
+    )
+    changed = theta.copy()
+    changed[which % len(theta)] *= scale
+    other = dyn.with_parameters(changed)
+    np.testing.assert_allclose(other.parameters(), changed, atol=1e-15, rtol=1e-14)
+    # the new backend's torque is the regressor times the new parameters: linear in theta
+    np.testing.assert_allclose(
+        other.inverse_dynamics(q, qd, qdd), dyn.regressor(q, qd, qdd) @ changed, atol=1e-9
+    )
+    np.testing.assert_array_equal(dyn.parameters(), theta)  # the original is unchanged
+
+
+@names
+@given(st.lists(st.tuples(angles, velocities, accelerations), min_size=1, max_size=4))
+def test_batch_rows_equal_single_calls(
+    name: str, states: list[tuple[np.ndarray, np.ndarray, np.ndarray]]
+) -> None:
+    dyn = ALL[name]
+    q, qd, qdd = (np.array(x) for x in zip(*states, strict=True))
+    tau = dyn.inverse_dynamics_batch(q, qd, qdd)
+    np.testing.assert_array_equal(tau, [dyn.inverse_dynamics(*s) for s in states])
+    np.testing.assert_array_equal(dyn.mass_matrix_batch(q), [dyn.mass_matrix(x) for x in q])
+    np.testing.assert_array_equal(dyn.gravity_batch(q), [dyn.gravity(x) for x in q])
+    np.testing.assert_array_equal(
+        dyn.bias_torques_batch(q, qd), [dyn.bias_torques(a, b) for a, b in zip(q, qd, strict=True)]
+    )
+    np.testing.assert_allclose(dyn.forward_dynamics_batch(q, qd, tau), qdd, atol=1e-9)
+    assert dyn.mass_matrix_batch(q).shape == (len(q), 6, 6)
+
+
+@given(
+    q=st.lists(angles, min_size=1, max_size=5),
+    bias=st.lists(st.floats(-0.3, 0.3), min_size=5, max_size=5),
+    m=payload_masses,
+)
+def test_per_arm_constants_equal_each_arm(q: list[np.ndarray], bias: list[float], m: float) -> None:
+    base = ExplicitConstants.from_parameters(AKB86.with_payload(m))
+    arms = [base.scaled(b) for b in bias[: len(q)]]
+    qs = np.array(q)
+    qd, qdd = np.cos(qs) * 2.0, np.sin(3.0 * qs) * 5.0
+    visc = VISCOUS * np.arange(1, len(q) + 1)[:, None]
+    batch = ExplicitDynamics(np.array([c.vector for c in arms]), visc, COULOMB)
+    assert batch.arms == len(q)
+    singles = [ExplicitDynamics(c, visc[i], COULOMB) for i, c in enumerate(arms)]
+    tau = batch.inverse_dynamics_batch(qs, qd, qdd)
+    for i, one in enumerate(singles):
+        np.testing.assert_allclose(
+            tau[i], one.inverse_dynamics(qs[i], qd[i], qdd[i]), atol=1e-12, rtol=0
+        )
+        np.testing.assert_allclose(
+            batch.mass_matrix_batch(qs)[i], one.mass_matrix(qs[i]), atol=1e-12, rtol=0
+        )
+        np.testing.assert_allclose(batch.gravity_batch(qs)[i], one.gravity(qs[i]), atol=1e-12)
+    np.testing.assert_allclose(batch.forward_dynamics_batch(qs, qd, tau), qdd, atol=1e-9)
+
+
+def test_per_arm_model_refuses_single_calls_and_wrong_row_counts() -> None:
+    c = ExplicitConstants.from_parameters(AKB86).vector
+    arms = ExplicitDynamics(np.array([c, c, c]))
+    with pytest.raises(ValueError, match="holds 3 arms"):
+        arms.inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6))
+    with pytest.raises(ValueError, match="3 rows, one per arm"):
+        arms.gravity_batch(np.zeros((2, 6)))
+    with pytest.raises(ValueError, match="constants must"):
+        ExplicitDynamics(np.zeros((2, 5)))
+    with pytest.raises(ValueError, match=r"viscous must have shape \(3, 6\)"):
+        ExplicitDynamics(np.array([c, c, c]), viscous=np.zeros((2, 6)))
+    with pytest.raises(ValueError, match=r"coulomb must have shape \(6,\) or \(3, 6\)"):
+        ExplicitDynamics(np.array([c, c, c]), coulomb=np.zeros((3, 6, 1)))
+    with pytest.raises(ValueError, match=r"viscous must have shape \(6,\)"):
+        ExplicitDynamics(c, viscous=np.zeros((3, 6)))
+
+
+@given(q=angles, qd=velocities, qdd=accelerations, bias=st.floats(-0.5, 0.5))
+@example(q=np.zeros(6), qd=np.ones(6), qdd=np.ones(6), bias=0.1)
+def test_pinocchio_biased_model_equals_scaled_constants(
+    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, bias: float
+) -> None:
+    params = AKB86.with_payload(1.15)
+    pin_model = PinocchioDynamics(params, inertia_bias=bias)
+    explicit = ExplicitDynamics(ExplicitConstants.from_parameters(params).scaled(bias))
+    np.testing.assert_allclose(
+        pin_model.inverse_dynamics(q, qd, qdd), explicit.inverse_dynamics(q, qd, qdd), atol=1e-12
+    )
+    np.testing.assert_allclose(pin_model.mass_matrix(q), explicit.mass_matrix(q), atol=1e-12)
+    np.testing.assert_allclose(
+        pin_model.gravity(q), PinocchioDynamics(params).gravity(q), atol=1e-12
+    )
+
+
+def test_bias_refused_where_it_has_no_meaning() -> None:
+    with pytest.raises(ValueError, match=r"inertia_bias must be > -1"):
+        PinocchioDynamics(AKB86, inertia_bias=-1.0)
+    with pytest.raises(ValueError, match=r"not to a pin\.Model"):
+        PinocchioDynamics(PinocchioDynamics().model, inertia_bias=0.1)
+    with pytest.raises(TypeError, match="source must be an ArmParameters"):
+        PinocchioDynamics("AKB86")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="pass neither"):
+        PinocchioDynamics(AKB86, viscous=np.zeros(6))
+
+
+def test_from_urdf_goes_through_init() -> None:
+    from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
+
+    ur5 = PinocchioDynamics.from_urdf(example_robot_urdf(), viscous=np.full(6, 0.2))
+    assert ur5.params is None and ur5.n == 6 and ur5.unchecked.n == 6
+    assert ur5.unchecked.has_friction and len(ur5.parameter_names) == 78
+    np.testing.assert_array_equal(ur5.friction(np.ones(6)), np.full(6, 0.2))
+
+
+@names
+def test_unchecked_kernel_equals_checked(name: str) -> None:
+    dyn = ALL[name]
+    q, qd, tau = np.full(6, 0.3), np.linspace(-1.0, 1.0, 6), np.linspace(-5.0, 5.0, 6)
+    k = dyn.unchecked
+    np.testing.assert_array_equal(k.forward_dynamics(q, qd, tau), dyn.forward_dynamics(q, qd, tau))
+    np.testing.assert_array_equal(k.inverse_dynamics(q, qd, tau), dyn.inverse_dynamics(q, qd, tau))
+    np.testing.assert_array_equal(k.mass_matrix(q), dyn.mass_matrix(q))
+    np.testing.assert_array_equal(k.bias_torques(q, qd), dyn.bias_torques(q, qd))
+    np.testing.assert_array_equal(k.gravity(q), dyn.gravity(q))
+
+
+@names
+def test_absurd_state_raises_instead_of_nan(name: str) -> None:
+    dyn = ALL[name]
+    with pytest.raises(NonFiniteResult, match="forward_dynamics is not finite"):
+        dyn.forward_dynamics(np.zeros(6), np.full(6, 1e160), np.zeros(6))
+
+
+def test_non_positive_definite_model_raises() -> None:
+    c = ExplicitConstants.from_parameters(AKB86)
+    broken = ExplicitDynamics(c.replace(Im2=-100.0))
+    with pytest.raises(SingularMassMatrix, match="not positive definite"):
+        broken.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(6))
+
+
+def test_fast_path_and_slow_path_agree_on_what_is_finite() -> None:
+    from puma_pin._checks import check_batch, check_vector
+
+    huge = np.full(6, 1e308)  # finite, but its sum overflows: the full check must accept it
+    assert check_vector("q", huge, 6) is huge
+    assert check_batch("q", huge[None, :], 6).shape == (1, 6)
+    for bad in (np.nan, np.inf, -np.inf):
+        x = np.zeros(6)
+        x[3] = bad
+        with pytest.raises(ValueError, match="q must be finite"):
+            check_vector("q", x, 6)
+        with pytest.raises(ValueError, match=r"first non-finite entry at \[0, 3\]"):
+            check_batch("q", x[None, :], 6)
+
+
+def test_massless_link_with_a_first_moment_is_refused() -> None:
+    dyn = PinocchioDynamics()
+    theta = dyn.parameters()
+    theta[dyn.parameter_names.index("MX1")] = 0.1  # link 1 has m = 0 in AKB86
+    with pytest.raises(ValueError, match="link 1 has zero mass but a first moment"):
+        dyn.with_parameters(theta)
