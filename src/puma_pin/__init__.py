@@ -68,6 +68,32 @@ _PUBLIC: dict[str, str] = {
     "thesis_path": "trajectory.paths",
     "straight_line": "trajectory.cartesian",
     "StraightLine": "trajectory.cartesian",
+    # control
+    "Gains": "control.base",
+    "Sensed": "control.base",
+    "Reference": "control.base",
+    "Controller": "control.base",
+    "ControllerState": "control.base",
+    "PD": "control.pid",
+    "PID": "control.pid",
+    "Feedforward": "control.feedforward",
+    "ComputedTorque": "control.computed_torque",
+    "ModelTerms": "control.computed_torque",
+    "Adaptation": "control.adaptive",
+    "CraigAdaptive": "control.adaptive",
+    "CONTROLLERS": "control.registry",
+    "make_controller": "control.registry",
+    # sim
+    "INTEGRATORS": "sim.integrators",
+    "Sensing": "sim.simulate",
+    "SimulationSettings": "sim.simulate",
+    "SimulationResult": "sim.simulate",
+    "SimulationDiverged": "sim.simulate",
+    "simulate": "sim.simulate",
+    "run_trials": "sim.simulate",
+    "max_abs_error": "sim.metrics",
+    "final_error": "sim.metrics",
+    "rms_error": "sim.metrics",
 }
 """Public name -> the module (below ``puma_pin``) that defines it."""
 
@@ -91,6 +117,12 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # static checkers see the names eagerly
+    from .control.adaptive import Adaptation, CraigAdaptive
+    from .control.base import Controller, ControllerState, Gains, Reference, Sensed
+    from .control.computed_torque import ComputedTorque, ModelTerms
+    from .control.feedforward import Feedforward
+    from .control.pid import PD, PID
+    from .control.registry import CONTROLLERS, make_controller
     from .dynamics.backends import BACKENDS
     from .dynamics.backends import make as make_backend
     from .dynamics.explicit import ExplicitConstants, ExplicitDynamics
@@ -118,5 +150,15 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
     from .kinematics.rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, pose
     from .model.parameters import AKB86, FULL_LOAD, HALF_LOAD, POSES, ArmParameters, Link
     from .model.urdf import urdf_string, write_urdf
+    from .sim.integrators import INTEGRATORS
+    from .sim.metrics import final_error, max_abs_error, rms_error
+    from .sim.simulate import (
+        Sensing,
+        SimulationDiverged,
+        SimulationResult,
+        SimulationSettings,
+        run_trials,
+        simulate,
+    )
     from .trajectory.cartesian import StraightLine, straight_line
     from .trajectory.paths import LSPB, Quintic, ViaPath, sample, thesis_path

@@ -1,0 +1,234 @@
+"""Craig's adaptive computed torque (thesis eq. 5.20-5.28, discrete update 6.1; ADPT).
+
+The control law is computed torque on the current estimates ``P^`` (5.20),
+``tau = D^(q) (qdd_d + Kv ed + Kp e) + N^(q, qd)``, so the error obeys (5.22)
+
+    e'' + Kv e' + Kp e = D^^{-1} W(q, qd, qdd) (P - P^),
+
+with ``W`` the columns of the model's regressor for the adapted parameters (for the thesis's
+``Im1..Im3``, ``W = diag(qdd1, qdd2, qdd3)`` padded to six rows). The filtered error
+``E1 = ed + psi e`` (5.23) is strictly positive real for ``0 < psi_i < kv_i``; Lyapunov's method
+gives ``P^' = Gamma W^T D^^{-1} E1`` (5.28), here in the thesis's discrete form (6.1)
+
+    P^(n) = P^(n-1) + dt_c Gamma W^T D^^{-1} E1,        D^ evaluated at P^(n-1),
+
+followed by the projection of each estimate onto its bounds ``[lower, upper]``.
+
+Order of one update (a choice the thesis leaves implicit): the torque of period n is computed
+with ``P^(n-1)``; the same mass matrix ``D^(q; P^(n-1))`` serves the update, whose result is the
+model of period n + 1.
+
+``W`` needs the joint acceleration. ``acceleration="measured"`` (the default, as in the thesis)
+takes the plant's acceleration over the last plant step from the simulator;
+``acceleration="differenced"`` estimates it from the sensed velocities,
+``(qd(n) - qd(n-1)) / dt_c`` (zero at the first update of a trial).
+
+References
+----------
+J. J. Craig, P. Hsu, S. S. Sastry, "Adaptive control of mechanical manipulators", Int. J.
+Robotics Research 6(2), 1987. J. J. Craig, *Adaptive Control of Mechanical Manipulators*,
+Addison-Wesley, 1988.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, check_vector
+from ..dynamics.interface import Dynamics, LinearInParameters, solve_spd
+from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
+
+__all__ = ["ACCELERATION_SOURCES", "Adaptation", "CraigAdaptive"]
+
+ACCELERATION_SOURCES = ("measured", "differenced")
+"""Where the regressor's joint acceleration comes from (see the module docstring)."""
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """What is adapted and how (thesis chapter 6 settings as the example).
+
+    ============== ============ ==========================================================
+    field          unit         meaning
+    ============== ============ ==========================================================
+    parameters     names        adapted entries of the model's ``parameter_names``
+    gamma          per param.   adaptation gains, diagonal of Gamma (thesis 2, 2, 0.2)
+    lower, upper   per param.   bounds of the projection (thesis: -10 % / +15 % of truth)
+    psi            1/s          filter of ``E1 = ed + psi e``, per joint, ``0 < psi < kv``
+    acceleration   --           ``"measured"`` or ``"differenced"`` (module docstring)
+    ============== ============ ==========================================================
+
+    >>> a = Adaptation(("Im1",), gamma=[2.0], lower=[1.0], upper=[1.3])
+    >>> a.gamma.tolist(), float(a.psi)
+    ([2.0], 8.0)
+    """
+
+    parameters: tuple[str, ...]
+    gamma: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    psi: FloatArray | float = 8.0
+    acceleration: str = "measured"
+
+    def __init__(
+        self,
+        parameters: Sequence[str],
+        gamma: ArrayLike,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        psi: ArrayLike | float = 8.0,
+        acceleration: str = "measured",
+    ) -> None:
+        names = tuple(parameters)
+        if not names or not all(isinstance(p, str) for p in names):
+            raise ValueError(
+                f"parameters must be a non-empty sequence of names, got {parameters!r}"
+            )
+        if len(set(names)) != len(names):
+            raise ValueError(f"parameters must not repeat a name, got {names}")
+        p = len(names)
+        set_ = object.__setattr__
+        set_(self, "parameters", names)
+        set_(self, "gamma", positive_vector("gamma", gamma, p, allow_zero=True))
+        lo, hi = check_vector("lower", lower, p).copy(), check_vector("upper", upper, p).copy()
+        if np.any(lo > hi):
+            raise ValueError(f"lower must be <= upper for every parameter, got {lo} and {hi}")
+        set_(self, "lower", lo)
+        set_(self, "upper", hi)
+        set_(self, "psi", np.asarray(psi, dtype=np.float64) if np.ndim(psi) else float(psi))  # type: ignore[arg-type]
+        if acceleration not in ACCELERATION_SOURCES:
+            raise ValueError(
+                f"acceleration must be one of {ACCELERATION_SOURCES}, got {acceleration!r}"
+            )
+        set_(self, "acceleration", acceleration)
+
+    @classmethod
+    def thesis(
+        cls, truth: Sequence[float], gamma: Sequence[float] = (2.0, 2.0, 0.2), **kw: Any
+    ) -> Adaptation:
+        """Im1..Im3 with bounds 10 % below to 15 % above ``truth`` (thesis chapter 6)."""
+        t = np.asarray(truth, dtype=np.float64)
+        return cls(("Im1", "Im2", "Im3"), gamma, 0.9 * t, 1.15 * t, **kw)
+
+
+class CraigAdaptive(StatefulController):
+    """Craig's adaptive computed torque (5.20-5.28, 6.1; thesis routine ADPT).
+
+    Parameters
+    ----------
+    model : Dynamics and LinearInParameters
+        The controller's model; its current values of ``adaptation.parameters`` are the initial
+        estimates (the thesis: the explicit model with +10 % inertial constants, so Im1..Im3
+        start at 1.254, 5.181, 0.9097).
+    gains : Gains
+        ``kp`` (1/s^2), ``kv`` (1/s).
+    adaptation : Adaptation
+    period : float, s
+        ``dt_c`` of (6.1).
+
+    Raises
+    ------
+    ValueError
+        For an unknown parameter name, bounds that do not contain the initial estimate, or
+        ``psi`` outside ``(0, kv)`` on some joint.
+    """
+
+    name = "adaptive"
+    transient = ("qd_previous", "has_previous")
+
+    def __init__(
+        self, model: Any, gains: Gains, adaptation: Adaptation, period: float = 0.005
+    ) -> None:
+        if not isinstance(model, Dynamics) or not isinstance(model, LinearInParameters):
+            raise TypeError(
+                "model must implement Dynamics and LinearInParameters (regressor, parameters, "
+                f"with_parameters), got {type(model).__name__}"
+            )
+        if not isinstance(gains, Gains) or not isinstance(adaptation, Adaptation):
+            raise TypeError("gains must be Gains and adaptation an Adaptation")
+        if model.n != gains.n:
+            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
+        unknown = [p for p in adaptation.parameters if p not in model.parameter_names]
+        if unknown:
+            raise ValueError(
+                f"adaptation.parameters {unknown} are not parameters of the model; it has "
+                f"{list(model.parameter_names)}"
+            )
+        psi = np.broadcast_to(np.asarray(adaptation.psi, dtype=np.float64), (gains.n,)).copy()
+        if np.any(psi <= 0.0) or np.any(psi >= gains.kv):
+            raise ValueError(
+                f"adaptation.psi must satisfy 0 < psi < kv on every joint (E1 strictly positive "
+                f"real), got psi = {psi.tolist()}, kv = {gains.kv.tolist()}"
+            )
+        self.index = np.array([model.parameter_names.index(p) for p in adaptation.parameters])
+        theta = model.parameters()
+        start = theta[self.index]
+        if np.any(start < adaptation.lower) or np.any(start > adaptation.upper):
+            raise ValueError(
+                f"the initial estimates {start.tolist()} of {list(adaptation.parameters)} must "
+                f"lie within [lower, upper] = {adaptation.lower.tolist()}, "
+                f"{adaptation.upper.tolist()}"
+            )
+        self.gains, self.adaptation, self.psi = gains, adaptation, psi
+        self.n, self.period = gains.n, check_period(period)
+        self.record_names = adaptation.parameters
+        self._theta = theta
+        self._base_model = model
+        self._model = model
+        self._init_state(
+            {"estimates": start, "qd_previous": np.zeros(self.n), "has_previous": np.zeros(1)}
+        )
+
+    @property
+    def model(self) -> Any:
+        """The controller's model at the current estimates."""
+        return self._model
+
+    def _set_model(self, estimates: FloatArray) -> None:
+        theta = self._theta.copy()
+        theta[self.index] = estimates
+        self._model = self._base_model.with_parameters(theta)
+
+    def reset(self) -> None:
+        super().reset()
+        self._model = self._base_model
+
+    def restore(self, state: Any) -> None:
+        super().restore(state)
+        self._set_model(self.state["estimates"])
+
+    def record(self) -> FloatArray:
+        out: FloatArray = self.state["estimates"].copy()
+        return out
+
+    def _acceleration(self, sensed: Sensed) -> FloatArray:
+        if self.adaptation.acceleration == "measured":
+            return sensed.qdd
+        s = self.state
+        qdd: FloatArray = (
+            (sensed.qd - s["qd_previous"]) / self.period
+            if s["has_previous"][0]
+            else np.zeros(self.n)
+        )
+        s["qd_previous"], s["has_previous"] = sensed.qd.copy(), np.ones(1)
+        return qdd
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        g, a, model = self.gains, self.adaptation, self._model
+        q, qd = sensed.q, sensed.qd
+        e, ed = ref.q - q, ref.qd - qd
+        k = model.unchecked
+        tau: FloatArray = k.inverse_dynamics(q, qd, ref.qdd + g.kv * ed + g.kp * e)  # (5.20)
+        w = model.regressor(q, qd, self._acceleration(sensed))[:, self.index]
+        x = solve_spd(k.mass_matrix(q), ed + self.psi * e)  # D^^{-1} E1 at P^(n-1)
+        old = self.state["estimates"]
+        new = np.clip(old + self.period * a.gamma * (w.T @ x), a.lower, a.upper)  # (6.1)
+        if not np.array_equal(new, old):
+            self.state["estimates"] = new
+            self._set_model(new)
+        return tau

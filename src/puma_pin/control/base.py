@@ -1,0 +1,235 @@
+"""The controller contract, gains, and what every controller shares.
+
+A controller is a small object with explicit state. The simulator calls it once per control
+period (its :attr:`~Controller.period`, a whole multiple of the plant step) and holds the
+returned torque until the next call (a zero-order hold, as Drake's periodic discrete update):
+
+============================ ==================================================================
+member                       meaning
+============================ ==================================================================
+``name``                     short name used in tables (``computed-torque``, ``adaptive``, ...)
+``n``                        number of joints
+``period``                   control period, s (thesis: 5 ms)
+``update(t, sensed, ref)``   the torque (n,) N m for this period, from what is sensed and the
+                             reference; advances the controller's discrete state
+``begin_trial()``            forget the transient state (integrals, last samples) before a run;
+                             learned state (parameter estimates) is kept
+``reset()``                  back to the initial state, learned state included
+``snapshot()`` / ``restore`` the whole state as a frozen :class:`ControllerState`, and back
+``record_names``             names of the quantities :meth:`~Controller.record` returns
+``record()``                 (m,) values logged after every update (estimates; empty if none)
+============================ ==================================================================
+
+The error is ``e = q_d - q``, ``ed = qd_d - qd`` (thesis chapter 5). Each controller is given
+its own model through the dynamics interface only; the plant is a separate object.
+
+References
+----------
+J. J. Craig, *Adaptive Control of Mechanical Manipulators*, Addison-Wesley, 1988.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, check_real, check_vector
+
+__all__ = [
+    "Controller",
+    "ControllerState",
+    "Gains",
+    "Reference",
+    "Sensed",
+    "StatefulController",
+    "check_period",
+    "positive_vector",
+]
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """What the controller is given at an update: measurements, not necessarily the true state.
+
+    Attributes
+    ----------
+    q : (n,) float, rad
+        Measured joint positions (quantised when the simulator models encoders).
+    qd : (n,) float, rad/s
+        Measured joint velocities (differenced positions when the simulator is so set).
+    qdd : (n,) float, rad/s^2
+        The plant's joint acceleration over the last plant step (the thesis's measured
+        acceleration for the adaptive regressor W); zeros before the first step.
+    """
+
+    q: FloatArray
+    qd: FloatArray
+    qdd: FloatArray
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The desired motion at an update: ``q_d`` (rad), ``qd_d`` (rad/s), ``qdd_d`` (rad/s^2)."""
+
+    q: FloatArray
+    qd: FloatArray
+    qdd: FloatArray
+
+
+@dataclass(frozen=True)
+class ControllerState:
+    """A frozen copy of a controller's whole state: name -> array (copied on the way in)."""
+
+    values: dict[str, FloatArray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "values", {k: np.array(v, dtype=np.float64) for k, v in self.values.items()}
+        )
+
+    def __getitem__(self, name: str) -> FloatArray:
+        out: FloatArray = self.values[name].copy()
+        return out
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the simulator needs of a controller (see the module's table)."""
+
+    name: str
+    n: int
+    period: float
+    record_names: tuple[str, ...]
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray: ...
+    def begin_trial(self) -> None: ...
+    def reset(self) -> None: ...
+    def snapshot(self) -> ControllerState: ...
+    def restore(self, state: ControllerState) -> None: ...
+    def record(self) -> FloatArray: ...
+
+
+def positive_vector(
+    name: str, value: ArrayLike | float, n: int, allow_zero: bool = False
+) -> FloatArray:
+    """A per-joint setting from a scalar (every joint) or an (n,) array; finite, > 0 (>= 0)."""
+    if np.ndim(value) == 0:
+        v = check_real(name, value)
+        arr = np.full(n, v)
+    else:
+        arr = check_vector(name, value, n).copy()
+    bad = arr < 0.0 if allow_zero else arr <= 0.0
+    if np.any(bad):
+        raise ValueError(
+            f"{name} must be {'>= 0' if allow_zero else '> 0'} on every joint, got {arr.tolist()}"
+        )
+    return arr
+
+
+@dataclass(frozen=True)
+class Gains:
+    """PD gains of the servo loop, per joint; thesis chapter 6: ``kp = 100``, ``kv = 20``.
+
+    ============ ========= =================================================================
+    field        unit      meaning
+    ============ ========= =================================================================
+    kp           1/s^2     position gain; in computed torque, ``s^2 + kv s + kp``
+    kv           1/s       velocity gain (``kv = 2 sqrt(kp)`` is critical damping)
+    ki           1/s^3     integral gain (PID and the PID command acceleration, 5.12)
+    ============ ========= =================================================================
+
+    For the model-free PD / PID controllers the same numbers are torque gains (N m/rad,
+    N m s/rad, N m/(rad s)). A scalar sets every joint.
+
+    >>> g = Gains.thesis()
+    >>> g.kp.tolist(), g.kv.tolist()
+    ([100.0, 100.0, 100.0, 100.0, 100.0, 100.0], [20.0, 20.0, 20.0, 20.0, 20.0, 20.0])
+    """
+
+    kp: FloatArray
+    kv: FloatArray
+    ki: FloatArray
+    n: int = 6
+
+    def __init__(
+        self,
+        kp: ArrayLike | float,
+        kv: ArrayLike | float,
+        ki: ArrayLike | float = 0.0,
+        n: int = 6,
+    ) -> None:
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ValueError(f"n must be a positive integer, got {n!r}")
+        object.__setattr__(self, "n", n)
+        object.__setattr__(self, "kp", positive_vector("kp", kp, n))
+        object.__setattr__(self, "kv", positive_vector("kv", kv, n))
+        object.__setattr__(self, "ki", positive_vector("ki", ki, n, allow_zero=True))
+
+    @classmethod
+    def thesis(cls, n: int = 6) -> Gains:
+        """``kp = 100``, ``kv = 20`` on every joint: both poles at ``s = -10`` (thesis ch. 6)."""
+        return cls(100.0, 20.0, 0.0, n)
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, Gains)
+            and self.n == other.n
+            and all(np.array_equal(getattr(self, f), getattr(other, f)) for f in ("kp", "kv", "ki"))
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.n, tuple(self.kp), tuple(self.kv), tuple(self.ki)))
+
+
+class StatefulController:
+    """The state plumbing every controller shares: named state arrays, snapshots, records.
+
+    A subclass keeps its discrete state in ``self.state`` (name -> (k,) array), lists in
+    ``transient`` the entries that :meth:`begin_trial` resets (the rest is learned state that
+    carries over between trials), and sets ``initial`` (the state :meth:`reset` restores).
+    """
+
+    name: str
+    n: int
+    period: float
+    record_names: tuple[str, ...] = ()
+    transient: tuple[str, ...] = ()
+    """State entries :meth:`begin_trial` resets."""
+
+    def _init_state(self, initial: dict[str, FloatArray]) -> None:
+        self.initial = ControllerState(initial)
+        self.state: dict[str, FloatArray] = {k: v.copy() for k, v in self.initial.values.items()}
+
+    def begin_trial(self) -> None:
+        for k in self.transient:
+            self.state[k] = self.initial.values[k].copy()
+
+    def reset(self) -> None:
+        self.state = {k: v.copy() for k, v in self.initial.values.items()}
+
+    def snapshot(self) -> ControllerState:
+        return ControllerState(self.state)
+
+    def restore(self, state: ControllerState) -> None:
+        if set(state.values) != set(self.state) or any(
+            state.values[k].shape != self.state[k].shape for k in self.state
+        ):
+            raise ValueError(
+                f"state does not belong to this controller: keys {sorted(state.values)}, "
+                f"expected {sorted(self.state)} with the same shapes"
+            )
+        self.state = {k: v.copy() for k, v in state.values.items()}
+
+    def record(self) -> FloatArray:
+        return np.empty(0)
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.name!r}, period {self.period:g} s>"
+
+
+def check_period(period: float) -> float:
+    """A control period, s: finite and > 0."""
+    return check_real("period", period, low=0.0, strict=True)

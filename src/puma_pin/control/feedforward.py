@@ -1,0 +1,48 @@
+"""Model-based feedforward plus PD (thesis eq. 5.4).
+
+``tau = D(q_d) qdd_d + C(q_d, qd_d) + G(q_d) + Kv ed + Kp e``: the model's inverse dynamics
+along the desired path (friction included when the model has it), plus a PD servo with torque
+gains. With an exact model the error obeys ``D e'' + Kv e' + Kp e = 0``.
+
+References
+----------
+C. H. An, C. G. Atkeson, J. M. Hollerbach, *Model-Based Control of a Robot Manipulator*, MIT
+Press, 1988. P. K. Khosla, T. Kanade, "Real-time implementation and evaluation of computed-
+torque scheme", IEEE Trans. Robotics and Automation 5(2), 1989.
+"""
+
+from __future__ import annotations
+
+from .._checks import FloatArray
+from ..dynamics.interface import Dynamics
+from .base import Gains, Reference, Sensed, StatefulController, check_period
+
+__all__ = ["Feedforward"]
+
+
+class Feedforward(StatefulController):
+    """Feedforward of the model's inverse dynamics on the desired path, plus PD (5.4).
+
+    Parameters
+    ----------
+    model : Dynamics
+        The controller's model.
+    gains : Gains
+        Torque gains ``kp`` (N m/rad), ``kv`` (N m s/rad).
+    period : float, s
+    """
+
+    name = "feedforward"
+
+    def __init__(self, model: Dynamics, gains: Gains, period: float = 0.005) -> None:
+        if not isinstance(gains, Gains):
+            raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
+        if model.n != gains.n:
+            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
+        self.gains, self.n, self.period = gains, gains.n, check_period(period)
+        self._model = model.unchecked
+        self._init_state({})
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        tau: FloatArray = self._model.inverse_dynamics(ref.q, ref.qd, ref.qdd)
+        return tau + self.gains.kp * (ref.q - sensed.q) + self.gains.kv * (ref.qd - sensed.qd)

@@ -1,0 +1,105 @@
+"""Independent-joint PD (thesis eq. 5.2) and PID with anti-windup (eq. 5.3).
+
+``tau = Kp e + Kv ed (+ Ki int e dt) (+ g(q))`` with ``e = q_d - q``: the joints are treated as
+decoupled servos; the optional gravity term comes from a controller model (PD plus gravity
+compensation). The gains are torque gains here: N m/rad, N m s/rad, N m/(rad s).
+
+Anti-windup (PID): the integral term ``Ki int e dt`` is clamped to ``+-integral_limit`` on each
+joint, so a long saturation cannot wind it up beyond what one joint should ever contribute.
+
+References
+----------
+R. P. Paul, *Robot Manipulators*, MIT Press, 1981 (independent-joint servos).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray
+from ..dynamics.interface import Dynamics
+from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
+
+__all__ = ["PD", "PID"]
+
+
+class PD(StatefulController):
+    """PD servo per joint (5.2), optionally with the gravity torque of a controller model.
+
+    Parameters
+    ----------
+    gains : Gains
+        ``kp`` (N m/rad) and ``kv`` (N m s/rad); ``ki`` is ignored.
+    gravity_model : Dynamics, optional
+        If given, ``g(q)`` of this model is added (gravity compensation).
+    period : float, s
+
+    >>> pd = PD(Gains(100.0, 20.0))
+    >>> ref = Reference(np.full(6, 0.1), np.zeros(6), np.zeros(6))
+    >>> pd.update(0.0, Sensed(np.zeros(6), np.zeros(6), np.zeros(6)), ref).tolist()[:2]
+    [10.0, 10.0]
+    """
+
+    name = "pd"
+
+    def __init__(
+        self, gains: Gains, gravity_model: Dynamics | None = None, period: float = 0.005
+    ) -> None:
+        if not isinstance(gains, Gains):
+            raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
+        if gravity_model is not None and gravity_model.n != gains.n:
+            raise ValueError(f"gravity_model has {gravity_model.n} joints, gains {gains.n}")
+        self.gains, self.n, self.period = gains, gains.n, check_period(period)
+        self._gravity = None if gravity_model is None else gravity_model.unchecked
+        self._init_state({})
+
+    def _servo(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        tau: FloatArray = self.gains.kp * (ref.q - sensed.q) + self.gains.kv * (ref.qd - sensed.qd)
+        if self._gravity is not None:
+            tau += self._gravity.gravity(sensed.q)
+        return tau
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        return self._servo(sensed, ref)
+
+
+class PID(PD):
+    """PID servo per joint (5.3) with the integral term clamped to ``+-integral_limit``.
+
+    Parameters
+    ----------
+    gains : Gains
+        ``kp``, ``kv``, ``ki`` (N m/rad, N m s/rad, N m/(rad s)).
+    integral_limit : float or (n,) float, N m
+        Largest magnitude of ``Ki int e dt`` (anti-windup by clamping); default 20 N m.
+    gravity_model : Dynamics, optional
+    period : float, s
+
+    The integral is a transient state: :meth:`begin_trial` clears it.
+    """
+
+    name = "pid"
+    transient = ("integral",)
+
+    def __init__(
+        self,
+        gains: Gains,
+        integral_limit: ArrayLike | float = 20.0,
+        gravity_model: Dynamics | None = None,
+        period: float = 0.005,
+    ) -> None:
+        super().__init__(gains, gravity_model, period)
+        if not np.any(gains.ki):
+            raise ValueError("gains.ki must be > 0 on some joint for a PID (use PD otherwise)")
+        self.integral_limit = positive_vector("integral_limit", integral_limit, self.n)
+        self._init_state({"integral": np.zeros(self.n)})
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        ki = self.gains.ki
+        integral = self.state["integral"] + (ref.q - sensed.q) * self.period
+        # anti-windup: |ki * integral| <= limit (joints with ki = 0 keep no integral)
+        bound = np.divide(self.integral_limit, ki, out=np.zeros(self.n), where=ki > 0)
+        integral = np.clip(integral, -bound, bound)
+        self.state["integral"] = integral
+        return self._servo(sensed, ref) + ki * integral

@@ -1,0 +1,417 @@
+"""The multi-rate simulation of a plant under a controller (thesis chapter 6, figure 6.1).
+
+The plant (a dynamics backend with the true parameters, payload and friction) is integrated at
+``dt`` (thesis: 1 ms); the controller (with its own model) is updated every ``period`` (thesis:
+5 ms) and its torque held in between. Time runs ``t_k = k dt``, ``k = 0..N``; at every control
+instant the controller sees the sensed state and the reference at ``t_k``; the held torque
+``tau[k]`` acts over ``[t_k, t_k+1)``, and ``qdd[k]`` is the plant's acceleration at ``t_k``
+under it. The controller is told the acceleration of the step before (the latest a sensor
+could know; zeros at ``t_0``).
+
+:func:`simulate` validates its inputs once, then runs a loop of unchecked kernel calls that
+writes preallocated arrays, and returns a frozen :class:`SimulationResult`. It mutates only the
+controller (its estimates learn); :func:`run_trials` uses that to carry estimates from trial to
+trial while the arm restarts at the start of the path.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, check_real, check_vector
+from .._io import write_bytes_atomic
+from ..control.base import Controller, ControllerState, Reference, Sensed
+from ..dynamics.interface import Dynamics, DynamicsError
+from ..trajectory.paths import Path as JointPath
+from .integrators import INTEGRATORS
+
+__all__ = [
+    "VELOCITY_SOURCES",
+    "Sensing",
+    "SimulationDiverged",
+    "SimulationResult",
+    "SimulationSettings",
+    "run_trials",
+    "simulate",
+]
+
+VELOCITY_SOURCES = ("true", "differenced")
+"""How the sensed velocity is formed: the plant's, or differenced sensed positions over the
+control period (zero at the first update of a run)."""
+
+
+class SimulationDiverged(RuntimeError):
+    """The plant's state became non-finite or exploded; ``t`` (s) and ``joint`` (0-based) say
+    when and where."""
+
+    def __init__(self, message: str, t: float, joint: int) -> None:
+        super().__init__(message)
+        self.t, self.joint = t, joint
+
+
+@dataclass(frozen=True)
+class Sensing:
+    """What the controller measures.
+
+    ================== ======== ==========================================================
+    field              unit     meaning
+    ================== ======== ==========================================================
+    encoder_resolution rad      position quantum (``q`` rounded to a multiple); 0: exact
+    velocity           --       ``"true"`` or ``"differenced"`` (:data:`VELOCITY_SOURCES`)
+    ================== ======== ==========================================================
+    """
+
+    encoder_resolution: float = 0.0
+    velocity: str = "true"
+
+    def __post_init__(self) -> None:
+        check_real("Sensing.encoder_resolution", self.encoder_resolution, low=0.0)
+        if self.velocity not in VELOCITY_SOURCES:
+            raise ValueError(
+                f"Sensing.velocity must be one of {VELOCITY_SOURCES}, got {self.velocity!r}"
+            )
+
+    @property
+    def exact(self) -> bool:
+        return self.encoder_resolution == 0.0 and self.velocity == "true"
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """Settings of one run (thesis chapter 6 defaults).
+
+    ============== ======== ==============================================================
+    field          unit     meaning
+    ============== ======== ==============================================================
+    dt             s        plant step (thesis 1 ms); the controller period is a multiple
+    integrator     --       a name from :data:`~puma_pin.sim.integrators.INTEGRATORS`
+    duration       s        length of the run; ``None``: the path's duration (thesis)
+    torque_limit   N m      symmetric actuator limit, scalar or (n,); ``None``: none
+    sensing        --       :class:`Sensing`; default exact positions and velocities
+    divergence     rad, s   the run stops with :class:`SimulationDiverged` once ``|q|`` (rad)
+                            or ``|qd|`` (rad/s) exceeds this on some joint
+    ============== ======== ==============================================================
+    """
+
+    dt: float = 0.001
+    integrator: str = "thesis"
+    duration: float | None = None
+    torque_limit: float | tuple[float, ...] | None = None
+    sensing: Sensing = field(default_factory=Sensing)
+    divergence: float = 1.0e3
+
+    def __post_init__(self) -> None:
+        check_real("SimulationSettings.dt", self.dt, low=0.0, strict=True)
+        if self.integrator not in INTEGRATORS:
+            raise ValueError(
+                f"SimulationSettings.integrator must be one of {sorted(INTEGRATORS)}, "
+                f"got {self.integrator!r}"
+            )
+        if self.duration is not None:
+            check_real("SimulationSettings.duration", self.duration, low=0.0, strict=True)
+        if self.torque_limit is not None:
+            lim = np.atleast_1d(np.asarray(self.torque_limit, dtype=np.float64))
+            if lim.ndim != 1 or not np.all(np.isfinite(lim)) or np.any(lim <= 0.0):
+                raise ValueError(
+                    "SimulationSettings.torque_limit must be a finite number > 0 or one per "
+                    f"joint, got {self.torque_limit!r}"
+                )
+            object.__setattr__(
+                self,
+                "torque_limit",
+                float(lim[0]) if np.ndim(self.torque_limit) == 0 else tuple(lim.tolist()),
+            )
+        if not isinstance(self.sensing, Sensing):
+            raise TypeError(f"SimulationSettings.sensing must be Sensing, got {self.sensing!r}")
+        check_real("SimulationSettings.divergence", self.divergence, low=0.0, strict=True)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> SimulationSettings:
+        d = dict(d)
+        d["sensing"] = Sensing(**d.get("sensing", {}))
+        if isinstance(d.get("torque_limit"), list):
+            d["torque_limit"] = tuple(d["torque_limit"])
+        return cls(**d)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One run: time series at the plant step, the reference, the controller's record.
+
+    ================== ============ ======================================================
+    field              shape        meaning
+    ================== ============ ======================================================
+    t                  (N+1,)       s
+    q, qd, qdd         (N+1, n)     plant state and acceleration, rad, rad/s, rad/s^2
+    tau                (N+1, n)     torque applied from ``t_k`` on (held), N m
+    q_d, qd_d, qdd_d   (N+1, n)     the reference
+    record_t           (K,)         times of the controller updates, s
+    record             (K, m)       the controller's record after each update (estimates)
+    record_names       m names      what the record's columns are
+    controller         str          the controller's name
+    final_state        --           the controller's state at the end (estimates)
+    settings           --           the :class:`SimulationSettings`
+    ================== ============ ======================================================
+    """
+
+    t: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    qdd: FloatArray
+    tau: FloatArray
+    q_d: FloatArray
+    qd_d: FloatArray
+    qdd_d: FloatArray
+    record_t: FloatArray
+    record: FloatArray
+    record_names: tuple[str, ...]
+    controller: str
+    final_state: ControllerState
+    settings: SimulationSettings
+
+    @property
+    def e(self) -> FloatArray:
+        """(N+1, n) position error ``q_d - q``, rad."""
+        out: FloatArray = self.q_d - self.q
+        return out
+
+    @property
+    def ed(self) -> FloatArray:
+        """(N+1, n) velocity error ``qd_d - qd``, rad/s."""
+        out: FloatArray = self.qd_d - self.qd
+        return out
+
+    _ARRAYS = ("t", "q", "qd", "qdd", "tau", "q_d", "qd_d", "qdd_d", "record_t", "record")
+
+    def save(self, path: str | Path) -> Path:
+        """Write the result as ``.npz`` (atomically); :meth:`load` reads it back."""
+        import io
+
+        meta = {
+            "record_names": list(self.record_names),
+            "controller": self.controller,
+            "settings": self.settings.to_dict(),
+            "final_state": {k: v.tolist() for k, v in self.final_state.values.items()},
+        }
+        buf = io.BytesIO()
+        np.savez_compressed(
+            buf, **{k: getattr(self, k) for k in self._ARRAYS}, meta=np.array(json.dumps(meta))
+        )
+        target = Path(path)
+        write_bytes_atomic(target, buf.getvalue())
+        return target
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulationResult:
+        """Read a result written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as z:
+            arrays = {k: z[k] for k in cls._ARRAYS}
+            meta = json.loads(str(z["meta"]))
+        return cls(
+            **arrays,
+            record_names=tuple(meta["record_names"]),
+            controller=meta["controller"],
+            final_state=ControllerState(
+                {k: np.asarray(v, dtype=np.float64) for k, v in meta["final_state"].items()}
+            ),
+            settings=SimulationSettings.from_dict(meta["settings"]),
+        )
+
+
+def _steps_per_update(period: float, dt: float) -> int:
+    m = round(period / dt)
+    if m < 1 or abs(m * dt - period) > 1e-9 * period:
+        raise ValueError(
+            f"the controller's period ({period:g} s) must be a whole multiple of dt ({dt:g} s)"
+        )
+    return int(m)
+
+
+def simulate(
+    plant: Dynamics,
+    controller: Controller,
+    path: JointPath,
+    settings: SimulationSettings | None = None,
+    q0: ArrayLike | None = None,
+    qd0: ArrayLike | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
+    """Simulate ``plant`` under ``controller`` tracking ``path``.
+
+    Parameters
+    ----------
+    plant : Dynamics
+        The true arm (the controller has its own model).
+    controller : Controller
+        Updated every ``controller.period``; :meth:`~Controller.begin_trial` is called first,
+        so transient state starts afresh and learned estimates carry on.
+    path : Path
+        The reference; evaluated at every plant step.
+    settings : SimulationSettings, optional
+    q0, qd0 : (n,) float, optional
+        Initial state; default the path's start (rad, rad/s).
+    progress : callable, optional
+        Called with the fraction done (0..1) about every 1 % of the run.
+
+    Raises
+    ------
+    SimulationDiverged
+        With the time and the joint, when the state leaves ``settings.divergence`` or stops
+        being finite, or the plant's dynamics fail.
+
+    >>> from puma_pin import AKB86, PinocchioDynamics, thesis_path
+    >>> from puma_pin.control.base import Gains
+    >>> from puma_pin.control.computed_torque import ComputedTorque
+    >>> plant, model = PinocchioDynamics(AKB86), PinocchioDynamics(AKB86)
+    >>> res = simulate(plant, ComputedTorque(model, Gains.thesis()), thesis_path())
+    >>> res.q.shape, bool(np.abs(res.e).max() < 1e-3)
+    ((501, 6), True)
+    """
+    s = SimulationSettings() if settings is None else settings
+    if not isinstance(s, SimulationSettings):
+        raise TypeError(f"settings must be SimulationSettings, got {type(s).__name__}")
+    if not isinstance(plant, Dynamics):
+        raise TypeError(f"plant must implement Dynamics, got {type(plant).__name__}")
+    if not isinstance(controller, Controller):
+        raise TypeError(f"controller must implement Controller, got {type(controller).__name__}")
+    n = plant.n
+    if controller.n != n:
+        raise ValueError(f"controller has {controller.n} joints, the plant {n}")
+    m = _steps_per_update(controller.period, s.dt)
+    duration = float(path.duration) if s.duration is None else s.duration
+    steps = max(1, round(duration / s.dt))
+    t: FloatArray = np.arange(steps + 1, dtype=np.float64) * s.dt
+    q_d, qd_d, qdd_d = (np.ascontiguousarray(x) for x in path.evaluate(t))
+    if q_d.shape != (steps + 1, n):
+        raise ValueError(f"path has {q_d.shape[1]} joints, the plant {n}")
+    q = q_d[0].copy() if q0 is None else check_vector("q0", q0, n).copy()
+    qd = qd_d[0].copy() if qd0 is None else check_vector("qd0", qd0, n).copy()
+    limit = None if s.torque_limit is None else np.broadcast_to(np.asarray(s.torque_limit), (n,))
+
+    out_q, out_qd, out_qdd, out_tau = (np.empty((steps + 1, n)) for _ in range(4))
+    updates = (steps + m - 1) // m
+    rec_t = np.empty(updates)
+    rec = np.empty((updates, len(controller.record_names)))
+    step = INTEGRATORS[s.integrator]
+    f = plant.unchecked.forward_dynamics
+    bound2 = s.divergence * s.divergence
+    res, exact = s.sensing.encoder_resolution, s.sensing.exact
+    differenced = s.sensing.velocity == "differenced"
+    every = max(1, steps // 100)
+
+    controller.begin_trial()
+    qdd_last = np.zeros(n)
+    q_sensed_prev = None
+    tau = np.zeros(n)
+    u = 0
+    k = 0
+    try:
+        for k in range(steps):
+            out_q[k], out_qd[k] = q, qd
+            if k % m == 0:
+                if exact:
+                    sensed = Sensed(q, qd, qdd_last)
+                else:
+                    q_s = np.round(q / res) * res if res > 0.0 else q.copy()
+                    if differenced:
+                        v = (
+                            np.zeros(n)
+                            if q_sensed_prev is None
+                            else (q_s - q_sensed_prev) / controller.period
+                        )
+                        q_sensed_prev = q_s
+                    else:
+                        v = qd
+                    sensed = Sensed(q_s, v, qdd_last)
+                tau = controller.update(t[k], sensed, Reference(q_d[k], qd_d[k], qdd_d[k]))
+                if limit is not None:
+                    tau = np.clip(tau, -limit, limit)
+                rec_t[u] = t[k]
+                rec[u] = controller.record()
+                u += 1
+            q, qd, qdd_last = step(f, q, qd, tau, s.dt)
+            out_qdd[k], out_tau[k] = qdd_last, tau
+            if not (q @ q < bound2 and qd @ qd < bound2):
+                _diverged(t[k + 1], q, qd, s.divergence)
+            if progress is not None and k % every == 0:
+                progress(k / steps)
+        out_q[steps], out_qd[steps], out_tau[steps] = q, qd, tau
+        out_qdd[steps] = f(q, qd, tau)
+    except (DynamicsError, np.linalg.LinAlgError, FloatingPointError) as exc:
+        joint = (
+            int(np.argmax(np.abs(qd)))
+            if np.all(np.isfinite(qd))
+            else int(np.argmin(np.isfinite(qd)))
+        )
+        raise SimulationDiverged(
+            f"simulation diverged at t = {t[k]:.4f} s (joint {joint + 1}): {exc}",
+            float(t[k]),
+            joint,
+        ) from exc
+    if progress is not None:
+        progress(1.0)
+    return SimulationResult(
+        t=t,
+        q=out_q,
+        qd=out_qd,
+        qdd=out_qdd,
+        tau=out_tau,
+        q_d=q_d,
+        qd_d=qd_d,
+        qdd_d=qdd_d,
+        record_t=rec_t[:u],
+        record=rec[:u],
+        record_names=tuple(controller.record_names),
+        controller=controller.name,
+        final_state=controller.snapshot(),
+        settings=s,
+    )
+
+
+def _diverged(t: float, q: FloatArray, qd: FloatArray, bound: float) -> None:
+    """Raise :class:`SimulationDiverged` naming the first offending joint (1-based in text)."""
+    bad = ~(np.isfinite(q) & np.isfinite(qd) & (np.abs(q) < bound) & (np.abs(qd) < bound))
+    joint = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(qd)))
+    what = (
+        "is not finite"
+        if not (math.isfinite(q[joint]) and math.isfinite(qd[joint]))
+        else (f"left |q|, |qd| < {bound:g} (q = {q[joint]:.4g} rad, qd = {qd[joint]:.4g} rad/s)")
+    )
+    raise SimulationDiverged(
+        f"simulation diverged at t = {t:.4f} s: joint {joint + 1}'s state {what}", t, joint
+    )
+
+
+def run_trials(
+    trials: int,
+    plant: Dynamics,
+    controller: Controller,
+    path: JointPath,
+    settings: SimulationSettings | None = None,
+    progress: Callable[[int, float], None] | None = None,
+) -> list[SimulationResult]:
+    """Repeated trials (thesis chapter 6): each starts at the path's start, the controller's
+    learned state carries over from one trial to the next.
+
+    The controller is :meth:`~Controller.reset` first, so trial 1 starts from its initial
+    estimates. ``progress(trial, fraction)`` is called with the 1-based trial number.
+    """
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise ValueError(f"trials must be an integer >= 1, got {trials!r}")
+    controller.reset()
+    out = []
+    for i in range(1, trials + 1):
+        cb = None if progress is None else (lambda fr, i=i: progress(i, fr))
+        out.append(simulate(plant, controller, path, settings, progress=cb))
+    return out
