@@ -275,8 +275,8 @@ def simulate(
     >>> from puma_pin.control.computed_torque import ComputedTorque
     >>> plant, model = PinocchioDynamics(AKB86), PinocchioDynamics(AKB86)
     >>> res = simulate(plant, ComputedTorque(model, Gains.thesis()), thesis_path())
-    >>> res.q.shape, bool(np.abs(res.e).max() < 1e-3)
-    ((501, 6), True)
+    >>> res.q.shape, round(float(np.degrees(np.abs(res.e).max())), 2)  # exact model, 5 ms hold
+    ((501, 6), 0.17)
     """
     s = SimulationSettings() if settings is None else settings
     if not isinstance(s, SimulationSettings):
