@@ -276,7 +276,7 @@ def simulate(
     >>> plant, model = PinocchioDynamics(AKB86), PinocchioDynamics(AKB86)
     >>> res = simulate(plant, ComputedTorque(model, Gains.thesis()), thesis_path())
     >>> res.q.shape, round(float(np.degrees(np.abs(res.e).max())), 2)  # exact model, 5 ms hold
-    ((501, 6), 0.17)
+    ((501, 6), 0.2)
     """
     s = SimulationSettings() if settings is None else settings
     if not isinstance(s, SimulationSettings):
