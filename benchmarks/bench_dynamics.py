@@ -150,10 +150,8 @@ def operation_counts() -> dict[str, dict[str, int]]:
         k = tuple(c.wrap(v) for v in ex.ExplicitConstants.from_parameters(AKB86).values)
         motion = [*qdd, *(qd[i] * qd[j] for i, j in ex.PAIRS), *(v * v for v in qd), 1.0]
         tau: list[Any] = [0.0] * 6
-        for entries, plan in zip(
-            (ex._mass_entries, ex._velocity_entries, ex._gravity_entries), ex._PLANS, strict=True
-        ):
-            ex._contract(tau, entries(t, k), plan, motion)  # type: ignore[arg-type]
+        for entries, contract in ex._STAGES:
+            contract(tau, entries(t, k), motion)
 
     run("explicit model inverse dynamics (puma_pin)", explicit_id)
     return out

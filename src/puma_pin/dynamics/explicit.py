@@ -32,6 +32,7 @@ GRPUMA, CONST).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -680,19 +681,54 @@ def _plan(where: tuple[tuple[str, int, int, int, float], ...]) -> Plan:
 _PLANS = (_plan(A_MAP), _plan(VEL_MAP), _plan(G_MAP))
 
 
-def _contract(tau: FloatArray, values: tuple[Any, ...], plan: Plan, motion: FloatArray) -> None:
-    """``tau[row] += factor * value * motion[term]`` following a contraction plan (in place)."""
+def _compile(plan: Plan, name: str) -> Callable[[Any, tuple[Any, ...], Any], None]:
+    """A plan as straight-line code: ``tau[row] += factor * value * motion[term]`` (in place).
+
+    The plan is unrolled once, at import, into a function of ``(tau, values, motion)`` that
+    performs exactly the plan's operations in the plan's order, so it runs on floats, on NumPy
+    rows of a batch and on operation counters alike (and a batch row equals a single call bit
+    for bit). Unrolling removes the interpreter's loop overhead, three quarters of a single
+    call's time.
+    """
+    lines = [f"def {name}(tau, values, motion):"]
     for u, terms in plan:
-        v = values[u]
+        lines.append(f"    v = values[{u}]")
         for mot, rows in terms:
-            prod = v * motion[mot]
+            lines.append(f"    p = v * motion[{mot}]")
             for i, f in rows:
                 if f == 1.0:
-                    tau[i] += prod
+                    lines.append(f"    tau[{i}] += p")
                 elif f == -1.0:
-                    tau[i] -= prod
+                    lines.append(f"    tau[{i}] -= p")
                 else:
-                    tau[i] += f * prod
+                    lines.append(f"    tau[{i}] += {f!r} * p")
+    namespace: dict[str, Any] = {}
+    exec(compile("\n".join(lines), f"<explicit model: {name}>", "exec"), namespace)
+    fn: Callable[[Any, tuple[Any, ...], Any], None] = namespace[name]
+    return fn
+
+
+_CONTRACT_MASS, _CONTRACT_VELOCITY, _CONTRACT_GRAVITY = (
+    _compile(plan, name) for plan, name in zip(_PLANS, ("mass", "velocity", "gravity"), strict=True)
+)
+_STAGES = (
+    (_mass_entries, _CONTRACT_MASS),
+    (_velocity_entries, _CONTRACT_VELOCITY),
+    (_gravity_entries, _CONTRACT_GRAVITY),
+)
+"""(unique entries, contraction) of A qdd, of B [qd qd] + C [qd^2], and of g."""
+
+# Where each unique entry of A goes in the flattened (6, 6) matrix, and with which factor.
+_A_FLAT = np.array([6 * i + j for _, i, j, _, _ in A_MAP])
+_A_SOURCE = np.array([u for _, _, _, u, _ in A_MAP])
+_A_FACTOR = np.array([f for _, _, _, _, f in A_MAP])
+
+
+def _mass_one(t: tuple[Any, ...], k: tuple[Any, ...]) -> FloatArray:
+    """A (6, 6) at one state: the unique entries scattered by index arrays."""
+    flat = np.zeros(36)
+    flat[_A_FLAT] = np.array(_mass_entries(t, k))[_A_SOURCE] * _A_FACTOR
+    return flat.reshape(6, 6)
 
 
 def _cho_solve_many(m: FloatArray, rhs: FloatArray) -> FloatArray:
@@ -707,6 +743,9 @@ def _cho_solve_many(m: FloatArray, rhs: FloatArray) -> FloatArray:
         s = np.einsum("nj,nj->n", low[:, i + 1 :, i], x[:, i + 1 :])
         x[:, i] = (y[:, i] - s) / low[:, i, i]
     return x
+
+
+_ZERO6 = np.zeros(6)
 
 
 class ExplicitKernel(KernelBase):
@@ -734,12 +773,18 @@ class ExplicitKernel(KernelBase):
             )
 
     def _inverse_dynamics(
-        self, t: tuple[Any, ...], qd: FloatArray, qdd: FloatArray, shape: tuple[int, ...]
+        self,
+        t: tuple[Any, ...],
+        qd: FloatArray,
+        qdd: FloatArray,
+        shape: tuple[int, ...],
+        with_mass: bool = True,
     ) -> FloatArray:
         """Shared by the single (``shape == ()``) and the batch (``shape == (N,)``) paths.
 
         The unique entries of A, B, C and g are contracted with the motion as they come, in the
         same order of operations on both paths, so a batch row equals the single call bit for bit.
+        ``with_mass=False`` skips ``A qdd`` (the bias torques, ``qdd = 0``).
         """
         motion: Any
         if shape:
@@ -750,12 +795,12 @@ class ExplicitKernel(KernelBase):
             motion[27] = 1.0
             tau: Any = friction_torque(self.viscous, self.coulomb, qd).T.copy()
         else:
-            motion = [*qdd.tolist(), *velocity_products(qd).tolist(), *(qd * qd).tolist(), 1.0]
+            v = qd.tolist()
+            motion = [*qdd.tolist(), *(v[j] * v[k] for j, k in PAIRS), *(x * x for x in v), 1.0]
             tau = friction_torque(self.viscous, self.coulomb, qd).tolist()
-        for entries, plan in zip(
-            (_mass_entries, _velocity_entries, _gravity_entries), _PLANS, strict=True
-        ):
-            _contract(tau, entries(t, self._k), plan, motion)
+        stages = _STAGES if with_mass else _STAGES[1:]
+        for entries, contract in stages:
+            contract(tau, entries(t, self._k), motion)
         out: FloatArray = np.asarray(tau, dtype=np.float64).T
         return out
 
@@ -771,22 +816,21 @@ class ExplicitKernel(KernelBase):
 
     def mass_matrix(self, q: FloatArray) -> FloatArray:
         self._single()
-        return _fill((), _mass_entries(_trig_one(q), self._k), A_MAP)["A"]
+        return _mass_one(_trig_one(q), self._k)
 
     def gravity(self, q: FloatArray) -> FloatArray:
         self._single()
         return _fill((), _gravity_entries(_trig_one(q), self._k), G_MAP)["g"][:, 0]
 
     def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray:
-        return self.inverse_dynamics(q, qd, np.zeros(6))
+        self._single()
+        return self._inverse_dynamics(_trig_one(q), qd, _ZERO6, (), with_mass=False)
 
     def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
         self._single()
-        a, b, c, g = _matrices(_trig_one(q), self._k, ())
-        h = b @ velocity_products(qd) + c @ (qd * qd) + g
-        if self.has_friction:
-            h += friction_torque(self.viscous, self.coulomb, qd)
-        return solve_spd(a, tau - h)
+        t = _trig_one(q)
+        h = self._inverse_dynamics(t, qd, _ZERO6, (), with_mass=False)
+        return solve_spd(_mass_one(t, self._k), tau - h)
 
     # -- batches ---------------------------------------------------------------------------------
     def inverse_dynamics_batch(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
@@ -802,7 +846,8 @@ class ExplicitKernel(KernelBase):
         return _fill(shape, _gravity_entries(t, self._k), G_MAP)["g"][..., 0]
 
     def bias_torques_batch(self, q: FloatArray, qd: FloatArray) -> FloatArray:
-        return self.inverse_dynamics_batch(q, qd, np.zeros_like(qd))
+        t, shape = self._batch(q)
+        return self._inverse_dynamics(t, qd, np.zeros_like(qd), shape, with_mass=False)
 
     def forward_dynamics_batch(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
         t, shape = self._batch(q)
