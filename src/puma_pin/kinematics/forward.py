@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray, check_vector
 from ..model.dh import link_transform
 from ..model.parameters import AKB86, ArmParameters
+from .rotations import check_pose
 
 __all__ = ["link_transforms", "potential_energy", "tool_pose"]
 
@@ -51,12 +52,20 @@ def potential_energy(q: ArrayLike, params: ArmParameters = AKB86) -> float:
 def tool_pose(
     q: ArrayLike, params: ArmParameters = AKB86, tool: ArrayLike | None = None
 ) -> FloatArray:
-    """(4, 4) pose of the last frame, ``T_0^n``, optionally times a ``tool`` (4, 4) transform."""
+    """(4, 4) pose of the last frame, ``T_0^n``, optionally times a ``tool`` (4, 4) transform.
+
+    Raises
+    ------
+    ValueError
+        If ``tool`` is not a rigid transform (see :func:`~.rotations.check_pose`).
+
+    >>> tool_pose(np.zeros(6), tool=np.diag([2.0, 1.0, 1.0, 1.0]))
+    Traceback (most recent call last):
+    ...
+    ValueError: tool must be a rigid transform (rotation with det +1, last row 0 0 0 1)
+    """
     t = link_transforms(q, params)[-1]
     if tool is not None:
-        tool_t = np.asarray(tool, dtype=np.float64)
-        if tool_t.shape != (4, 4):
-            raise ValueError(f"tool must have shape (4, 4), got {tool_t.shape}")
-        t = t @ tool_t
+        t = t @ check_pose("tool", tool)
     out: FloatArray = t
     return out

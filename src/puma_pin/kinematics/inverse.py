@@ -90,6 +90,7 @@ def _wrap(a: FloatArray) -> FloatArray:
 
 
 _WRIST_SINGULAR = 1e-10  # |s5| below this is treated as the wrist singularity
+_RX_MINUS_90 = rot_x(-math.pi / 2)
 
 
 def inverse_kinematics(
@@ -165,7 +166,7 @@ def inverse_kinematics(
         arms.sort(key=lambda a: -a[0])  # the elbow above the shoulder-wrist line first: "up"
         for elbow_label, (_, q2, q3) in zip(("up", "down"), arms, strict=True):
             r03 = link_transforms(np.array([q1, q2, q3, 0.0, 0.0, 0.0]), params)[2][:3, :3]
-            m = r03.T @ r @ rot_x(-math.pi / 2)  # = Ry(-q4) Rz(q5) Ry(-q6)
+            m = r03.T @ r @ _RX_MINUS_90  # = Ry(-q4) Rz(q5) Ry(-q6)
             c5, s5_abs = m[1, 1], math.hypot(m[1, 0], m[1, 2])
             for wrist, sign in (("noflip", 1.0), ("flip", -1.0)):
                 if s5_abs > _WRIST_SINGULAR:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_vector
+from .._checks import FloatArray, check_real, check_vector
 from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
 from .forward import link_transforms
@@ -107,6 +107,7 @@ def singularities(
     """
     check_puma_geometry(params)
     q = check_vector("q", q, 6)
+    tolerance = check_real("tolerance", tolerance, low=0.0)
     links = params.links
     a2, a3, d4 = links[2].a, links[3].a, links[3].d
     psi = math.atan2(d4, a3)

@@ -8,21 +8,21 @@ Develop. 23(4), 1979.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
 from numpy.typing import ArrayLike
+from scipy.spatial.transform import Rotation, Slerp
 
-from .._checks import FloatArray, check_vector
+from .._checks import FloatArray, _as_real, check_vector
 from ..kinematics.forward import tool_pose
 from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.rotations import check_pose
 from ..model.parameters import AKB86, ArmParameters
 from .paths import State, ViaPath, _positive
 
-__all__ = ["StraightLine", "straight_line"]
+__all__ = ["StraightLine", "line_poses", "straight_line"]
 
 
 @dataclass(frozen=True)
@@ -58,18 +58,37 @@ def _distance_to_segment(p: FloatArray, a: FloatArray, b: FloatArray) -> FloatAr
     return out
 
 
-def _slerp(r0: FloatArray, r1: FloatArray, s: float) -> FloatArray:
-    """Rotation a fraction ``s`` of the way from ``r0`` to ``r1``, about their relative axis."""
-    rel = r0.T @ r1
-    angle = math.acos(max(-1.0, min(1.0, (np.trace(rel) - 1.0) / 2.0)))
-    if angle < 1e-12:
-        same: FloatArray = r0.copy()
-        return same
-    axis = np.array([rel[2, 1] - rel[1, 2], rel[0, 2] - rel[2, 0], rel[1, 0] - rel[0, 1]])
-    axis /= 2.0 * math.sin(angle)
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    th = s * angle
-    out: FloatArray = r0 @ (np.eye(3) + math.sin(th) * k + (1 - math.cos(th)) * (k @ k))
+def line_poses(start: ArrayLike, goal: ArrayLike, s: ArrayLike) -> FloatArray:
+    """(N, 4, 4) poses a fraction ``s`` (N,) of the way along the line from ``start`` to ``goal``.
+
+    The position moves linearly, the orientation by quaternion slerp (SciPy's ``Slerp``): about
+    the fixed axis of ``R_start^T R_goal``, at constant rate, the short way round (at a half turn
+    exactly, either way is as short; SciPy's choice is kept). ``s = 0`` and ``s = 1`` give
+    ``start`` and ``goal`` themselves, not a round-off copy.
+
+    Parameters
+    ----------
+    start, goal : (4, 4) float
+        Rigid transforms.
+    s : (N,) float in [0, 1]
+
+    >>> from puma_pin.kinematics.rotations import rot_x
+    >>> goal = np.eye(4)
+    >>> goal[:3, :3] = rot_x(np.pi - 1e-7)
+    >>> half = line_poses(np.eye(4), goal, [0.5])[0, :3, :3]
+    >>> bool(np.allclose(half, rot_x((np.pi - 1e-7) / 2), atol=1e-15))
+    True
+    """
+    t0, t1 = check_pose("start", start), check_pose("goal", goal)
+    frac = _as_real("s", s, "(N,)")
+    if frac.ndim != 1 or not np.all((frac >= 0.0) & (frac <= 1.0)):
+        raise ValueError(f"s must be a 1-D array of fractions in [0, 1], got {frac!r}")
+    ends = Rotation.from_matrix(np.array([t0[:3, :3], t1[:3, :3]]))
+    out = np.tile(np.eye(4), (len(frac), 1, 1))
+    out[:, :3, :3] = Slerp([0.0, 1.0], ends)(frac).as_matrix()
+    out[:, :3, 3] = t0[:3, 3] + frac[:, None] * (t1[:3, 3] - t0[:3, 3])
+    out[frac == 0.0] = t0
+    out[frac == 1.0] = t1
     return out
 
 
@@ -83,7 +102,7 @@ def straight_line(
 ) -> StraightLine:
     """Move the flange along the straight line from its pose at ``q_start`` to ``goal``.
 
-    The line is cut into equally spaced points (orientation interpolated about a fixed axis);
+    The line is cut into equally spaced points (:func:`line_poses`: orientation by slerp);
     each is converted by inverse kinematics, keeping the solution nearest the previous one; a
     :class:`ViaPath` joins them at times proportional to distance. While the flange's largest
     deviation from the line exceeds ``tolerance`` the number of points is doubled (Taylor 1979,
@@ -109,16 +128,17 @@ def straight_line(
     t_goal = check_pose("goal", goal)
     _positive("duration", duration)
     _positive("tolerance", tolerance)
+    if isinstance(max_points, (bool, np.bool_)) or not isinstance(max_points, (int, np.integer)):
+        raise TypeError(f"max_points must be an int, got {max_points!r}")
+    if max_points < 2:
+        raise ValueError(f"max_points must be >= 2 (the two ends), got {max_points}")
     t_start = tool_pose(q0, params)
     a, b = t_start[:3, 3], t_goal[:3, 3]
     segments = 1
     while True:
         count = segments + 1
         knots = [q0]
-        for s in np.linspace(0.0, 1.0, count)[1:]:
-            target = np.eye(4)
-            target[:3, :3] = _slerp(t_start[:3, :3], t_goal[:3, :3], float(s))
-            target[:3, 3] = a + s * (b - a)
+        for target in line_poses(t_start, t_goal, np.linspace(0.0, 1.0, count))[1:]:
             knots.append(inverse_kinematics(target, params).closest(knots[-1]))
         path = ViaPath.through(np.array(knots), np.linspace(0.0, duration, count))
         deviation = _max_deviation(path, a, b, params)

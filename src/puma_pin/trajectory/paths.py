@@ -14,14 +14,13 @@ Develop. 23(4), 1979.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_batch, check_vector
+from .._checks import FloatArray, _as_real, check_batch, check_real, check_vector
 
 __all__ = [
     "LSPB",
@@ -49,22 +48,30 @@ class Path(Protocol):
 
 
 def _times(t: ArrayLike) -> FloatArray:
-    arr = np.asarray(t, dtype=np.float64)
-    if arr.ndim != 1 or not np.all(np.isfinite(arr)):
-        raise ValueError(f"t must be a finite 1-D array of times, got shape {arr.shape}")
-    return arr
+    """Validate times: a real, finite 1-D array (N,), s."""
+    arr = _as_real("t", t, "(N,)")
+    if arr.ndim != 1:
+        raise ValueError(f"t must be a 1-D array of times, shape (N,), got {arr.shape}")
+    return check_vector("t", arr, arr.shape[0])
+
+
+def _joints(name: str, x: ArrayLike) -> FloatArray:
+    """Validate a joint vector of any length n: real, finite, (n,) (a scalar is taken as (1,))."""
+    arr = np.atleast_1d(_as_real(name, x, "(n,)"))
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must have shape (n,), got {arr.shape}")
+    return check_vector(name, arr, arr.shape[0])
 
 
 def _positive(name: str, x: float) -> float:
-    if not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0.0:
-        raise ValueError(f"{name} must be a finite number > 0, got {x!r}")
-    return float(x)
+    """Validate a finite real number > 0 (not a bool), naming it."""
+    return check_real(name, x, low=0.0, strict=True)
 
 
 def sample(path: Path, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """``(t, q, qd, qdd)`` on ``t = 0, dt, 2 dt, ..., duration`` (the end included)."""
-    _positive("dt", dt)
-    steps = max(1, round(path.duration / dt))
+    step = _positive("dt", dt)
+    steps = max(1, round(path.duration / step))
     t = np.linspace(0.0, path.duration, steps + 1)
     return (t, *path.evaluate(t))
 
@@ -100,9 +107,8 @@ class Quintic:
     ) -> Quintic:
         """From end positions (n,), optional end velocities and accelerations (default 0)."""
         t = _positive("duration", duration)
-        qi_ = np.atleast_1d(np.asarray(qi, dtype=np.float64))
-        n = qi_.shape[0]
-        q0 = check_vector("qi", qi_, n)
+        q0 = _joints("qi", qi)
+        n = q0.shape[0]
         q1 = check_vector("qf", qf, n)
         zero = np.zeros(n)
         v0 = zero if vi is None else check_vector("vi", vi, n)
@@ -163,11 +169,13 @@ class LSPB:
             Naming the joint whose acceleration is too small for the duration.
         """
         t = _positive("duration", duration)
-        q0 = np.atleast_1d(np.asarray(qi, dtype=np.float64))
+        q0 = _joints("qi", qi)
         n = q0.shape[0]
-        q0 = check_vector("qi", q0, n)
         q1 = check_vector("qf", qf, n)
-        a = np.broadcast_to(np.asarray(acc, dtype=np.float64), (n,)).copy()
+        raw = _as_real("acc", acc, f"() or ({n},)")
+        if raw.shape not in ((), (n,)):
+            raise ValueError(f"acc must be a scalar or have shape ({n},), got {raw.shape}")
+        a = np.broadcast_to(raw, (n,)).copy()
         if not np.all(np.isfinite(a)) or np.any(a <= 0.0):
             raise ValueError(f"acc must be finite and > 0, got {a.tolist()}")
         h = np.abs(q1 - q0)
@@ -214,9 +222,9 @@ class ViaPath:
     @classmethod
     def through(cls, points: ArrayLike, times: ArrayLike) -> ViaPath:
         """Path through ``points`` (K, n) at increasing ``times`` (K,), K >= 2."""
-        p = np.asarray(points, dtype=np.float64)
-        if p.ndim != 2 or p.shape[0] < 2:
-            raise ValueError(f"points must have shape (K, n) with K >= 2, got {p.shape}")
+        p = _as_real("points", points, "(K, n)")
+        if p.ndim != 2 or p.shape[0] < 2 or p.shape[1] < 1:
+            raise ValueError(f"points must have shape (K, n) with K >= 2, n >= 1, got {p.shape}")
         p = check_batch("points", p, p.shape[1])
         tk = check_vector("times", times, p.shape[0])
         dts = np.diff(tk)
@@ -254,4 +262,5 @@ class ViaPath:
 def thesis_path(duration: float = 0.5, start: float = 0.1, end: float = 1.1) -> Quintic:
     """The thesis study's path: every joint from 0.1 to 1.1 rad by a quintic in 0.5 s, at rest at
     both ends (thesis chapter 6)."""
-    return Quintic.between(np.full(6, start), np.full(6, end), duration)
+    first, last = check_real("start", start), check_real("end", end)
+    return Quintic.between(np.full(6, first), np.full(6, last), duration)
