@@ -15,7 +15,6 @@ from puma_pin import (
     AKB86,
     POSES,
     UnreachablePose,
-    euler_zyx_to_matrix,
     inverse_kinematics,
     inverse_kinematics_euler,
     jacobian,
@@ -135,13 +134,6 @@ def test_not_rigid_raises() -> None:
         inverse_kinematics(np.eye(3))
 
 
-@given(a=st.floats(-3.1, 3.1), b=st.floats(-1.5, 1.5), c=st.floats(-3.1, 3.1))
-def test_euler_round_trip(a: float, b: float, c: float) -> None:
-    back = matrix_to_euler_zyx(euler_zyx_to_matrix(a, b, c))
-    np.testing.assert_allclose(euler_zyx_to_matrix(*back), euler_zyx_to_matrix(a, b, c), atol=1e-12)
-    np.testing.assert_allclose(back, (a, b, c), atol=1e-9)
-
-
 def test_ik_from_position_and_euler() -> None:
     q = np.array([0.3, -0.8, 2.0, 0.4, 0.9, -0.5])
     t = tool_pose(q)
@@ -204,3 +196,76 @@ def test_named_singular_configurations() -> None:
     s = singularities(over)
     assert s.at_shoulder and not s.at_elbow and not s.at_wrist
     assert manipulability(over, point="wrist") < 1e-12
+
+
+# Bad input is refused by name (issue 9, item 6): the Euler angles' own cases are in
+# test_rotations.py.
+
+
+@pytest.mark.parametrize("name", ["alpha", "beta", "gamma"])
+def test_pose_and_ik_refuse_a_nan_angle(name: str) -> None:
+    angles = {"alpha": 0.1, "beta": 0.2, "gamma": 0.3, name: math.nan}
+    with pytest.raises(ValueError, match=f"{name} must be finite"):
+        pose((0.5, 0.2, 0.1), **angles)
+    with pytest.raises(ValueError, match=f"{name} must be finite"):
+        inverse_kinematics_euler((0.5, 0.2, 0.1), **angles)
+
+
+@pytest.mark.parametrize(
+    ("tool", "error", "match"),
+    [
+        (np.diag([2.0, 1.0, 1.0, 1.0]), ValueError, "tool must be a rigid transform"),  # scaled
+        (np.diag([1.0, 1.0, -1.0, 1.0]), ValueError, "tool must be a rigid transform"),  # mirror
+        (np.eye(3), ValueError, r"tool must have shape \(4, 4\)"),
+        (np.full((4, 4), np.nan), ValueError, "tool must be finite"),
+        (np.eye(4, dtype=bool), TypeError, "tool must be a real array"),
+    ],
+)
+def test_tool_pose_and_ik_refuse_a_non_rigid_tool(
+    tool: np.ndarray, error: type, match: str
+) -> None:
+    q = np.array([0.3, -0.8, 2.0, 0.4, 0.9, -0.5])
+    with pytest.raises(error, match=match):
+        tool_pose(q, tool=tool)
+    with pytest.raises(error, match=match):
+        inverse_kinematics(tool_pose(q), tool=tool)
+
+
+def test_a_rigid_tool_is_applied() -> None:
+    q = np.array([0.3, -0.8, 2.0, 0.4, 0.9, -0.5])
+    tool = pose((0.0, 0.0, 0.1), 0.0, 0.2, 0.0)
+    np.testing.assert_allclose(tool_pose(q, tool=tool), tool_pose(q) @ tool, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("bad", "error"),
+    [(math.nan, ValueError), (-1e-6, ValueError), (True, TypeError), ("1", TypeError)],
+)
+def test_singularities_refuse_a_bad_tolerance(bad: object, error: type) -> None:
+    with pytest.raises(error, match="tolerance"):
+        singularities(np.zeros(6), tolerance=bad)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("q", "error"),
+    [
+        (np.full(6, math.nan), ValueError),
+        (np.zeros(5), ValueError),
+        (["0"] * 6, TypeError),
+        (np.zeros(6, dtype=complex), TypeError),
+        (np.zeros(6, dtype=bool), TypeError),
+    ],
+)
+def test_kinematics_refuse_bad_joint_vectors(q: object, error: type) -> None:
+    for f in (link_transforms, tool_pose, jacobian, singularities):
+        with pytest.raises(error, match="q must"):
+            f(q)  # type: ignore[operator]
+    with pytest.raises(error, match="q_ref must"):
+        inverse_kinematics(tool_pose(np.zeros(6))).closest(q)  # type: ignore[arg-type]
+
+
+def test_jacobian_refuses_a_bad_point() -> None:
+    with pytest.raises(ValueError, match="point must be"):
+        jacobian(np.zeros(6), point="elbow")
+    with pytest.raises(ValueError, match="point must be finite"):
+        jacobian(np.zeros(6), point=(0.0, math.nan, 0.0))

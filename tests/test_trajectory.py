@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -141,3 +143,124 @@ def test_straight_line_within_bound_and_refines() -> None:
         assert _deviation(line, a, b, 4000) <= line.max_deviation + 1e-12
         np.testing.assert_allclose(tool_pose(line.knots[-1]), goal, atol=1e-9)
     assert counts[0] < counts[1] < counts[2]
+
+
+# Bad input is refused by name (issue 9, item 6).
+
+
+@pytest.mark.parametrize(
+    ("dt", "error"),
+    [
+        (True, TypeError),
+        ("0.001", TypeError),
+        (math.nan, ValueError),
+        (math.inf, ValueError),
+        (0.0, ValueError),
+        (-0.001, ValueError),
+    ],
+)
+def test_sample_refuses_a_bad_dt(dt: object, error: type) -> None:
+    with pytest.raises(error, match="dt must be"):
+        sample(thesis_path(), dt)  # type: ignore[arg-type]
+
+
+def test_sample_takes_numpy_scalars() -> None:
+    t, q, _, _ = sample(thesis_path(), np.float32(0.1))  # type: ignore[arg-type]
+    assert t.shape == (6,) and q.shape == (6, 6)
+
+
+@pytest.mark.parametrize(
+    ("t", "error", "match"),
+    [
+        (np.array([0.1, math.nan]), ValueError, "t must be finite"),
+        (np.zeros((2, 2)), ValueError, r"t must be a 1-D array"),
+        ("0.1", TypeError, "t must be a real array"),
+        (np.array([True, False]), TypeError, "t must be a real array"),
+        (np.array([0.1j]), TypeError, "t must be a real array"),
+    ],
+)
+def test_evaluate_refuses_bad_times(t: object, error: type, match: str) -> None:
+    paths: list[Path] = [
+        thesis_path(),
+        LSPB.between(np.zeros(6), np.ones(6), 1.0, 6.0),
+        ViaPath.through(np.zeros((2, 6)), [0.0, 1.0]),
+    ]
+    for path in paths:
+        with pytest.raises(error, match=match):
+            path.evaluate(t)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"duration": True}, TypeError, "duration must be a real number"),
+        ({"duration": math.nan}, ValueError, "duration must be finite"),
+        ({"qi": np.full(6, math.nan)}, ValueError, "qi must be finite"),
+        ({"qi": ["0"] * 6}, TypeError, "qi must be a real array"),
+        ({"qi": np.zeros((2, 6))}, ValueError, r"qi must have shape \(n,\)"),
+        ({"qf": np.zeros(5)}, ValueError, r"qf must have shape \(6,\)"),
+        ({"qf": np.zeros(6, dtype=bool)}, TypeError, "qf must be a real array"),
+        ({"vi": np.full(6, math.inf)}, ValueError, "vi must be finite"),
+        ({"af": np.zeros(6, dtype=complex)}, TypeError, "af must be a real array"),
+    ],
+)
+def test_quintic_refuses_bad_input(kwargs: dict[str, object], error: type, match: str) -> None:
+    args: dict[str, object] = {"qi": np.zeros(6), "qf": np.ones(6), "duration": 1.0, **kwargs}
+    with pytest.raises(error, match=match):
+        Quintic.between(**args)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"acc": True}, TypeError, "acc must be a real array"),
+        ({"acc": "6"}, TypeError, "acc must be a real array"),
+        ({"acc": math.nan}, ValueError, "acc must be finite and > 0"),
+        ({"acc": 0.0}, ValueError, "acc must be finite and > 0"),
+        ({"acc": np.full(5, 6.0)}, ValueError, r"acc must be a scalar or have shape \(6,\)"),
+        ({"duration": "1"}, TypeError, "duration must be a real number"),
+        ({"qi": np.full(6, math.nan)}, ValueError, "qi must be finite"),
+        ({"qf": [1j] * 6}, TypeError, "qf must be a real array"),
+    ],
+)
+def test_lspb_refuses_bad_input(kwargs: dict[str, object], error: type, match: str) -> None:
+    args: dict[str, object] = {
+        "qi": np.zeros(6),
+        "qf": np.ones(6),
+        "duration": 1.0,
+        "acc": 6.0,
+        **kwargs,
+    }
+    with pytest.raises(error, match=match):
+        LSPB.between(**args)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("points", "times", "error", "match"),
+    [
+        ([["0"] * 6, ["1"] * 6], [0.0, 1.0], TypeError, "points must be a real array"),
+        (np.zeros((2, 6), dtype=bool), [0.0, 1.0], TypeError, "points must be a real array"),
+        (np.array([[0.0] * 6, [math.nan] * 6]), [0.0, 1.0], ValueError, "points must be finite"),
+        (np.zeros(6), [0.0, 1.0], ValueError, r"points must have shape \(K, n\)"),
+        (np.zeros((1, 6)), [0.0], ValueError, "K >= 2"),
+        (np.zeros((2, 0)), [0.0, 1.0], ValueError, "n >= 1"),
+        (np.zeros((2, 6)), [0.0, math.nan], ValueError, "times must be finite"),
+        (np.zeros((2, 6)), [False, True], TypeError, "times must be a real array"),
+    ],
+)
+def test_via_path_refuses_bad_input(points: object, times: object, error: type, match: str) -> None:
+    with pytest.raises(error, match=match):
+        ViaPath.through(points, times)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"start": math.nan}, ValueError, "start must be finite"),
+        ({"end": True}, TypeError, "end must be a real number"),
+        ({"duration": -0.5}, ValueError, "duration must be > 0"),
+    ],
+)
+def test_thesis_path_refuses_bad_input(kwargs: dict[str, object], error: type, match: str) -> None:
+    with pytest.raises(error, match=match):
+        thesis_path(**kwargs)  # type: ignore[arg-type]
