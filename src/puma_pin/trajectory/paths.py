@@ -15,9 +15,11 @@ Develop. 23(4), 1979.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
+import scipy.interpolate
 from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, _as_real, check_batch, check_real, check_vector
@@ -247,16 +249,20 @@ class ViaPath:
         """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n)."""
         raw = _times(t)
         tt = np.clip(raw, 0.0, self.duration)
-        k = np.clip(np.searchsorted(self.times, tt, side="right") - 1, 0, len(self.segments) - 1)
-        n = self.segments[0].coefficients.shape[1]
-        out = [np.empty((len(tt), n)) for _ in range(3)]
-        for s, seg in enumerate(self.segments):
-            mask = k == s
-            if np.any(mask):
-                local = np.clip(tt[mask] - self.times[s], 0.0, seg.duration)
-                for o, part in zip(out, seg.polynomial(local), strict=True):
-                    o[mask] = part
-        return _at_rest_outside(raw, self.duration, out[0], out[1], out[2])
+        q, qd, qdd = (piece(tt) for piece in self._pieces)
+        return _at_rest_outside(raw, self.duration, q, qd, qdd)
+
+    @cached_property
+    def _pieces(self) -> tuple[scipy.interpolate.PPoly, ...]:
+        """The segments as one SciPy piecewise polynomial (its coefficients are the quintics',
+        highest power first, in each segment's local time) and its first two derivatives.
+
+        SciPy finds each time's segment and evaluates it in compiled code; the segment search
+        and per-segment loop written here before took 1 ms per call on a 257-point line.
+        """
+        c = np.stack([seg.coefficients[::-1] for seg in self.segments], axis=1)  # (6, K-1, n)
+        pp = scipy.interpolate.PPoly(c, self.times)
+        return pp, pp.derivative(1), pp.derivative(2)
 
 
 def thesis_path(duration: float = 0.5, start: float = 0.1, end: float = 1.1) -> Quintic:
