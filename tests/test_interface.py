@@ -260,3 +260,10 @@ def test_massless_link_with_a_first_moment_is_refused() -> None:
     theta[dyn.parameter_names.index("MX1")] = 0.1  # link 1 has m = 0 in AKB86
     with pytest.raises(ValueError, match="link 1 has zero mass but a first moment"):
         dyn.with_parameters(theta)
+
+
+def test_batch_with_a_non_positive_definite_mass_matrix_raises() -> None:
+    c = ExplicitConstants.from_parameters(AKB86)
+    arms = ExplicitDynamics(np.array([c.vector, c.replace(Im3=-50.0).vector]))
+    with pytest.raises(SingularMassMatrix, match="batch is not positive definite"):
+        arms.forward_dynamics_batch(np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6)))

@@ -68,6 +68,7 @@ _PUBLIC: dict[str, str] = {
     "thesis_path": "trajectory.paths",
     "straight_line": "trajectory.cartesian",
     "StraightLine": "trajectory.cartesian",
+    "line_poses": "trajectory.cartesian",
     # control
     "Gains": "control.base",
     "Sensed": "control.base",
@@ -160,5 +161,5 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
         run_trials,
         simulate,
     )
-    from .trajectory.cartesian import StraightLine, straight_line
+    from .trajectory.cartesian import StraightLine, line_poses, straight_line
     from .trajectory.paths import LSPB, Quintic, ViaPath, sample, thesis_path

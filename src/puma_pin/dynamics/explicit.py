@@ -42,7 +42,14 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray, check_batch, check_vector
 from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
-from .interface import CheckedDynamics, KernelBase, friction_names, friction_torque, solve_spd
+from .interface import (
+    CheckedDynamics,
+    KernelBase,
+    SingularMassMatrix,
+    friction_names,
+    friction_torque,
+    solve_spd,
+)
 
 __all__ = [
     "INERTIAL",
@@ -732,17 +739,16 @@ def _mass_one(t: tuple[Any, ...], k: tuple[Any, ...]) -> FloatArray:
 
 
 def _cho_solve_many(m: FloatArray, rhs: FloatArray) -> FloatArray:
-    """Solve ``m[n] x[n] = rhs[n]`` for SPD (N, 6, 6) by a batched Cholesky factorisation."""
-    low = np.linalg.cholesky(m)
-    n = m.shape[-1]
-    y = np.empty_like(rhs)
-    for i in range(n):  # forward substitution L y = rhs
-        y[:, i] = (rhs[:, i] - np.einsum("nj,nj->n", low[:, i, :i], y[:, :i])) / low[:, i, i]
-    x = np.empty_like(rhs)
-    for i in reversed(range(n)):  # back substitution L^T x = y
-        s = np.einsum("nj,nj->n", low[:, i + 1 :, i], x[:, i + 1 :])
-        x[:, i] = (y[:, i] - s) / low[:, i, i]
-    return x
+    """Solve ``m[n] x[n] = rhs[n]`` for SPD (N, 6, 6): Cholesky proves each ``m[n]`` positive
+    definite (else :class:`SingularMassMatrix`), a batched LAPACK solve does the rest."""
+    try:
+        np.linalg.cholesky(m)
+    except np.linalg.LinAlgError as exc:
+        raise SingularMassMatrix(
+            f"a mass matrix of the batch is not positive definite: {exc}"
+        ) from None
+    out: FloatArray = np.asarray(np.linalg.solve(m, rhs[..., None])[..., 0], dtype=np.float64)
+    return out
 
 
 _ZERO6 = np.zeros(6)
