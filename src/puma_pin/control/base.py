@@ -31,7 +31,7 @@ J. J. Craig, *Adaptive Control of Mechanical Manipulators*, Addison-Wesley, 1988
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -50,8 +50,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Sensed:
+class Sensed(NamedTuple):
     """What the controller is given at an update: measurements, not necessarily the true state.
 
     Attributes
@@ -70,8 +69,7 @@ class Sensed:
     qdd: FloatArray
 
 
-@dataclass(frozen=True)
-class Reference:
+class Reference(NamedTuple):
     """The desired motion at an update: ``q_d`` (rad), ``qd_d`` (rad/s), ``qdd_d`` (rad/s^2)."""
 
     q: FloatArray

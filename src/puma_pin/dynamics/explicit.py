@@ -799,11 +799,19 @@ class ExplicitKernel(KernelBase):
             motion[6:21] = velocity_products(qd).T
             motion[21:27] = (qd * qd).T
             motion[27] = 1.0
-            tau: Any = friction_torque(self.viscous, self.coulomb, qd).T.copy()
+            tau: Any = (
+                friction_torque(self.viscous, self.coulomb, qd).T.copy()
+                if self.has_friction
+                else np.zeros((6, *shape))
+            )
         else:
             v = qd.tolist()
             motion = [*qdd.tolist(), *(v[j] * v[k] for j, k in PAIRS), *(x * x for x in v), 1.0]
-            tau = friction_torque(self.viscous, self.coulomb, qd).tolist()
+            tau = (
+                friction_torque(self.viscous, self.coulomb, qd).tolist()
+                if self.has_friction
+                else [0.0] * 6
+            )
         stages = _STAGES if with_mass else _STAGES[1:]
         for entries, contract in stages:
             contract(tau, entries(t, self._k), motion)

@@ -46,8 +46,8 @@ import math
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike
+from scipy.linalg.lapack import dposv as _dposv
 
 from .._checks import FloatArray, check_batch, check_state, check_vector
 
@@ -191,18 +191,22 @@ def friction_torque(viscous: FloatArray, coulomb: FloatArray, qd: FloatArray) ->
 
 
 def solve_spd(m: FloatArray, rhs: FloatArray) -> FloatArray:
-    """``x = M^{-1} rhs`` by a Cholesky factorisation (no inverse is formed).
+    """``x = M^{-1} rhs`` by a Cholesky factorisation (LAPACK ``dposv``; no inverse is formed).
 
     Raises
     ------
     SingularMassMatrix
         If ``M`` is not positive definite.
+
+    >>> solve_spd(np.array([[4.0, 2.0], [2.0, 3.0]]), np.array([2.0, 1.0])).tolist()
+    [0.5, 0.0]
     """
-    try:
-        c, low = scipy.linalg.cho_factor(m, check_finite=False)
-    except np.linalg.LinAlgError as exc:
-        raise SingularMassMatrix(f"mass matrix is not positive definite: {exc}") from None
-    out: FloatArray = scipy.linalg.cho_solve((c, low), rhs, check_finite=False)
+    _, x, info = _dposv(m, rhs)
+    if info != 0:
+        raise SingularMassMatrix(
+            f"mass matrix is not positive definite (leading minor {info} is not positive)"
+        )
+    out: FloatArray = x
     return out
 
 

@@ -301,52 +301,49 @@ def simulate(
 
     out_q, out_qd, out_qdd, out_tau = (np.empty((steps + 1, n)) for _ in range(4))
     updates = (steps + m - 1) // m
-    rec_t = np.empty(updates)
     rec = np.empty((updates, len(controller.record_names)))
     step = INTEGRATORS[s.integrator]
     f = plant.unchecked.forward_dynamics
     bound2 = s.divergence * s.divergence
     res, exact = s.sensing.encoder_resolution, s.sensing.exact
     differenced = s.sensing.velocity == "differenced"
-    every = max(1, steps // 100)
+    every = max(1, updates // 100)
 
     controller.begin_trial()
     qdd_last = np.zeros(n)
-    q_sensed_prev = None
+    q_sensed_prev: FloatArray | None = None
     tau = np.zeros(n)
-    u = 0
-    k = 0
+    held = np.empty((updates, n))
+    dt, k = s.dt, 0
     try:
-        for k in range(steps):
-            out_q[k], out_qd[k] = q, qd
-            if k % m == 0:
-                if exact:
-                    sensed = Sensed(q, qd, qdd_last)
+        for u in range(updates):
+            k0 = u * m
+            if exact:
+                sensed = Sensed(q, qd, qdd_last)
+            else:
+                q_s = np.round(q / res) * res if res > 0.0 else q.copy()
+                if differenced:
+                    prev = q_s if q_sensed_prev is None else q_sensed_prev
+                    sensed = Sensed(q_s, (q_s - prev) / controller.period, qdd_last)
+                    q_sensed_prev = q_s
                 else:
-                    q_s = np.round(q / res) * res if res > 0.0 else q.copy()
-                    if differenced:
-                        v = (
-                            np.zeros(n)
-                            if q_sensed_prev is None
-                            else (q_s - q_sensed_prev) / controller.period
-                        )
-                        q_sensed_prev = q_s
-                    else:
-                        v = qd
-                    sensed = Sensed(q_s, v, qdd_last)
-                tau = controller.update(t[k], sensed, Reference(q_d[k], qd_d[k], qdd_d[k]))
-                if limit is not None:
-                    tau = np.clip(tau, -limit, limit)
-                rec_t[u] = t[k]
-                rec[u] = controller.record()
-                u += 1
-            q, qd, qdd_last = step(f, q, qd, tau, s.dt)
-            out_qdd[k], out_tau[k] = qdd_last, tau
-            if not (q @ q < bound2 and qd @ qd < bound2):
+                    sensed = Sensed(q_s, qd, qdd_last)
+            tau = controller.update(t[k0], sensed, Reference(q_d[k0], qd_d[k0], qdd_d[k0]))
+            if limit is not None:
+                tau = np.clip(tau, -limit, limit)
+            held[u] = tau
+            rec[u] = controller.record()
+            for k in range(k0, min(k0 + m, steps)):  # the plant, the torque held
+                out_q[k], out_qd[k] = q, qd
+                q, qd, qdd_last = step(f, q, qd, tau, dt)
+                out_qdd[k] = qdd_last
+            if not (q @ q < bound2 and qd @ qd < bound2):  # also false for NaN
                 _diverged(t[k + 1], q, qd, s.divergence)
-            if progress is not None and k % every == 0:
-                progress(k / steps)
-        out_q[steps], out_qd[steps], out_tau[steps] = q, qd, tau
+            if progress is not None and u % every == 0:
+                progress(k0 / steps)
+        out_q[steps], out_qd[steps] = q, qd
+        out_tau[:steps] = np.repeat(held, m, axis=0)[:steps]
+        out_tau[steps] = tau
         out_qdd[steps] = f(q, qd, tau)
     except (DynamicsError, np.linalg.LinAlgError, FloatingPointError) as exc:
         joint = (
@@ -370,8 +367,8 @@ def simulate(
         q_d=q_d,
         qd_d=qd_d,
         qdd_d=qdd_d,
-        record_t=rec_t[:u],
-        record=rec[:u],
+        record_t=t[::m][:updates].copy(),
+        record=rec,
         record_names=tuple(controller.record_names),
         controller=controller.name,
         final_state=controller.snapshot(),
