@@ -267,3 +267,24 @@ def test_batch_with_a_non_positive_definite_mass_matrix_raises() -> None:
     arms = ExplicitDynamics(np.array([c.vector, c.replace(Im3=-50.0).vector]))
     with pytest.raises(SingularMassMatrix, match="batch is not positive definite"):
         arms.forward_dynamics_batch(np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6)))
+
+
+@linear
+@given(
+    q=angles,
+    qd=velocities,
+    qdd=accelerations,
+    picks=st.lists(st.integers(0, 10_000), min_size=1, max_size=6),
+)
+def test_regressor_columns_equal_the_regressor_s(
+    name: str, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, picks: list[int]
+) -> None:
+    dyn = LINEAR[name]
+    names = [dyn.parameter_names[p % len(dyn.parameter_names)] for p in picks]
+    names += ["Im2", "viscous3", "coulomb5"]  # the written-down columns, always
+    idx = [dyn.parameter_names.index(n) for n in names]
+    np.testing.assert_allclose(
+        dyn.regressor_columns(q, qd, qdd, names), dyn.regressor(q, qd, qdd)[:, idx], atol=1e-12
+    )
+    with pytest.raises(ValueError, match="names"):
+        dyn.regressor_columns(q, qd, qdd, ["nope"])

@@ -224,7 +224,7 @@ class CraigAdaptive(StatefulController):
         e, ed = ref.q - q, ref.qd - qd
         k = model.unchecked
         tau: FloatArray = k.inverse_dynamics(q, qd, ref.qdd + g.kv * ed + g.kp * e)  # (5.20)
-        w = model.regressor(q, qd, self._acceleration(sensed))[:, self.index]
+        w = model.regressor_columns(q, qd, self._acceleration(sensed), a.parameters)
         x = solve_spd(k.mass_matrix(q), ed + self.psi * e)  # D^^{-1} E1 at P^(n-1)
         old = self.state["estimates"]
         new = np.clip(old + self.period * a.gamma * (w.T @ x), a.lower, a.upper)  # (6.1)

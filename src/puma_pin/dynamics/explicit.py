@@ -32,14 +32,14 @@ GRPUMA, CONST).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_batch, check_vector
+from .._checks import FloatArray, check_batch, check_state, check_vector
 from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
 from .interface import (
@@ -878,6 +878,18 @@ class ExplicitKernel(KernelBase):
 PARAMETER_NAMES: tuple[str, ...] = (*NAMES, *friction_names(6))
 """The explicit backend's parameters: the 33 constants, then ``viscous1..6``, ``coulomb1..6``."""
 
+_PARAMETER_INDEX = {name: j for j, name in enumerate(PARAMETER_NAMES)}
+
+
+def _torque(t: tuple[float, ...], k: tuple[float, ...], qd: FloatArray, qdd: FloatArray) -> Any:
+    """``A qdd + B [qd qd] + C [qd^2] + g`` (no friction) at one state, for constants ``k``."""
+    v = qd.tolist()
+    motion = [*qdd.tolist(), *(v[j] * v[m] for j, m in PAIRS), *(x * x for x in v), 1.0]
+    tau = [0.0] * 6
+    for entries, contract in _STAGES:
+        contract(tau, entries(t, k), motion)
+    return tau
+
 
 class ExplicitDynamics(CheckedDynamics):
     """The explicit model as a dynamics backend (thesis MAPUMA, COPUMA, CEPUMA, GRPUMA).
@@ -984,6 +996,35 @@ class ExplicitDynamics(CheckedDynamics):
         a, b, c, g = _matrices(_trig_one(q), basis, (len(NAMES),))
         y: FloatArray = (a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g).T
         return np.hstack([y, np.diag(qd), np.diag(np.sign(qd))])
+
+    def regressor_columns(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
+    ) -> FloatArray:
+        """The columns of :meth:`regressor` for the parameters ``names``: (6, len(names)).
+
+        A motor inertia's or a friction coefficient's column is written down (``qdd_i e_i``,
+        ``qd_i e_i``, ``sign(qd_i) e_i``); a constant's is the model evaluated with that
+        constant 1 and the others 0. Equal to ``regressor(...)[:, idx]`` (a test checks it),
+        in a few microseconds per column instead of the whole regressor's 300.
+        """
+        q, qd, qdd = check_state(6, q, qd, qdd)
+        t = _trig_one(q)
+        out = np.zeros((6, len(names)))
+        for c, name in enumerate(names):
+            j = _PARAMETER_INDEX.get(name)
+            if j is None:
+                raise ValueError(f"names: {name!r} is not one of {PARAMETER_NAMES}")
+            if j >= len(NAMES):  # friction
+                i = (j - len(NAMES)) % 6
+                out[i, c] = qd[i] if j < len(NAMES) + 6 else np.sign(qd[i])
+            elif NAMES[j].startswith("Im"):
+                i = int(NAMES[j][2:]) - 1
+                out[i, c] = qdd[i]
+            else:
+                unit = [0.0] * len(NAMES)
+                unit[j] = 1.0
+                out[:, c] = _torque(t, tuple(unit), qd, qdd)
+        return out
 
     def with_parameters(self, theta: ArrayLike) -> ExplicitDynamics:
         """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order."""

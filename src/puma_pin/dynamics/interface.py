@@ -43,6 +43,7 @@ the same physical quantity on every backend (``Im1``..``Im6`` the motor inertias
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -167,6 +168,13 @@ class LinearInParameters(Protocol):
 
     def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """Y : (n, p) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``."""
+        ...
+
+    def regressor_columns(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
+    ) -> FloatArray:
+        """The columns of ``regressor`` for the parameters ``names``; a backend may compute them
+        without the whole regressor (an adaptive law needs only its own)."""
         ...
 
     def with_parameters(self, theta: ArrayLike) -> Any:

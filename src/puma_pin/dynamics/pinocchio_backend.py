@@ -14,6 +14,7 @@ R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008 (RNEA, CRBA, AB
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from importlib import metadata
 from pathlib import Path
 
@@ -253,6 +254,19 @@ class PinocchioDynamics(CheckedDynamics):
         q, qd, qdd = check_vector("q", q, n), check_vector("qd", qd, n), check_vector("qdd", qdd, n)
         y = pin.computeJointTorqueRegressor(self.model, self.unchecked.data, q, qd, qdd)
         return np.hstack([y, np.diag(qdd), np.diag(qd), np.diag(np.sign(qd))])
+
+    def regressor_columns(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
+    ) -> FloatArray:
+        """The columns of :meth:`regressor` for the parameters ``names``: (n, len(names))."""
+        try:
+            idx = [self.parameter_names.index(name) for name in names]
+        except ValueError:
+            raise ValueError(
+                f"names must be parameter names of this model, got {list(names)}"
+            ) from None
+        out: FloatArray = self.regressor(q, qd, qdd)[:, idx]
+        return out
 
     def with_parameters(self, theta: ArrayLike) -> PinocchioDynamics:
         """A new backend with parameters ``theta`` (13 n,) in ``parameter_names`` order.

@@ -1,0 +1,446 @@
+"""The thesis's published findings beside what a run measures, each with a verdict and a rule.
+
+Every check states its claim (the thesis's words), the numbers measured, and a verdict by a
+rule written in the check: ``agrees``, ``agrees in part`` or ``disagrees`` (``not run`` when
+the scenarios it needs were not in the run). The verdicts are computed, never tuned: the
+simulation's settings are the thesis's, and where the numbers disagree, the check says so.
+
+Findings 1-5 are SPEC section 8's; the others are the further quantitative sentences of the
+thesis's chapter 6 that the simulation can check. Errors are over joints 1-3 (the adapted ones)
+in degrees; ``trial 0`` is the non-adaptive computed-torque run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import FloatArray
+from ..trajectory.paths import thesis_path
+from .run import ScenarioResult, StudyResult
+
+__all__ = ["CHECKS", "MAIN", "Finding", "check_all", "excitation_gramian"]
+
+AGREES, PART, DISAGREES, NOT_RUN = "agrees", "agrees in part", "disagrees", "not run"
+ARM = slice(0, 3)
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One claim of the thesis beside the measured numbers."""
+
+    key: str
+    claim: str
+    verdict: str
+    measured: str
+    reason: str
+
+
+def _fmt(x: FloatArray, digits: int = 2) -> str:
+    return "(" + ", ".join(f"{v:.{digits}f}" for v in np.asarray(x)) + ")"
+
+
+def _verdict(parts: list[bool]) -> str:
+    return AGREES if all(parts) else (PART if any(parts) else DISAGREES)
+
+
+def _pick(study: StudyResult, name: str, variant: str) -> ScenarioResult | None:
+    """The scenario under ``variant``, or under the thesis's settings if the variant leaves it."""
+    return study.get(name, variant) or study.get(name, "thesis")
+
+
+Check = Callable[[StudyResult, str], Finding]
+
+
+def convergence(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "after ten trials the estimates of Im1, Im2, Im3 are very close to 1.14, 4.71, 0.827 "
+        "but not exactly: the errors become too small to drive the adaptation"
+    )
+    r = _pick(study, "convergence", variant)
+    if r is None:
+        return Finding("1 convergence", claim, NOT_RUN, "", "")
+    est = r.estimates()
+    rel = np.abs(est[-1] - r.truth) / r.truth
+    removed = 1.0 - np.abs(est[-1] - r.truth) / np.abs(est[0] - r.truth)
+    step = np.abs(np.diff(est, axis=0))[:, ARM].max(axis=1)
+    measured = (
+        f"after {len(est) - 1} trials {_fmt(est[-1], 4)}: {_fmt(100 * rel, 1)} % from the truth, "
+        f"{_fmt(100 * removed, 0)} % of the initial error removed; the change per trial falls "
+        f"from {step[0]:.4f} to {step[-1]:.4f}"
+    )
+    parts = [bool(np.all(removed > 0.0)), bool(np.all(rel < 0.05)), bool(np.all(rel > 1e-3))]
+    reason = (
+        "rule: agrees if every estimate moved toward the truth and ends within 5 % of it but not "
+        "on it. "
+    )
+    hold = study.get("convergence", "hold-1ms")
+    if hold is not None:
+        rel_h = np.abs(hold.estimates()[-1] - hold.truth) / hold.truth
+        reason += (
+            f"With a 1 ms controller period the estimates end {_fmt(100 * rel_h, 1)} % from the "
+            "truth: the 5 ms torque hold's own tracking errors bias the discrete update (6.1), "
+            "so the estimates settle near, not on, the truth as the errors that drive them shrink."
+        )
+    return Finding("1 convergence", claim, _verdict(parts), measured, reason)
+
+
+def _trial_max(r: ScenarioResult) -> FloatArray:
+    """(trials + 1, 3) max |e| of joints 1-3, deg, trial 0 first."""
+    return np.array([run.max_abs_deg[ARM] for run in r.runs])
+
+
+def _trial_final(r: ScenarioResult) -> FloatArray:
+    return np.array([run.final_deg[ARM] for run in r.runs])
+
+
+def no_load(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = "no load: the adaptive error decreases trial after trial and beats the non-adaptive"
+    r = _pick(study, "no-load", variant)
+    if r is None:
+        return Finding("2 no load", claim, NOT_RUN, "", "")
+    m = _trial_max(r)
+    monotone = np.all(np.diff(m[1:], axis=0) <= 1e-9, axis=0)
+    beats = m[-1] < m[0]
+    measured = (
+        f"max |e| joints 1-3: computed torque {_fmt(m[0])} deg, adaptive trial 1 {_fmt(m[1])}, "
+        f"trial {len(m) - 1} {_fmt(m[-1])}; decreasing every trial on joints "
+        f"{[j + 1 for j in range(3) if monotone[j]]}"
+    )
+    reason = (
+        "rule: agrees if on every joint 1-3 max |e| never grows from trial to trial and the last "
+        "trial beats computed torque."
+    )
+    return Finding(
+        "2 no load", claim, _verdict([bool(monotone.all()), bool(beats.all())]), measured, reason
+    )
+
+
+def loads(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "half and full load without load knowledge: both controllers poor; Im2^ and Im3^ "
+        "saturate at their upper bounds; joint 2 adaptive gets worse than non-adaptive with the "
+        "trials; joint 3's final error beyond -8.5 degrees at full load"
+    )
+    half, full, free = (_pick(study, n, variant) for n in ("half-load", "full-load", "no-load"))
+    if half is None or full is None or free is None:
+        return Finding("3 loads", claim, NOT_RUN, "", "")
+    parts, lines = [], []
+    base = _trial_max(free)[0]
+    for r in (half, full):
+        m, est = _trial_max(r), r.estimates()
+        poor = bool(m[0].max() > 3 * base.max() and m[-1].max() > 3 * base.max())
+        at_upper = np.isclose(est[-1][1:3], r.upper[1:3], rtol=1e-9)
+        worse = bool(m[-1][1] > m[0][1] and np.all(np.diff(m[1:, 1]) > 0))
+        parts += [poor, bool(at_upper.all()), worse]
+        lines.append(
+            f"{r.scenario.name}: max |e| computed torque {_fmt(m[0])}, last trial {_fmt(m[-1])} "
+            f"deg; Im2^, Im3^ end at {_fmt(est[-1][1:3], 3)} (upper {_fmt(r.upper[1:3], 3)})"
+        )
+    final3 = _trial_final(full)[:, 2]
+    parts.append(bool(np.all(final3[1:] < -8.5)))
+    lines.append(f"full load, joint 3 final e per trial: {_fmt(final3)} deg")
+    reason = (
+        "rule: per load, poor = max |e| over 3x the no-load computed torque's for both "
+        "controllers; saturated = Im2^ and Im3^ on their upper bounds after the last trial; worse "
+        "= joint 2's max |e| grows every trial past computed torque's; and every adaptive trial "
+        "at full load ends joint 3 below -8.5 deg. The load's error is mostly gravitational: the "
+        "motor inertias cannot represent it, so where they drift depends on how the path's "
+        "acceleration correlates with that error, not on the load's inertia."
+    )
+    return Finding("3 loads", claim, _verdict(parts), "; ".join(lines), reason)
+
+
+def friction(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "friction: not drastically different; the adaptive scheme reduces the maximum "
+        "and final error"
+    )
+    r, free = _pick(study, "friction", variant), _pick(study, "no-load", variant)
+    if r is None or free is None:
+        return Finding("4 friction", claim, NOT_RUN, "", "")
+    m, f = _trial_max(r), np.abs(_trial_final(r))
+    m0 = _trial_max(free)
+    ratio = m[0] / m0[0]
+    parts = [
+        bool(np.all(np.abs(ratio - 1.0) < 0.25)),
+        bool(np.all(m[-1] < m[0])),
+        bool(np.all(f[-1] < f[0])),
+    ]
+    measured = (
+        f"computed torque max |e| {_fmt(m[0])} deg, {_fmt(ratio)} x the frictionless run's; "
+        f"last adaptive trial max {_fmt(m[-1])}, |final| {_fmt(f[-1])} against {_fmt(f[0])}"
+    )
+    reason = (
+        "rule: not drastic = computed torque within 25 % of the frictionless "
+        "run on joints 1-3; the "
+        "last adaptive trial's max and final |e| below computed torque's on each."
+    )
+    return Finding("4 friction", claim, _verdict(parts), measured, reason)
+
+
+def inaccurate_load(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "inaccurate load (model 1.0 kg, plant 1.15 kg): the adaptive scheme does better; joint "
+        "3's maximum error grows slightly but its final error is much better"
+    )
+    r = _pick(study, "inaccurate-load", variant)
+    if r is None:
+        return Finding("5 inaccurate load", claim, NOT_RUN, "", "")
+    m, f = _trial_max(r), np.abs(_trial_final(r))
+    grows = 1.0 < m[-1][2] / m[0][2] < 1.25
+    parts = [bool(np.all(m[-1] <= m[0])), bool(grows), bool(f[-1][2] < 0.5 * f[0][2])]
+    measured = (
+        f"max |e| computed torque {_fmt(m[0])}, last trial {_fmt(m[-1])} deg; joint 3 |final| "
+        f"{f[0][2]:.3f} -> {f[-1][2]:.3f} deg"
+    )
+    reason = (
+        "rule: better = last trial's max |e| no larger on joints 1-3 (joint 3 excepted if it grows "
+        "by under 25 %); much better = joint 3's |final| under half computed torque's."
+    )
+    parts[0] = bool(np.all(m[-1][:2] <= m[0][:2]) and (m[-1][2] <= m[0][2] or grows))
+    return Finding("5 inaccurate load", claim, _verdict(parts), measured, reason)
+
+
+MAIN: tuple[Check, ...] = (convergence, no_load, loads, friction, inaccurate_load)
+"""SPEC section 8's findings 1-5, the ones the sensitivity section re-checks per variant."""
+
+
+def newton_euler(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "for the non-adaptive controller model, the explicit and the Newton-Euler "
+        "model give exactly "
+        "the same results"
+    )
+    a, b = study.get("no-load", "thesis"), study.get("no-load", "newton-euler")
+    if a is None or b is None:
+        return Finding("6 explicit = Newton-Euler", claim, NOT_RUN, "", "")
+    gap = float(np.max(np.abs(a.baseline.result.q - b.baseline.result.q)))
+    measured = f"largest joint-position difference of the two computed-torque runs: {gap:.1e} rad"
+    return Finding(
+        "6 explicit = Newton-Euler",
+        claim,
+        AGREES if gap < 1e-9 else DISAGREES,
+        measured,
+        "rule: agrees below 1e-9 rad (round-off).",
+    )
+
+
+def quintic_extremes(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "the quintic's acceleration is largest at the quarter point and smallest at the three "
+        "quarters point, with equal magnitudes"
+    )
+    path = thesis_path()
+    t = np.linspace(0.0, path.duration, 100_001)
+    qdd = path.evaluate(t)[2][:, 0]
+    i, j = int(np.argmax(qdd)), int(np.argmin(qdd))
+    ti, tj = t[i] / path.duration, t[j] / path.duration
+    parts = [abs(ti - 0.25) < 0.02 and abs(tj - 0.75) < 0.02, abs(qdd[i] + qdd[j]) < 1e-6 * qdd[i]]
+    measured = (
+        f"extremes at {ti:.4f} T and {tj:.4f} T (exactly (3 -+ sqrt 3) / 6), {qdd[i]:.3f} and "
+        f"{qdd[j]:.3f} rad/s^2"
+    )
+    return Finding(
+        "7 quintic extremes",
+        claim,
+        _verdict(parts),
+        measured,
+        "rule: the times within 0.02 T of T/4 and 3T/4; the magnitudes equal.",
+    )
+
+
+def excitation_gramian(r: ScenarioResult) -> FloatArray:
+    """``int W_d^T W_d dt`` along the desired path (the thesis's persistent-excitation matrix)
+    for the Im1..Im3 regressor ``W = diag(qdd1, qdd2, qdd3)``: (3, 3)."""
+    res = r.baseline.result
+    w = res.qdd_d[:, ARM]
+    dt = float(res.t[1] - res.t[0])
+    out: FloatArray = np.diag(np.sum(w * w, axis=0) * dt)
+    return out
+
+
+def excitation(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "shorter path intervals give higher accelerations, more excitation, faster "
+        "adaptation; longer "
+        "intervals are less exciting"
+    )
+    rs = [
+        r for r in study.results if r.scenario.name == "excitation" and r.scenario.path == "quintic"
+    ]
+    if len(rs) < 2:
+        return Finding("8 excitation", claim, NOT_RUN, "", "")
+    rs.sort(key=lambda r: r.scenario.path_duration)
+    lam = [float(np.linalg.eigvalsh(excitation_gramian(r))[0]) for r in rs]
+    moved = [float(np.mean(np.abs(r.estimates()[-1] - r.estimates()[0]) / r.truth)) for r in rs]
+    durations = [r.scenario.path_duration for r in rs]
+    parts = [bool(np.all(np.diff(lam) < 0)), bool(moved[0] > moved[-1])]
+    measured = (
+        f"T = {durations} s: smallest eigenvalue of int W^T W dt {_fmt(np.array(lam), 1)}; mean "
+        f"relative change of the estimates over the trials {_fmt(100 * np.array(moved), 1)} %"
+    )
+    reason = (
+        "rule: agrees if excitation falls with T and the estimates move more on the shortest path "
+        "than on the longest. For W = diag(qdd1..3) on the same profile for every joint, int W^T "
+        "W dt is diagonal and its condition number is 1 whatever T: excitation "
+        "is a matter of size, "
+        "~ 1/T^3."
+    )
+    return Finding("8 excitation", claim, _verdict(parts), measured, reason)
+
+
+def _load_gamma_effect(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "in the load cases the larger Gamma drives the parameters to their upper "
+        "limits very quickly "
+        "(hence the reduced Gamma)"
+    )
+    small, large = study.get("full-load", "thesis"), study.get("full-load", "large-gamma")
+    if small is None or large is None:
+        return Finding("9 load Gamma", claim, NOT_RUN, "", "")
+
+    def first_hit(r: ScenarioResult) -> float:
+        hits = [
+            float(run.result.record_t[np.argmax(np.isclose(run.result.record[:, k], r.upper[k]))])
+            + (run.trial - 1) * run.result.t[-1]
+            for run in r.adaptive
+            for k in (1, 2)
+            if np.isclose(run.result.record[:, k], r.upper[k]).any()
+        ]
+        return min(hits) if hits else float("inf")
+
+    ts, tl = first_hit(small), first_hit(large)
+    measured = (
+        f"full load: first estimate on an upper bound after {tl:.3f} s of adaptation with diag(2, "
+        f"2, 0.2), {ts:.3f} s with diag(0.5, 0.5, 0.05)"
+    )
+    return Finding(
+        "9 load Gamma",
+        claim,
+        AGREES if tl < ts else DISAGREES,
+        measured,
+        "rule: agrees if the larger Gamma reaches an upper bound sooner.",
+    )
+
+
+def _wide_bounds(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "increasing the upper limits for Im2 and Im3 did not improve position tracking under load"
+    )
+    a, b = study.get("full-load", "thesis"), study.get("full-load", "wide-bounds")
+    if a is None or b is None:
+        return Finding("10 wider bounds", claim, NOT_RUN, "", "")
+    fa, fb = np.abs(_trial_final(a)[-1]), np.abs(_trial_final(b)[-1])
+    measured = (
+        f"full load, last trial |final e| joints 1-3: {_fmt(fa)} deg with +15 "
+        f"%, {_fmt(fb)} with +50 "
+        "%"
+    )
+    improved = bool(fb[2] < 0.8 * fa[2])
+    return Finding(
+        "10 wider bounds",
+        claim,
+        DISAGREES if improved else AGREES,
+        measured,
+        "rule: disagrees if joint 3's final error falls by over 20 %.",
+    )
+
+
+def _joint1_smaller(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = (
+        "under load D11 grows less than D22 and D33, so the first joint's errors are considerably "
+        "less than the second's and third's"
+    )
+    r = study.get("full-load", "thesis")
+    if r is None:
+        return Finding("11 joint 1 under load", claim, NOT_RUN, "", "")
+    m = _trial_max(r)
+    parts = [bool(np.all(m[:, 0] < m[:, 1])), bool(np.all(m[:, 0] < m[:, 2]))]
+    measured = (
+        f"full load max |e| joints 1, 2, 3: computed torque {_fmt(m[0])}, last trial {_fmt(m[-1])} "
+        "deg"
+    )
+    return Finding(
+        "11 joint 1 under load",
+        claim,
+        _verdict(parts),
+        measured,
+        "rule: joint 1's max |e| below joint 2's and joint 3's in every trial.",
+    )
+
+
+def _friction_loads(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = "the half and full load rerun with friction give results similar to those without"
+    pairs = [
+        (study.get(n, "thesis"), study.get(n, "friction-load")) for n in ("half-load", "full-load")
+    ]
+    if any(a is None or b is None for a, b in pairs):
+        return Finding("12 loads with friction", claim, NOT_RUN, "", "")
+    diffs = [
+        float(
+            np.max(
+                np.abs(_trial_final(b) - _trial_final(a)) / np.maximum(np.abs(_trial_final(a)), 0.1)
+            )
+        )
+        for a, b in pairs
+        if a and b
+    ]
+    measured = (
+        "largest relative change of the final errors (joints 1-3, all trials): "
+        f"half {100 * diffs[0]:.0f} "
+        f"%, full {100 * diffs[1]:.0f} %"
+    )
+    return Finding(
+        "12 loads with friction",
+        claim,
+        AGREES if max(diffs) < 0.2 else DISAGREES,
+        measured,
+        "rule: similar = final errors within 20 % (or 0.02 deg) of the frictionless runs'.",
+    )
+
+
+def _link_inertias(study: StudyResult, variant: str = "thesis") -> Finding:
+    claim = "adapting link inertias instead of actuator inertias did not perform as well"
+    a, b = study.get("no-load", "thesis"), study.get("no-load", "link-inertias")
+    if a is None or b is None:
+        return Finding("13 link inertias", claim, NOT_RUN, "", "")
+    ma, mb = _trial_max(a)[-1], _trial_max(b)[-1]
+    measured = (
+        f"no load, last trial max |e| joints 1-3: {_fmt(ma)} deg adapting Im1-Im3, "
+        f"{_fmt(mb)} adapting "
+        "I1, I2, I6"
+    )
+    reason = (
+        "rule: agrees if the link-inertia scheme's largest error is larger. I1, I2, I6 sit on the "
+        "mass matrix's diagonal with constant or slowly varying coefficients, "
+        "like the motor inertias; "
+        "the thesis's argument (a link inertia multiplied by cos^2 q2 has little effect) applies "
+        "to terms such as I3, not to these."
+    )
+    return Finding(
+        "13 link inertias", claim, AGREES if mb.max() > ma.max() else DISAGREES, measured, reason
+    )
+
+
+CHECKS: tuple[Check, ...] = (
+    *MAIN,
+    newton_euler,
+    quintic_extremes,
+    excitation,
+    _load_gamma_effect,
+    _wide_bounds,
+    _joint1_smaller,
+    _friction_loads,
+    _link_inertias,
+)
+"""Every check, in the report's order."""
+
+
+def check_all(
+    study: StudyResult, variant: str = "thesis", checks: tuple[Check, ...] = CHECKS
+) -> list[Finding]:
+    """Every check on ``study`` under ``variant`` (a scenario it leaves is the thesis's)."""
+    return [c(study, variant) for c in checks]

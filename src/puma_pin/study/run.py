@@ -1,0 +1,403 @@
+"""Running the study: one scenario at a time, or all of them on any executor.
+
+:func:`build` turns a :class:`~puma_pin.study.scenarios.Scenario` into a plant, the
+non-adaptive and the adaptive controller, the path and the simulation settings;
+:func:`run_scenario` runs the non-adaptive trial (trial 0) and the adaptive trials (1, 2, ...,
+estimates carried over) and returns a frozen :class:`ScenarioResult`; :func:`run_study` runs
+many scenarios, on a ``concurrent.futures.Executor`` if given. Pure numerics: files and
+figures are :mod:`puma_pin.report`'s, progress bars the command line's.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from .._checks import FloatArray
+from ..control.adaptive import Adaptation, CraigAdaptive
+from ..control.base import Controller, Gains
+from ..control.computed_torque import ComputedTorque
+from ..control.slotine_li import SlotineLi
+from ..dynamics.explicit import NAMES, QUOTED_AKB86, ExplicitConstants, ExplicitDynamics
+from ..dynamics.pinocchio_backend import PinocchioDynamics
+from ..dynamics.recursive import NewtonEulerDynamics
+from ..model.parameters import AKB86, ArmParameters
+from ..sim.metrics import final_error, max_abs_error, rms_error
+from ..sim.simulate import Sensing, SimulationResult, SimulationSettings, run_trials, simulate
+from ..trajectory.paths import Path, ViaPath, thesis_path
+from .scenarios import Scenario, scenario
+
+__all__ = [
+    "LOAD_PARAMETERS",
+    "Run",
+    "ScenarioResult",
+    "Setup",
+    "StudyResult",
+    "build",
+    "excitation_path",
+    "run_scenario",
+    "run_study",
+]
+
+IM = ("Im1", "Im2", "Im3")
+IM_ALL = ("Im1", "Im2", "Im3", "Im4", "Im5", "Im6")
+LOAD_PARAMETERS = ("m6", "MZ6")
+"""The payload parameters the ``craig-load`` scheme adapts besides Im1..Im6: link 6's mass and
+first moment along its axis (a load at link 6's centre of mass changes these, and the inertias
+``XX6 = YY6`` about the joint by ``m rz6^2``, below the model's other errors)."""
+
+
+def excitation_path(duration: float = 0.5, start: float = 0.1, end: float = 1.1) -> Path:
+    """A path designed to excite the motor inertias: every joint ``start -> end -> start`` by
+    two quintics, each half the duration (4x the thesis path's peak acceleration and 16x its
+    integral of ``qdd^2``)."""
+    points = np.array([np.full(6, start), np.full(6, end), np.full(6, start)])
+    return ViaPath.through(points, [0.0, duration / 2.0, duration])
+
+
+def _constants(params: ArmParameters, source: str) -> ExplicitConstants:
+    """The explicit constants of ``params``: derived, or AKB86's quoted values where quoted
+    (plus what ``params`` adds to AKB86, e.g. a payload's share)."""
+    derived = ExplicitConstants.from_parameters(params)
+    if source == "derived":
+        return derived
+    base = ExplicitConstants.from_parameters(AKB86)
+    quoted = {n: QUOTED_AKB86[n][0] + derived[n] - base[n] for n in NAMES if n in QUOTED_AKB86}
+    return derived.replace(**quoted)
+
+
+def _model_constants(s: Scenario) -> ExplicitConstants:
+    """The controller model's constants: +bias on every inertial constant, the model's load."""
+    loaded = _constants(AKB86.with_payload(s.model_payload), s.constants)
+    if s.load_bias == "scaled" or s.model_payload == 0.0:
+        return loaded.scaled(s.inertia_bias)
+    bare = _constants(AKB86, s.constants)
+    return ExplicitConstants.from_vector(
+        bare.scaled(s.inertia_bias).vector + (loaded.vector - bare.vector)
+    )
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What one scenario runs: the plant, both controllers, the path, the settings, and the
+    adapted parameters with their truth, initial values and bounds."""
+
+    plant: Any
+    baseline: Controller
+    adaptive: Controller
+    path: Path
+    settings: SimulationSettings
+    parameters: tuple[str, ...]
+    truth: FloatArray
+    initial: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    adaptive_name: str
+
+
+def _biased(params: ArmParameters, bias: float) -> ArmParameters:
+    """The link parameters whose explicit constants are ``scaled(bias)``: masses, inertias and
+    motor inertias times ``1 + bias``, gravity divided by it (as ``build_model(..., bias)``)."""
+    f = 1.0 + bias
+    links = [
+        replace(
+            k,
+            mass=f * k.mass,
+            inertia=tuple(f * v for v in k.inertia),  # type: ignore[arg-type]  # six floats
+            motor_inertia=f * k.motor_inertia,
+        )
+        for k in params.links
+    ]
+    return replace(params.with_links(links, f"inertia x {f:g}"), gravity=params.gravity / f)
+
+
+def build(s: Scenario) -> Setup:
+    """The plant, controllers, path and settings of a scenario (see :class:`Scenario`)."""
+    plant_params = AKB86.with_payload(s.payload)
+    if s.friction:
+        plant_params = plant_params.with_thesis_friction()
+    plant = ExplicitDynamics(
+        _constants(plant_params, s.constants), plant_params.viscous, plant_params.coulomb
+    )
+    lo, hi = 1.0 + s.bounds[0], 1.0 + s.bounds[1]
+    gains = Gains.thesis()
+    base = _model_constants(s)
+    adaptive: Controller
+    if s.scheme == "craig":
+        names = s.adapted
+        idx = [NAMES.index(n) for n in names]
+        truth = plant.parameters()[idx]
+        initial = (
+            np.asarray(s.initial, dtype=np.float64)
+            if s.initial is not None
+            else truth * (1.0 + s.initial_bias)
+        )
+        lower, upper = truth * lo, truth * hi
+        model = ExplicitDynamics(base.replace(**dict(zip(names, initial.tolist(), strict=True))))
+        adaptation = Adaptation(names, s.gamma, lower, upper, s.psi, s.acceleration)
+        adaptive = CraigAdaptive(model, gains, adaptation, period=s.period)
+        adaptive_name = "adaptive"
+    else:
+        names = IM_ALL if s.scheme == "craig-load" else IM
+        im = [f"Im{i}" for i in range(1, 7) if f"Im{i}" in names]
+        truth_pin = PinocchioDynamics(plant_params).parameters()
+        pin_model = PinocchioDynamics(
+            AKB86.with_payload(s.model_payload), inertia_bias=s.inertia_bias
+        )
+        theta = pin_model.parameters()
+        at = [pin_model.parameter_names.index(p) for p in im]
+        truth_im = truth_pin[at]
+        theta[at] = truth_im * (1.0 + s.initial_bias) if s.initial is None else s.initial
+        pin_model = pin_model.with_parameters(theta)
+        model = ExplicitDynamics(base.replace(**dict(zip(im, theta[at].tolist(), strict=False))))
+        if s.scheme == "slotine-li":
+            truth, initial = truth_im, theta[at]
+            lower, upper = truth * lo, truth * hi
+            # the stated rule: Craig's gains divided by D^_ii at the start (his law has D^^-1)
+            d = np.diag(pin_model.mass_matrix(np.full(6, 0.1)))[: len(names)]
+            adaptation = Adaptation(names, np.asarray(s.gamma) / d, lower, upper)
+            adaptive = SlotineLi(pin_model, gains, adaptation, period=s.period)
+            adaptive_name = "slotine-li"
+        else:  # craig-load: Im1..Im6 and the payload's m6, MZ6
+            names = (*IM_ALL, *LOAD_PARAMETERS)
+            idx = [pin_model.parameter_names.index(p) for p in names]
+            truth, initial = truth_pin[idx], pin_model.parameters()[idx]
+            lower = np.concatenate([truth[:6] * lo, [0.0, -0.5]])  # m6 >= 0; |MZ6| <= 0.5 kg m
+            upper = np.concatenate([truth[:6] * hi, [5.0, 0.5]])
+            adaptation = Adaptation(names, s.gamma, lower, upper, s.psi, s.acceleration)
+            adaptive = CraigAdaptive(pin_model, gains, adaptation, period=s.period)
+            adaptive_name = "adaptive-load"
+    baseline_model: Any = model
+    if s.baseline_model == "newton_euler":
+        if s.constants != "derived" or s.model_payload or s.scheme != "craig":
+            raise ValueError("baseline_model 'newton_euler' supports the derived, unloaded model")
+        im_values = dict(zip(names, initial.tolist(), strict=True))
+        params = _biased(AKB86, s.inertia_bias)
+        links = [
+            replace(k, motor_inertia=im_values.get(f"Im{i + 1}", k.motor_inertia))
+            for i, k in enumerate(params.links)
+        ]
+        baseline_model = NewtonEulerDynamics(params.with_links(links, "initial Im"))
+    baseline = ComputedTorque(baseline_model, gains, period=s.period)
+    path: Path = (
+        thesis_path(s.path_duration) if s.path == "quintic" else excitation_path(s.path_duration)
+    )
+    sensing = (
+        Sensing(s.encoder_resolution, "differenced") if s.encoder_resolution > 0 else Sensing()
+    )
+    settings = SimulationSettings(integrator=s.integrator, duration=s.trial_length, sensing=sensing)
+    return Setup(
+        plant, baseline, adaptive, path, settings, tuple(names), truth, initial, lower, upper,
+        adaptive_name,
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Run:
+    """One trial: the controller's name (table column ``controller``), its number, the result."""
+
+    controller: str
+    trial: int
+    result: SimulationResult
+
+    @property
+    def max_abs_deg(self) -> FloatArray:
+        return np.degrees(max_abs_error(self.result))
+
+    @property
+    def final_deg(self) -> FloatArray:
+        return np.degrees(final_error(self.result))
+
+    @property
+    def rms_deg(self) -> FloatArray:
+        return np.degrees(rms_error(self.result))
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """A scenario's trials and the adapted parameters' truth, initial values and bounds."""
+
+    scenario: Scenario
+    runs: tuple[Run, ...]
+    parameters: tuple[str, ...]
+    truth: FloatArray
+    initial: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    seconds: float
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return self.scenario.name, self.scenario.variant
+
+    @property
+    def baseline(self) -> Run:
+        """The non-adaptive run (trial 0)."""
+        return self.runs[0]
+
+    @property
+    def adaptive(self) -> tuple[Run, ...]:
+        """The adaptive trials, 1, 2, ..."""
+        return self.runs[1:]
+
+    def estimates(self) -> FloatArray:
+        """(trials + 1, p): the initial estimates, then each adaptive trial's final ones."""
+        return np.array([self.initial, *(r.result.record[-1] for r in self.adaptive)])
+
+    def table_rows(self) -> list[dict[str, Any]]:
+        """Rows of ``table.csv`` (SPEC section 10): one per controller, trial and joint."""
+        rows = []
+        for run in self.runs:
+            for j, (mx, fi, rms) in enumerate(
+                zip(run.max_abs_deg, run.final_deg, run.rms_deg, strict=True)
+            ):
+                rows.append(
+                    {
+                        "scenario": self.scenario.name,
+                        "variant": self.scenario.variant,
+                        "controller": run.controller,
+                        "trial": run.trial,
+                        "joint": j + 1,
+                        "max_abs_e_deg": float(mx),
+                        "final_e_deg": float(fi),
+                        "rms_e_deg": float(rms),
+                    }
+                )
+        return rows
+
+    def estimate_rows(self) -> list[dict[str, Any]]:
+        """Rows of ``estimates.csv``: the adapted parameters at the end of each trial."""
+        rows = []
+        for trial, values in enumerate(self.estimates()):
+            for name, v, lo, hi in zip(
+                self.parameters, values, self.lower, self.upper, strict=True
+            ):
+                rows.append(
+                    {
+                        "scenario": self.scenario.name,
+                        "variant": self.scenario.variant,
+                        "trial": trial,
+                        "parameter": name,
+                        "value": float(v),
+                        "lower": float(lo),
+                        "upper": float(hi),
+                    }
+                )
+        return rows
+
+
+def run_scenario(
+    name: str | Scenario,
+    variant: str = "thesis",
+    progress: Callable[[int, float], None] | None = None,
+    **overrides: Any,
+) -> ScenarioResult:
+    """Run one scenario: the non-adaptive trial 0, then ``trials`` adaptive trials.
+
+    Parameters
+    ----------
+    name : str or Scenario
+        A scenario name (with ``variant``) or a :class:`Scenario` itself.
+    variant : str
+        ``"thesis"``, an extension's variant, or a sensitivity variant's name.
+    progress : callable, optional
+        ``progress(trial, fraction)``; trial 0 is the non-adaptive run.
+    **overrides
+        Scenario fields to change, e.g. ``trials=2``.
+
+    >>> r = run_scenario("no-load", trials=1)
+    >>> [(run.controller, run.trial) for run in r.runs]
+    [('computed-torque', 0), ('adaptive', 1)]
+    """
+    s = (
+        name.with_(**overrides)
+        if isinstance(name, Scenario)
+        else scenario(name, variant, **overrides)
+    )
+    start = time.perf_counter()
+    setup = build(s)
+    cb0 = None if progress is None else (lambda f: progress(0, f))
+    runs = [
+        Run(
+            "computed-torque",
+            0,
+            simulate(setup.plant, setup.baseline, setup.path, setup.settings, progress=cb0),
+        )
+    ]
+    trials = run_trials(s.trials, setup.plant, setup.adaptive, setup.path, setup.settings, progress)
+    runs += [Run(setup.adaptive_name, i, r) for i, r in enumerate(trials, start=1)]
+    return ScenarioResult(
+        s,
+        tuple(runs),
+        setup.parameters,
+        setup.truth,
+        setup.initial,
+        setup.lower,
+        setup.upper,
+        time.perf_counter() - start,
+    )
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """Every scenario's result, in the order asked for; look-up by (name, variant)."""
+
+    results: tuple[ScenarioResult, ...]
+
+    def __getitem__(self, key: tuple[str, str]) -> ScenarioResult:
+        for r in self.results:
+            if r.key == key:
+                return r
+        raise KeyError(f"no result for scenario {key[0]!r}, variant {key[1]!r}")
+
+    def get(self, name: str, variant: str = "thesis") -> ScenarioResult | None:
+        return next((r for r in self.results if r.key == (name, variant)), None)
+
+    @property
+    def seconds(self) -> float:
+        return sum(r.seconds for r in self.results)
+
+
+def _run_spec(spec: tuple[str, str, dict[str, Any]]) -> ScenarioResult:
+    name, variant, overrides = spec
+    return run_scenario(name, variant, **overrides)
+
+
+def run_study(
+    specs: Sequence[tuple[str, str]],
+    executor: Executor | None = None,
+    progress: Callable[[ScenarioResult], None] | None = None,
+    **overrides: Any,
+) -> StudyResult:
+    """Run scenarios ``(name, variant)``, serially or on ``executor`` (threads, processes, a
+    Dask client's executor, ...); the result is the same, in the order of ``specs``.
+
+    ``progress(result)`` is called as each scenario finishes; ``overrides`` apply to every
+    scenario (e.g. ``trials=2`` for a reduced run; a scenario keeps fewer trials if it has).
+    """
+    tasks = []
+    for name, variant in specs:
+        s = scenario(name, variant)
+        o = dict(overrides)
+        if "trials" in o:
+            o["trials"] = min(o["trials"], s.trials)
+        tasks.append((name, variant, o))
+    if executor is None:
+        results = []
+        for t in tasks:
+            results.append(_run_spec(t))
+            if progress is not None:
+                progress(results[-1])
+        return StudyResult(tuple(results))
+    futures = [executor.submit(_run_spec, t) for t in tasks]
+    done: list[ScenarioResult] = []
+    for f in futures:
+        done.append(f.result())
+        if progress is not None:
+            progress(done[-1])
+    return StudyResult(tuple(done))

@@ -1,0 +1,420 @@
+"""The thesis's Chapter 6 study as data: scenarios, their settings, and the sensitivity variants.
+
+A :class:`Scenario` holds every setting of one row of the thesis's study (its Table 6.1, which
+the text lacks), including the ones the thesis leaves open; each open setting is a named field
+with the choice made and the thesis's words that support it (:data:`OPEN_SETTINGS`). The
+sensitivity variants (:data:`VARIANTS`) change one open setting each; the report measures what
+the alternative does to every finding.
+
+The thesis's settings (chapter 6): the explicit model for plant and controller; the controller's
+inertial constants +10 %; kp = 100, kv = 20; psi = 8; a 1 ms plant and a 5 ms controller; the
+thesis's integrator; Im1..Im3 adapted within -10 % / +15 % of the truth from +10 % (1.254,
+5.181, 0.9097; the thesis prints 0.90); every joint 0.1 -> 1.1 rad by a quintic in 0.5 s.
+
+References
+----------
+The thesis's chapter 6 ("Simulation and Results").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+from .._checks import check_real
+
+__all__ = [
+    "EXTENSIONS",
+    "OPEN_SETTINGS",
+    "SCENARIOS",
+    "THESIS_SCENARIOS",
+    "VARIANTS",
+    "Scenario",
+    "Variant",
+    "scenario",
+]
+
+SCHEMES = ("craig", "craig-load", "slotine-li")
+"""Adaptive schemes: Craig's with the thesis's Im1..Im3 (``craig``), Craig's adapting the
+payload's mass and first moment too, through the Pinocchio regressor (``craig-load``), and
+Slotine & Li's, which needs no measured acceleration (``slotine-li``)."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One scenario of the study; fields in SI units (kg, s, rad).
+
+    ===================== ===================================================================
+    field                 meaning
+    ===================== ===================================================================
+    name, variant         the ``scenario`` and ``variant`` columns of ``table.csv``
+    description           one line for the report
+    payload               the plant's load on link 6 at link 6's centre of mass, kg
+    friction              the plant's friction: viscous = Coulomb = 0.1 Im (thesis eq. 4.26)
+    model_payload         the load the controller's model assumes, kg
+    inertia_bias          the controller model's inertial constants times ``1 + inertia_bias``
+    load_bias             ``"scaled"``: the bias applies to the model's load too; ``"exact"``:
+                          the load's part of the constants is exact
+    initial_bias          initial estimates: the truth times ``1 + initial_bias``
+    initial               explicit initial estimates (overrides ``initial_bias``)
+    gamma                 the adaptation gains (diagonal of Gamma), one per adapted parameter
+    psi                   the filter of ``E1 = ed + psi e``, 1/s
+    bounds                the projection, relative to the truth: (-0.10, +0.15)
+    trials                adaptive trials; the non-adaptive run is trial 0
+    scheme                one of :data:`SCHEMES`
+    acceleration          W's acceleration: ``"measured"`` (the plant's) or ``"differenced"``
+    encoder_resolution    rad; > 0 quantises the sensed positions and differences velocities
+    integrator            the plant integrator (``thesis``, ``euler``, ``rk4``)
+    period                the controller period, s
+    constants             the plant's (and so the model's) constants: ``"derived"`` from the
+                          link parameters, or ``"quoted"``: AKB86's printed table where quoted
+    adapted               the adapted parameters (``craig`` scheme): Im1..Im3 in the thesis
+    baseline_model        the non-adaptive controller's model: ``"explicit"`` or, to check the
+                          thesis's remark that both agree, ``"newton_euler"``
+    path_duration         the quintic's duration, s
+    path                  ``"quintic"`` (0.1 -> 1.1 rad) or ``"excitation"`` (0.1 -> 1.1 ->
+                          0.1 rad, a path designed to excite the adapted inertias)
+    trial_length          length of a trial, s; ``None``: the path's duration
+    ===================== ===================================================================
+    """
+
+    name: str
+    description: str
+    variant: str = "thesis"
+    payload: float = 0.0
+    friction: bool = False
+    model_payload: float = 0.0
+    inertia_bias: float = 0.1
+    load_bias: str = "scaled"
+    initial_bias: float = 0.1
+    initial: tuple[float, ...] | None = None
+    gamma: tuple[float, ...] = (2.0, 2.0, 0.2)
+    psi: float = 8.0
+    bounds: tuple[float, float] = (-0.10, 0.15)
+    trials: int = 5
+    scheme: str = "craig"
+    acceleration: str = "measured"
+    encoder_resolution: float = 0.0
+    integrator: str = "thesis"
+    period: float = 0.005
+    constants: str = "derived"
+    adapted: tuple[str, ...] = ("Im1", "Im2", "Im3")
+    baseline_model: str = "explicit"
+    path_duration: float = 0.5
+    path: str = "quintic"
+    trial_length: float | None = None
+
+    def __post_init__(self) -> None:
+        for f in ("payload", "model_payload", "encoder_resolution"):
+            check_real(f"Scenario.{f}", getattr(self, f), low=0.0)
+        for f in ("period", "path_duration", "psi"):
+            check_real(f"Scenario.{f}", getattr(self, f), low=0.0, strict=True)
+        check_real("Scenario.inertia_bias", self.inertia_bias, low=-1.0, strict=True)
+        choices = {
+            "load_bias": ("scaled", "exact"),
+            "scheme": SCHEMES,
+            "acceleration": ("measured", "differenced"),
+            "constants": ("derived", "quoted"),
+            "path": ("quintic", "excitation"),
+            "baseline_model": ("explicit", "newton_euler"),
+        }
+        for f, allowed in choices.items():
+            if getattr(self, f) not in allowed:
+                raise ValueError(f"Scenario.{f} must be one of {allowed}, got {getattr(self, f)!r}")
+        if isinstance(self.trials, bool) or not isinstance(self.trials, int) or self.trials < 1:
+            raise ValueError(f"Scenario.trials must be an integer >= 1, got {self.trials!r}")
+        lo, hi = self.bounds
+        if not -1.0 < lo <= 0.0 <= hi:
+            raise ValueError(f"Scenario.bounds must be (lower <= 0, upper >= 0), got {self.bounds}")
+
+    def with_(self, **changes: Any) -> Scenario:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def settings(self) -> dict[str, Any]:
+        """Every field as plain data (for ``results.json``)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+_LOAD_GAMMA = (0.5, 0.5, 0.05)
+_LOAD_ESTIMATION_GAMMA = (2.0, 2.0, 0.2, 0.2, 0.2, 0.2, 2.0, 0.05)
+"""Gamma of ``craig-load`` (Im1..Im6, m6, MZ6), by one rule, never retuned: the thesis's no-load
+gains for Im1..Im3; its joint-3 gain 0.2 for every motor inertia under 1 kg m^2 (Im4..Im6);
+the mass m6 the gain of Im2 (the joint it loads most); the first moment MZ6, which acts on the
+light wrist, the thesis's smallest load-case gain, 0.05."""
+
+THESIS_SCENARIOS: tuple[Scenario, ...] = (
+    Scenario(
+        "convergence",
+        "exact model but Im1-Im3 +10 %; 10 trials (thesis fig. 6.5-6.7)",
+        inertia_bias=0.0,
+        trials=10,
+    ),
+    Scenario("no-load", "all inertial constants +10 %, no load (fig. 6.8-6.10)"),
+    Scenario(
+        "half-load",
+        "plant + 1.15 kg on link 6, model without load (fig. 6.11-6.13)",
+        payload=1.15,
+        gamma=_LOAD_GAMMA,
+    ),
+    Scenario(
+        "full-load",
+        "plant + 2.3 kg on link 6, model without load (fig. 6.14-6.16)",
+        payload=2.3,
+        gamma=_LOAD_GAMMA,
+    ),
+    Scenario(
+        "friction",
+        "plant with viscous and Coulomb friction, model without (fig. 6.17-6.19)",
+        friction=True,
+    ),
+    Scenario(
+        "inaccurate-load",
+        "plant + 1.15 kg, model + 1.0 kg (fig. 6.20-6.22)",
+        payload=1.15,
+        model_payload=1.0,
+    ),
+)
+"""SPEC section 8's table, in the thesis's order."""
+
+EXTENSIONS: tuple[Scenario, ...] = (
+    Scenario(
+        "load-estimation",
+        "half load; Craig's scheme adapting Im1-Im6 and the payload's mass and first moment",
+        variant="half-load",
+        payload=1.15,
+        scheme="craig-load",
+        gamma=_LOAD_ESTIMATION_GAMMA,
+    ),
+    Scenario(
+        "load-estimation",
+        "full load; Craig's scheme adapting Im1-Im6 and the payload's mass and first moment",
+        variant="full-load",
+        payload=2.3,
+        scheme="craig-load",
+        gamma=_LOAD_ESTIMATION_GAMMA,
+    ),
+    *(
+        Scenario(
+            "no-acceleration",
+            f"{case}: Slotine & Li's adaptive law, no measured acceleration",
+            variant=f"{case}/slotine-li",
+            payload=load,
+            friction=case == "friction",
+            scheme="slotine-li",
+            gamma=gamma,
+        )
+        for case, load, gamma in (
+            ("no-load", 0.0, (2.0, 2.0, 0.2)),
+            ("friction", 0.0, (2.0, 2.0, 0.2)),
+            ("full-load", 2.3, _LOAD_GAMMA),
+        )
+    ),
+    *(
+        Scenario(
+            "no-acceleration",
+            f"{case}: Craig's scheme with W from differenced, quantised encoder positions "
+            "(1e-4 rad)",
+            variant=f"{case}/craig-differenced",
+            payload=load,
+            friction=case == "friction",
+            acceleration="differenced",
+            encoder_resolution=1e-4,
+            gamma=gamma,
+        )
+        for case, load, gamma in (
+            ("no-load", 0.0, (2.0, 2.0, 0.2)),
+            ("friction", 0.0, (2.0, 2.0, 0.2)),
+            ("full-load", 2.3, _LOAD_GAMMA),
+        )
+    ),
+    *(
+        Scenario(
+            "excitation",
+            f"convergence scenario on a {duration:g} s quintic",
+            variant=f"T={duration:g}s",
+            inertia_bias=0.0,
+            path_duration=duration,
+        )
+        for duration in (0.25, 0.5, 1.0, 2.0)
+    ),
+    Scenario(
+        "excitation",
+        "convergence scenario on the designed path 0.1 -> 1.1 -> 0.1 rad in 0.5 s",
+        variant="designed",
+        inertia_bias=0.0,
+        path="excitation",
+    ),
+)
+"""The study beyond the thesis (its chapter 7's future work; SPEC section 9)."""
+
+SCENARIOS: dict[tuple[str, str], Scenario] = {
+    (s.name, s.variant): s for s in (*THESIS_SCENARIOS, *EXTENSIONS)
+}
+"""Every scenario by (name, variant)."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A sensitivity variant: the thesis's scenarios with one open setting changed."""
+
+    name: str
+    description: str
+    changes: dict[str, Any] = field(default_factory=dict)
+    scenarios: tuple[str, ...] = tuple(s.name for s in THESIS_SCENARIOS)
+
+
+VARIANTS: tuple[Variant, ...] = (
+    Variant("rk4", "RK4 instead of the thesis's first-order integrator", {"integrator": "rk4"}),
+    Variant(
+        "quoted-constants",
+        "plant and model constants from AKB86's quoted table where quoted (I1 = 1.43, I3 = 1.38, "
+        "...) instead of derived from the link parameters",
+        {"constants": "quoted"},
+    ),
+    Variant(
+        "differenced-acceleration",
+        "W's acceleration differenced from the sensed velocities instead of the plant's",
+        {"acceleration": "differenced"},
+    ),
+    Variant(
+        "settle-1s",
+        "trials of 1 s: the 0.5 s path, then 0.5 s holding its end",
+        {"trial_length": 1.0},
+    ),
+    Variant("hold-1ms", "the controller updated every 1 ms instead of 5 ms", {"period": 0.001}),
+    Variant(
+        "im3-0.90",
+        "initial Im3 estimate 0.90 as the thesis prints, not 0.9097 (+10 %)",
+        {"initial": (1.254, 5.181, 0.90)},
+        ("convergence", "no-load", "friction"),
+    ),
+    Variant(
+        "load-bias-exact",
+        "the +10 % bias left off the model's 1.0 kg load",
+        {"load_bias": "exact"},
+        ("inaccurate-load",),
+    ),
+    Variant(
+        "large-gamma",
+        "the no-load Gamma diag(2, 2, 0.2) for the half and full load (the thesis reduced it)",
+        {"gamma": (2.0, 2.0, 0.2)},
+        ("half-load", "full-load"),
+    ),
+    Variant(
+        "wide-bounds",
+        "upper bounds +50 % instead of +15 % for the half and full load",
+        {"bounds": (-0.10, 0.50)},
+        ("half-load", "full-load"),
+    ),
+    Variant(
+        "friction-load",
+        "the half and full load with the plant's friction too",
+        {"friction": True},
+        ("half-load", "full-load"),
+    ),
+    Variant(
+        "link-inertias",
+        "link inertias I1, I2, I6 (the arm's largest, on a11, a22, a33) adapted instead of Im1-Im3",
+        {"adapted": ("I1", "I2", "I6")},
+        ("no-load",),
+    ),
+    Variant(
+        "newton-euler",
+        "the non-adaptive controller's model by Newton-Euler instead of the explicit model",
+        {"baseline_model": "newton_euler"},
+        ("no-load",),
+    ),
+    Variant(
+        "load-gamma",
+        "Gamma = diag(0.5, 0.5, 0.05) for the inaccurate load, as for the other load cases",
+        {"gamma": _LOAD_GAMMA},
+        ("inaccurate-load",),
+    ),
+)
+"""The sensitivity variants (each changes one open setting)."""
+
+OPEN_SETTINGS: tuple[tuple[str, str, str, str], ...] = (
+    (
+        "trial length",
+        "0.5 s, the path's duration",
+        '"the time axis represents the 500ms required to traverse the 0.5 second trajectory"',
+        "settle-1s",
+    ),
+    (
+        "W's acceleration",
+        "the plant's acceleration over the last plant step",
+        '"in this simulation the joint acceleration appears in the W matrix" (measured, as '
+        "chapter 7 calls it a requirement)",
+        "differenced-acceleration",
+    ),
+    (
+        "+10 % on the model's load",
+        "scaled with the other inertial constants",
+        '"all inertial parameters that are not estimated are increased by ten percent"',
+        "load-bias-exact",
+    ),
+    (
+        "Gamma, inaccurate load",
+        "diag(2, 2, 0.2)",
+        "the text gives none; SPEC section 8 lists diag(2, 2, 0.2)",
+        "load-gamma",
+    ),
+    (
+        "initial Im3",
+        "0.9097 (+10 % of 0.827)",
+        '"initially set to 1.254, 5.181, and 0.90" (0.90 is 0.9097 rounded: the others are exact '
+        "+10 %)",
+        "im3-0.90",
+    ),
+    (
+        "integrator",
+        "the thesis's first-order scheme",
+        '"a linear integrator is used to update the joint velocity and joint position"',
+        "rk4",
+    ),
+    (
+        "plant constants",
+        "derived from the link parameters",
+        '"the full explicit model where all lengths, masses, and inertias are assumed to be the '
+        'true values"',
+        "quoted-constants",
+    ),
+    (
+        "update order",
+        "torque of period n from P^(n-1); the same D^ serves the update",
+        '"the mass matrix D at sample n uses the P(n-1) values"',
+        "",
+    ),
+    (
+        "controller period",
+        "5 ms",
+        '"the controller is only updated every 5 ms"',
+        "hold-1ms",
+    ),
+)
+"""(setting, the choice made, the thesis's words behind it, the variant measuring the other)."""
+
+
+def scenario(name: str, variant: str = "thesis", **overrides: Any) -> Scenario:
+    """The scenario ``(name, variant)``, a sensitivity variant of a thesis scenario, with
+    ``overrides`` applied.
+
+    >>> scenario("full-load").gamma
+    (0.5, 0.5, 0.05)
+    >>> scenario("no-load", "rk4").integrator
+    'rk4'
+    """
+    if (name, variant) in SCENARIOS:
+        base = SCENARIOS[(name, variant)]
+    else:
+        thesis = SCENARIOS.get((name, "thesis"))
+        var = next((v for v in VARIANTS if v.name == variant), None)
+        if thesis is None or var is None or name not in var.scenarios:
+            known = sorted({f"{n}/{v}" for n, v in SCENARIOS})
+            raise ValueError(
+                f"no scenario {name!r} with variant {variant!r}; scenarios: {known}; variants of "
+                f"the thesis scenarios: {[v.name for v in VARIANTS]}"
+            )
+        base = thesis.with_(variant=variant, **var.changes)
+    return base.with_(**overrides) if overrides else base
