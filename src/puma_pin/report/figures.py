@@ -1,0 +1,195 @@
+"""The study's figures (matplotlib, one style), each drawn from results, saved as PNG.
+
+Every function takes what it draws and a path, and returns the path; nothing here runs a
+simulation. The thesis's figure numbers are in each title.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..study.findings import excitation_gramian
+from ..study.run import ScenarioResult, StudyResult
+from ..trajectory.paths import thesis_path
+
+__all__ = [
+    "convergence_figure",
+    "error_figure",
+    "estimates_figure",
+    "excitation_figure",
+    "load_estimation_figure",
+    "no_acceleration_figure",
+    "path_figure",
+]
+
+_STYLE = {
+    "figure.dpi": 100,
+    "savefig.dpi": 100,
+    "font.size": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "legend.fontsize": 7,
+    "legend.frameon": False,
+}
+
+
+def _plt():  # type: ignore[no-untyped-def]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update(_STYLE)
+    return plt
+
+
+def _save(fig, path: Path) -> Path:  # type: ignore[no-untyped-def]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def path_figure(path: Path) -> Path:
+    """The desired path of every joint: position, velocity, acceleration (thesis fig. 6.2-6.4)."""
+    plt = _plt()
+    p = thesis_path()
+    t = np.linspace(0.0, p.duration, 501)
+    q, qd, qdd = p.evaluate(t)
+    fig, axes = plt.subplots(1, 3, figsize=(9, 2.6), layout="constrained")
+    for ax, y, label in zip(axes, (q, qd, qdd), ("rad", "rad/s", "rad/s$^2$"), strict=True):
+        ax.plot(t * 1e3, y[:, 0], "k")
+        ax.set(xlabel="time (ms)", ylabel=label)
+    axes[0].set_title("position (fig. 6.2)")
+    axes[1].set_title("velocity (fig. 6.3)")
+    axes[2].set_title("acceleration (fig. 6.4)")
+    fig.suptitle("desired path, every joint: 0.1 -> 1.1 rad by a quintic in 0.5 s")
+    return _save(fig, path)
+
+
+def _trial_colours(n: int) -> list[tuple[float, float, float, float]]:
+    import matplotlib
+
+    cmap = matplotlib.colormaps["viridis"]
+    return [cmap(x) for x in np.linspace(0.0, 0.9, max(n, 1))]
+
+
+def convergence_figure(r: ScenarioResult, path: Path) -> Path:
+    """Im1..Im3 estimates over the repeated trials with truth and bounds (fig. 6.5-6.7)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(9, 2.6), layout="constrained")
+    length = r.adaptive[0].result.t[-1]
+    for k, ax in enumerate(axes):
+        for run in r.adaptive:
+            ax.plot(run.result.record_t + (run.trial - 1) * length, run.result.record[:, k], "C0")
+        ax.axhline(r.truth[k], color="k", lw=1, label="truth")
+        ax.axhline(r.lower[k], color="0.6", ls=":", lw=1, label="bounds")
+        ax.axhline(r.upper[k], color="0.6", ls=":", lw=1)
+        ax.set(title=f"{r.parameters[k]} (fig. 6.{5 + k})", xlabel="adaptation time (s)")
+    axes[0].set_ylabel("estimate (kg m$^2$)")
+    axes[0].legend()
+    fig.suptitle(f"convergence over {len(r.adaptive)} trials (variant {r.scenario.variant})")
+    return _save(fig, path)
+
+
+def error_figure(r: ScenarioResult, path: Path, joints: Sequence[int] = (0, 1, 2)) -> Path:
+    """Position error of some joints: the non-adaptive run and every adaptive trial."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(joints), figsize=(3 * len(joints), 2.6), layout="constrained", sharey=False)
+    colours = _trial_colours(len(r.adaptive))
+    for ax, j in zip(np.atleast_1d(axes), joints, strict=True):
+        base = r.baseline.result
+        ax.plot(base.t * 1e3, np.degrees(base.e[:, j]), "k--", lw=1.2, label="computed torque")
+        for run, c in zip(r.adaptive, colours, strict=True):
+            ax.plot(run.result.t * 1e3, np.degrees(run.result.e[:, j]), color=c, lw=1, label=f"{run.controller} {run.trial}")
+        ax.set(title=f"joint {j + 1}", xlabel="time (ms)")
+    np.atleast_1d(axes)[0].set_ylabel("position error (deg)")
+    np.atleast_1d(axes)[-1].legend(ncol=1)
+    fig.suptitle(f"{r.scenario.name} ({r.scenario.variant}): {r.scenario.description}")
+    return _save(fig, path)
+
+
+def estimates_figure(results: Sequence[ScenarioResult], path: Path) -> Path:
+    """The estimates at the end of each trial, per scenario, with truth and bounds."""
+    plt = _plt()
+    p = len(results[0].parameters[:3])
+    fig, axes = plt.subplots(len(results), p, figsize=(3 * p, 2.1 * len(results)), layout="constrained", squeeze=False)
+    for row, r in zip(axes, results, strict=True):
+        est = r.estimates()
+        for k, ax in enumerate(row):
+            ax.plot(range(len(est)), est[:, k], "o-", color="C0", ms=3)
+            ax.axhline(r.truth[k], color="k", lw=1)
+            ax.axhline(r.lower[k], color="0.6", ls=":", lw=1)
+            ax.axhline(r.upper[k], color="0.6", ls=":", lw=1)
+            ax.set_title(f"{r.scenario.name}: {r.parameters[k]}")
+        row[0].set_ylabel("kg m$^2$")
+    for ax in axes[-1]:
+        ax.set_xlabel("trial (0: initial)")
+    fig.suptitle("estimates after each trial; truth (solid) and bounds (dotted)")
+    return _save(fig, path)
+
+
+def load_estimation_figure(study: StudyResult, path: Path) -> Path:
+    """Final |error| per trial and joint: the thesis's Im-only scheme against load estimation."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 2.8), layout="constrained", sharey=True)
+    for ax, case in zip(axes, ("half-load", "full-load"), strict=True):
+        thesis, est = study.get(case), study.get("load-estimation", case)
+        for r, style, label in ((thesis, "--", "Im1-Im3 (thesis)"), (est, "-", "Im1-Im6 + m6, MZ6")):
+            if r is None:
+                continue
+            worst = [np.max(np.abs(run.final_deg)) for run in r.runs]
+            ax.semilogy(range(len(worst)), worst, style, marker="o", ms=3, label=label)
+        ax.axhline(0.5, color="k", lw=0.8, ls=":", label="0.5 deg goal")
+        ax.set(title=case, xlabel="trial (0: computed torque)")
+    axes[0].set_ylabel("largest |final e| over the 6 joints (deg)")
+    axes[1].legend()
+    fig.suptitle("load estimation through the Pinocchio regressor")
+    return _save(fig, path)
+
+
+def no_acceleration_figure(study: StudyResult, path: Path) -> Path:
+    """Max |error| (joints 1-3) per trial: Craig's measured and differenced W, Slotine & Li."""
+    plt = _plt()
+    cases = ("no-load", "friction", "full-load")
+    fig, axes = plt.subplots(1, 3, figsize=(9, 2.6), layout="constrained")
+    for ax, case in zip(axes, cases, strict=True):
+        runs = [
+            (study.get(case), "Craig, measured qdd"),
+            (study.get("no-acceleration", f"{case}/craig-differenced"), "Craig, differenced encoder"),
+            (study.get("no-acceleration", f"{case}/slotine-li"), "Slotine & Li"),
+        ]
+        for r, label in runs:
+            if r is None:
+                continue
+            worst = [np.max(run.max_abs_deg[:3]) for run in r.runs]
+            ax.plot(range(len(worst)), worst, marker="o", ms=3, label=label)
+        ax.set(title=case, xlabel="trial (0: computed torque)")
+    axes[0].set_ylabel("max |e|, joints 1-3 (deg)")
+    axes[0].legend()
+    fig.suptitle("adaptation without measured acceleration")
+    return _save(fig, path)
+
+
+def excitation_figure(study: StudyResult, path: Path) -> Path:
+    """Excitation of the path against how close the estimates come, per trial."""
+    plt = _plt()
+    rs = [r for r in study.results if r.scenario.name == "excitation"]
+    fig, axes = plt.subplots(1, 2, figsize=(9, 2.8), layout="constrained")
+    for r in rs:
+        lam = float(np.linalg.eigvalsh(excitation_gramian(r))[0])
+        err = np.max(np.abs(r.estimates() - r.truth) / r.truth, axis=1) * 100
+        axes[1].plot(range(len(err)), err, marker="o", ms=3, label=r.scenario.variant)
+        axes[0].loglog([r.scenario.path_duration], [lam], "o", label=r.scenario.variant)
+    axes[0].set(xlabel="path duration (s)", ylabel="smallest eigenvalue of int W'W dt", title="excitation")
+    axes[1].set(xlabel="trial (0: initial)", ylabel="largest |error| of Im1-Im3 (%)", title="estimates")
+    axes[1].legend()
+    fig.suptitle("persistent excitation: path duration and a designed path")
+    return _save(fig, path)
