@@ -16,6 +16,7 @@ ROOT = Path(puma_pin.__file__).resolve().parent
 LAYERS = {
     "_checks": -1,  # private helpers every layer may use
     "_io": -1,
+    "_table": -1,
     "model": 0,
     "kinematics": 1,
     "dynamics": 2,

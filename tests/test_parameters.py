@@ -109,3 +109,64 @@ def test_link_is_frozen() -> None:
     with pytest.raises(AttributeError):
         AKB86.links[0].mass = 3.0  # type: ignore[misc]
     assert isinstance(AKB86.links[0], Link)
+
+
+def test_payload_takes_numpy_reals_and_refuses_booleans_and_text() -> None:
+    assert AKB86.with_payload(np.float32(2.3)).links[5].mass == pytest.approx(2.39)
+    assert AKB86.with_payload(np.int64(1)).links[5].mass == pytest.approx(1.09)
+    for bad in (True, "2.3", 1j, None):
+        with pytest.raises(TypeError, match="mass must be a real number"):
+            AKB86.with_payload(bad)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="com"):
+        AKB86.with_payload(1.0, com=("0", "0", "0"))  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"Link\.mass"):
+        replace(AKB86.links[3], mass=True)
+    with pytest.raises(TypeError, match=r"ArmParameters\.links"):
+        AKB86.with_links([None], "bad")  # type: ignore[list-item]
+
+
+def test_str_prints_a_parameter_table_with_units() -> None:
+    text = str(AKB86)
+    assert "[kg m^2]" in text and "[m]" in text and "[deg]" in text and "[N m s/rad]" in text
+    assert "17.4" in text and "0.4318" in text and "link 3:" in text  # the waiver is shown
+    assert max(len(line) for line in text.splitlines()) <= 100
+    assert repr(AKB86).startswith("ArmParameters(")  # repr stays the dataclass's
+
+
+def test_physical_variant_is_a_rigid_body_and_nearest() -> None:
+    from puma_pin import AKB86_PHYSICAL
+
+    old, new = AKB86.links[2], AKB86_PHYSICAL.links[2]
+    ixx, iyy, izz = new.inertia[:3]
+    assert ixx + iyy >= izz and ixx + iyy - izz < 1e-12  # on the boundary, valid in floats
+    assert not new.waiver and not any(k.waiver for k in AKB86_PHYSICAL.links)
+    step = np.subtract(new.inertia[:3], old.inertia[:3])
+    np.testing.assert_allclose(step / step[0], [1.0, 1.0, -1.0])  # orthogonal projection
+    assert AKB86_PHYSICAL.links[0].mass > 0.0
+    for i in (1, 3, 4, 5):
+        assert AKB86_PHYSICAL.links[i] == AKB86.links[i]
+    assert AKB86_PHYSICAL.physical().links == AKB86_PHYSICAL.links  # idempotent
+
+
+@given(st.tuples(*[st.floats(0.0, 0.1)] * 3))
+def test_physical_inertia_is_the_nearest_valid_one(moments: tuple[float, float, float]) -> None:
+    # No valid diagonal inertia is closer to the published link-3 inertia than the chosen one.
+    from puma_pin import AKB86_PHYSICAL
+
+    a, b, c = moments
+    candidate = np.array([a + b, b + c, c + a])  # any such sum satisfies the triangle inequality
+    published = np.array(AKB86.links[2].inertia[:3])
+    chosen = np.array(AKB86_PHYSICAL.links[2].inertia[:3])
+    assert np.linalg.norm(candidate - published) >= np.linalg.norm(chosen - published) - 1e-12
+
+
+def test_physical_refuses_a_massless_link_that_would_change_torques() -> None:
+    links = list(AKB86.links)
+    links[3] = replace(links[3], mass=0.0, com=(0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="link 4 is massless"):
+        AKB86.with_links(links, "x").physical()
+    links = [replace(AKB86.links[0], com=(0.1, 0.0, 0.0)), *AKB86.links[1:]]
+    with pytest.raises(ValueError, match="vertical joint-1 axis"):
+        AKB86.with_links(links, "x").physical()
+    with pytest.raises(ValueError, match="first_link_mass"):
+        AKB86.physical(first_link_mass=0.0)

@@ -1,4 +1,4 @@
-"""The committed URDF is the generator's output; its joint frames are the modified-DH frames.
+"""The shipped URDFs are the generator's output; joint frames are the modified-DH frames.
 
 (The AKB86 frames against Pinocchio are also checked in test_kinematics.)
 """
@@ -11,14 +11,48 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from puma_pin import AKB86
-from puma_pin.model.urdf import DEFAULT_URDF, urdf_string, write_urdf
+from puma_pin import AKB86, AKB86_PHYSICAL
+from puma_pin.model.urdf import DEFAULT_URDF, MODELS_DIR, urdf_path, urdf_string, write_urdf
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_committed_urdf_is_generated() -> None:
-    assert DEFAULT_URDF.read_text(encoding="utf-8") == urdf_string(AKB86), (
-        "models/puma560.urdf is stale: run `puma-pin urdf`"
+@pytest.mark.parametrize(
+    ("physical", "params", "command"),
+    [
+        (False, AKB86, "puma-pin urdf --out src/puma_pin/models/puma560.urdf"),
+        (
+            True,
+            AKB86_PHYSICAL,
+            "puma-pin urdf --physical --out src/puma_pin/models/puma560_physical.urdf",
+        ),
+    ],
+)
+def test_shipped_urdf_is_generated(physical: bool, params: object, command: str) -> None:
+    assert urdf_path(physical).read_text(encoding="utf-8") == urdf_string(params), (  # type: ignore[arg-type]
+        f"{urdf_path(physical)} is stale: run `{command}`"
     )
+
+
+def test_shipped_models_are_package_data() -> None:
+    # Inside the package (so the wheel carries them), and models/ in a checkout is the same folder.
+    import puma_pin
+
+    assert MODELS_DIR == Path(puma_pin.__file__).resolve().parent / "models"
+    assert DEFAULT_URDF == urdf_path()
+    assert (ROOT / "models").resolve() == MODELS_DIR
+    pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    assert '"models/*.urdf", "models/*.xml"' in pyproject
+
+
+def test_tool_frame_is_frame_6() -> None:
+    model = pin.buildModelFromUrdf(str(DEFAULT_URDF))
+    data = model.createData()
+    q = np.array([0.3, -0.8, 2.0, 0.4, 0.9, -0.5])
+    pin.framesForwardKinematics(model, data, q)
+    tool = model.getFrameId("tool0")
+    assert model.frames[tool].parentJoint == 6
+    np.testing.assert_allclose(data.oMf[tool].homogeneous, data.oMi[6].homogeneous, atol=1e-15)
 
 
 def test_urdf_loads_in_pinocchio() -> None:
@@ -49,5 +83,13 @@ def test_joint_angle_offsets_reach_the_urdf() -> None:
 
 def test_write_urdf_is_atomic(tmp_path: Path) -> None:
     out = write_urdf(tmp_path / "sub" / "arm.urdf", AKB86.with_payload(1.0))
-    assert out.read_text(encoding="utf-8").count("<link ") == 7
+    assert out.read_text(encoding="utf-8").count("<link ") == 8  # base, 6 links, tool0
     assert [p.name for p in out.parent.iterdir()] == ["arm.urdf"]  # no temporary left behind
+
+
+def test_write_urdf_into_a_folder_and_needs_a_destination(tmp_path: Path) -> None:
+    assert write_urdf(tmp_path) == tmp_path / "puma560.urdf"
+    with pytest.raises(TypeError):
+        write_urdf()  # type: ignore[call-arg]
+    with pytest.raises(TypeError, match="ArmParameters"):
+        urdf_string("AKB86")  # type: ignore[arg-type]

@@ -22,13 +22,18 @@ except metadata.PackageNotFoundError:  # pragma: no cover - running from a sourc
 _PUBLIC: dict[str, str] = {
     # model
     "AKB86": "model.parameters",
+    "AKB86_PHYSICAL": "model.parameters",
     "FULL_LOAD": "model.parameters",
     "HALF_LOAD": "model.parameters",
     "POSES": "model.parameters",
     "ArmParameters": "model.parameters",
     "Link": "model.parameters",
+    "urdf_path": "model.urdf",
     "urdf_string": "model.urdf",
     "write_urdf": "model.urdf",
+    "mjcf_path": "model.mjcf",
+    "mjcf_string": "model.mjcf",
+    "write_mjcf": "model.mjcf",
     # kinematics
     "link_transforms": "kinematics.forward",
     "tool_pose": "kinematics.forward",
@@ -116,7 +121,16 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
     )
     from .kinematics.jacobian import Singularities, jacobian, manipulability, singularities
     from .kinematics.rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, pose
-    from .model.parameters import AKB86, FULL_LOAD, HALF_LOAD, POSES, ArmParameters, Link
-    from .model.urdf import urdf_string, write_urdf
+    from .model.mjcf import mjcf_path, mjcf_string, write_mjcf
+    from .model.parameters import (
+        AKB86,
+        AKB86_PHYSICAL,
+        FULL_LOAD,
+        HALF_LOAD,
+        POSES,
+        ArmParameters,
+        Link,
+    )
+    from .model.urdf import urdf_path, urdf_string, write_urdf
     from .trajectory.cartesian import StraightLine, straight_line
     from .trajectory.paths import LSPB, Quintic, ViaPath, sample, thesis_path

@@ -39,34 +39,70 @@ References
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["AKB86", "FULL_LOAD", "HALF_LOAD", "POSES", "ArmParameters", "Link", "parallel_axis"]
+from .._checks import check_real, check_vector
+from .._table import format_table, num
+
+__all__ = [
+    "AKB86",
+    "AKB86_PHYSICAL",
+    "FULL_LOAD",
+    "HALF_LOAD",
+    "PHYSICAL_LINK1_MASS",
+    "POSES",
+    "ArmParameters",
+    "Link",
+    "parallel_axis",
+]
 
 FloatArray = NDArray[np.float64]
 
 _TOL = 1e-12
 
+_INERTIA_INDEX = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+"""Matrix entries of ``(Ixx, Iyy, Izz, Ixy, Ixz, Iyz)``."""
 
-def _check_finite(name: str, values: Sequence[float]) -> None:
-    for v in values:
-        if not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"{name} must contain finite numbers, got {tuple(values)!r}")
+PHYSICAL_LINK1_MASS = 1.0
+"""Mass, kg, that :meth:`ArmParameters.physical` gives AKB86's unmeasured link 1: any value > 0
+gives the same torques (the centre of mass is on joint 1's vertical axis)."""
 
 
 def _as_tuple(name: str, value: ArrayLike, length: int) -> tuple[float, ...]:
-    try:
-        out = tuple(float(v) for v in np.asarray(value, dtype=np.float64).ravel())
-    except TypeError as exc:
-        raise ValueError(f"{name} must be a sequence of {length} numbers, got {value!r}") from exc
-    if len(out) != length:
-        raise ValueError(f"{name} must have length {length}, got {len(out)}")
-    _check_finite(name, out)
-    return out
+    """``value`` as a tuple of ``length`` finite floats (no text, complex or booleans)."""
+    return tuple(check_vector(name, value, length).tolist())
+
+
+def _nearest_rigid_inertia(
+    inertia: FloatArray,
+) -> tuple[float, float, float, float, float, float] | None:
+    """The valid inertia nearest ``inertia`` (Frobenius), or None if it is valid already.
+
+    Principal moments ``l1 <= l2 <= l3`` with ``l1 + l2 < l3`` move by ``d = (l3 - l1 - l2) / 3``
+    to ``(l1 + d, l2 + d, l3 - d)``: the orthogonal projection onto ``l1 + l2 = l3`` with the
+    axes kept (the nearest point of a set defined by eigenvalues shares the eigenvectors). Values
+    are rounded to 1e-12 kg m^2 and the largest nudged so that the inequality holds in floats.
+    """
+    off = np.array([inertia[0, 1], inertia[0, 2], inertia[1, 2]])
+    if np.all(off == 0.0):  # principal axes are the link axes: no eigen-solver round-off
+        order = np.argsort(np.diag(inertia), kind="stable")
+        eig, vec = np.diag(inertia)[order], np.eye(3)[:, order]
+    else:
+        eig, vec = np.linalg.eigh(inertia)
+    d = (eig[2] - eig[0] - eig[1]) / 3.0
+    if d <= 0.0:
+        return None
+    eig = np.round(eig + np.array([d, d, -d]), 12)
+    eig[2] = min(eig[2], eig[0] + eig[1])
+    new = vec @ np.diag(eig) @ vec.T
+    new = np.where(np.abs(new) < 1e-15, 0.0, new)
+    ixx, iyy, izz, ixy, ixz, iyz = (float(new[j, k]) for j, k in _INERTIA_INDEX)
+    return ixx, iyy, izz, ixy, ixz, iyz
 
 
 def inertia_matrix(inertia: Sequence[float]) -> FloatArray:
@@ -122,9 +158,9 @@ class Link:
             "q_min",
             "q_max",
         ):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"Link.{name} must be a finite number, got {value!r}")
+            object.__setattr__(self, name, check_real(f"Link.{name}", getattr(self, name)))
+        if not isinstance(self.waiver, str):
+            raise TypeError(f"Link.waiver must be a string, got {self.waiver!r}")
         object.__setattr__(self, "com", _as_tuple("Link.com", self.com, 3))
         object.__setattr__(self, "inertia", _as_tuple("Link.inertia", self.inertia, 6))
         if self.mass < 0.0:
@@ -179,12 +215,15 @@ class ArmParameters:
     source: str = ""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not isinstance(self.source, str):
+            raise TypeError("ArmParameters.name and ArmParameters.source must be strings")
         if not isinstance(self.links, tuple) or not all(isinstance(k, Link) for k in self.links):
-            raise ValueError("ArmParameters.links must be a tuple of Link objects")
+            raise TypeError("ArmParameters.links must be a tuple of Link objects")
         if len(self.links) == 0:
             raise ValueError("ArmParameters.links must hold at least one link")
-        if not math.isfinite(self.gravity) or self.gravity < 0.0:
-            raise ValueError(f"ArmParameters.gravity must be finite and >= 0, got {self.gravity}")
+        object.__setattr__(
+            self, "gravity", check_real("ArmParameters.gravity", self.gravity, low=0.0)
+        )
 
     @property
     def n(self) -> int:
@@ -253,8 +292,7 @@ class ArmParameters:
             The last link replaced by the rigid union of link and load (combined mass, centre of
             mass and inertia about the new centre of mass, by the parallel-axis theorem).
         """
-        if not isinstance(mass, (int, float)) or not math.isfinite(mass) or mass < 0.0:
-            raise ValueError(f"mass must be a finite number >= 0 kg, got {mass!r}")
+        mass = check_real("mass", mass, low=0.0)
         last = self.links[-1]
         c_link = last.com_array
         c_load = c_link if com is None else np.array(_as_tuple("com", com, 3))
@@ -314,6 +352,98 @@ class ArmParameters:
         """The same arm with all friction coefficients zero."""
         zeros = np.zeros(self.n)
         return replace(self.with_friction(zeros, zeros), name=self.name)
+
+    def physical(self, first_link_mass: float = PHYSICAL_LINK1_MASS) -> ArmParameters:
+        """The nearest set that every rigid-body engine accepts (MuJoCo, Drake).
+
+        Two changes, and only where needed:
+
+        * a link whose inertia breaks the triangle inequality (it carries a ``waiver``; AKB86's
+          link 3) gets the nearest valid inertia in the Frobenius norm: same principal axes,
+          principal moments ``l1 <= l2 <= l3`` moved by ``d = (l3 - l1 - l2) / 3`` to
+          ``(l1 + d, l2 + d, l3 - d)``, so that ``l1 + l2 = l3`` (a flat body); the waiver goes;
+        * a massless first link (AKB86 did not measure m1) gets ``first_link_mass`` kg. That
+          changes no torque only when its centre of mass is on joint 1's axis and that axis is
+          vertical (gravity along it), which is checked: the mass then has no lever arm about
+          any joint and gravity pulls along joint 1's axis.
+
+        A massless link further out would change torques, so it raises ``ValueError``.
+
+        Parameters
+        ----------
+        first_link_mass : float, kg
+            Mass given to a massless first link, > 0.
+
+        >>> p = AKB86.physical()
+        >>> p.links[2].inertia[:3], p.links[0].mass
+        ((0.0685, 0.015, 0.0835), 1.0)
+        """
+        m1 = check_real("first_link_mass", first_link_mass, low=0.0, strict=True)
+        links = list(self.links)
+        for i, link in enumerate(links):
+            inertia = _nearest_rigid_inertia(link.inertia_matrix)
+            if inertia is not None:
+                links[i] = replace(link, inertia=inertia, waiver="")
+            if link.mass == 0.0:
+                if i != 0:
+                    raise ValueError(
+                        f"link {i + 1} is massless; a mass there would change the torques"
+                    )
+                if link.com[:2] != (0.0, 0.0) or link.alpha != 0.0:
+                    raise ValueError(
+                        "link 1 is massless but a mass there would change the torques: its "
+                        "centre of mass must be on a vertical joint-1 axis (com x = y = 0, "
+                        "alpha = 0)"
+                    )
+                links[i] = replace(links[i], mass=m1)
+        return self.with_links(links, "physical")
+
+    def __str__(self) -> str:
+        """The parameter table with units (links numbered 1..n as in AKB86)."""
+        k_head = ["link", "alpha\n[deg]", "a\n[m]", "d\n[m]", "theta\n[deg]"]
+        k_head += ["q_min\n[deg]", "q_max\n[deg]", "Im\n[kg m^2]"]
+        k_head += ["viscous\n[N m s/rad]", "Coulomb\n[N m]"]
+        k_rows = [
+            [
+                str(i),
+                *(num(math.degrees(x)) for x in (k.alpha,)),
+                num(k.a),
+                num(k.d),
+                *(num(math.degrees(x)) for x in (k.theta, k.q_min, k.q_max)),
+                num(k.motor_inertia),
+                num(k.viscous),
+                num(k.coulomb),
+            ]
+            for i, k in enumerate(self.links, start=1)
+        ]
+        i_head = ["link", "mass\n[kg]", "com x\n[m]", "com y\n[m]", "com z\n[m]"]
+        i_head += [f"{c}\n[kg m^2]" for c in ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")]
+        i_rows = [
+            [str(i), num(k.mass), *(num(c) for c in k.com), *(num(c) for c in k.inertia)]
+            for i, k in enumerate(self.links, start=1)
+        ]
+        notes = [
+            textwrap.fill(
+                f"link {i}: {k.waiver}", 98, initial_indent="  ", subsequent_indent="    "
+            )
+            for i, k in enumerate(self.links, start=1)
+            if k.waiver
+        ]
+        return "\n".join(
+            [
+                f"{self.name}: {self.n} revolute joints, gravity {num(self.gravity)} m/s^2 "
+                "along -z0",
+                "",
+                "Kinematics (Craig's modified DH, T = Rx(alpha) Tx(a) Rz(q + theta) Tz(d)), "
+                "limits, drives:",
+                format_table(k_head, k_rows),
+                "",
+                "Inertia (centre of mass and inertia about it, in the link frame):",
+                format_table(i_head, i_rows),
+                "(links numbered 1..n as in AKB86; in code, links[0] is link 1)",
+                *(["Waivers:", *notes] if notes else []),
+            ]
+        )
 
 
 _DEG = math.pi / 180.0
@@ -407,6 +537,11 @@ AKB86 = ArmParameters(
     ),
 )
 """The AKB86 PUMA 560 (Armstrong, Khatib & Burdick 1986); provenance in ``AKB86.source``."""
+
+AKB86_PHYSICAL = AKB86.physical()
+"""AKB86 made acceptable to every rigid-body engine (:meth:`ArmParameters.physical`): link 3's
+inertia (0.066, 0.0125, 0.086) becomes (0.0685, 0.015, 0.0835) kg m^2, link 1 gets 1 kg on its
+axis. Used by the MJCF export and ``models/puma560_physical.urdf``; AKB86 stays the default."""
 
 HALF_LOAD = 1.15
 """Thesis half load, kg (half the PUMA 560's 2.3 kg rated payload)."""

@@ -93,4 +93,10 @@
     <limit lower="-4.642575810304916" upper="4.642575810304916" effort="1e+06" velocity="1e+06"/>
     <dynamics damping="0.0" friction="0.0"/>
   </joint>
+  <link name="tool0"/>
+  <joint name="joint6_tool0" type="fixed">
+    <parent link="link6"/>
+    <child link="tool0"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
 </robot>
