@@ -61,8 +61,8 @@ def test_cli_validate_writes_json(tmp_path: Path, capsys: pytest.CaptureFixture[
 def test_cli_describe_shows_gravity_and_wrist(capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["describe"]) == 0
     text = capsys.readouterr().out
-    assert "0.4115     0.1501     0.4331" in text  # wrist centre at the zero pose (AKB86 frames)
-    assert "-36.99" in text  # g_2 at the zero pose: g1 + g4 = -37.23 + 0.249 N m
+    assert "[m]: 0.4115, 0.1501, 0.4331" in text  # wrist centre at the zero pose (AKB86 frames)
+    assert "\n  2      -36.99" in text  # g_2 at the zero pose: g1 + g4 = -37.23 + 0.249 N m
 
 
 def test_cli_urdf_roundtrip(tmp_path: Path) -> None:

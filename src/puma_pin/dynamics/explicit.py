@@ -7,9 +7,10 @@
 * ``C`` (6, 6): centrifugal coefficients for ``[qd^2] = (qd1^2, ..., qd6^2)`` (CEPUMA);
 * ``g`` (6,): the holding torque against gravity (GRPUMA).
 
-The formulas are those of ``shared/reference/explicit_model.md`` sections 3-5, a full closed form
-derived from the AKB86 link parameters in the paper's style (nothing dropped), written out with
-each trigonometric monomial computed once. The entries keep the reference's names in their
+The formulas are a full closed form of AKB86's model (its A, B, C and g), re-derived symbolically
+from the AKB86 link parameters and grouped into constants in the paper's style (nothing dropped;
+checked against Pinocchio and Newton-Euler, since the printed appendix was not available),
+written out with each trigonometric monomial computed once. The entries keep AKB86's names in their
 comments (``b1,23`` is row 1, velocity product ``qd2 qd3``, in AKB86's 1-based numbering); where
 an entry equals another up to sign (joints 2 and 3 are parallel, and ``b_i,jk = -b_j,ik`` when
 ``a_ij`` does not depend on ``q_k``) the code reuses it. Nothing depends on ``q1`` or ``q6``.
@@ -163,7 +164,7 @@ class ExplicitConstants:
 
     @classmethod
     def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitConstants:
-        """Compute the constants from link parameters (explicit_model.md section 2).
+        """Compute the constants I1..I23, Im1..Im6, g1..g5 from link parameters (AKB86's grouping).
 
         Raises
         ------

@@ -1,0 +1,275 @@
+"""The command line as a user meets it: help, errors, exit statuses, outputs, file modes."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from puma_pin import AKB86, AKB86_PHYSICAL, cli
+from puma_pin.cli.main import build_parser
+from puma_pin.cli.progress import progress_bar
+from puma_pin.dynamics import backends
+from puma_pin.dynamics.explicit import ExplicitConstants, ExplicitDynamics
+from puma_pin.model.mjcf import mjcf_string
+from puma_pin.model.urdf import urdf_string
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+COMMANDS = ("describe", "validate", "constants", "urdf", "mjcf")
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    """``puma-pin argv`` in-process: (exit status, stdout, stderr)."""
+    try:
+        status = cli.main(list(argv))
+    except SystemExit as exc:  # argparse's own exits (errors, --help, --version)
+        status = int(exc.code or 0)
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def assert_one_line_error(err: str, *words: str) -> None:
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert "error:" in lines[0] and "Traceback" not in err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+# --- help and version ---------------------------------------------------------------------------
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "--version")
+    assert status == 0 and out.startswith("puma-pin ") and len(out.split()) == 2
+
+
+def test_help_lists_every_command_plainly_within_100_columns(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    parser = build_parser()
+    subs = next(a for a in parser._actions if a.dest == "command").choices
+    assert set(subs) == set(COMMANDS)  # type: ignore[arg-type]
+    status, top, _ = run(capsys, "--help")
+    assert status == 0
+    for name in COMMANDS:
+        assert f"\n  {name} " in top
+    for argv in (["--help"], *([c, "--help"] for c in COMMANDS)):
+        status, text, _ = run(capsys, *argv)
+        assert status == 0
+        assert max(len(line) for line in text.splitlines()) <= 100, argv
+        for markup in ("``", ":func:", ":class:", ":mod:", ".. ", "SPEC"):
+            assert markup not in text, (argv, markup)
+
+
+@pytest.mark.parametrize("command", ["validate"])
+def test_long_commands_take_quiet(command: str, capsys: pytest.CaptureFixture[str]) -> None:
+    _, text, _ = run(capsys, command, "--help")
+    assert "--quiet" in text
+
+
+@pytest.mark.parametrize("command", ["describe", "validate", "urdf", "mjcf"])
+def test_arm_options(command: str, capsys: pytest.CaptureFixture[str]) -> None:
+    _, text, _ = run(capsys, command, "--help")
+    assert "--payload KG" in text and "--friction" in text
+
+
+# --- usage errors: one line, exit 2 -------------------------------------------------------------
+
+BAD_VALUES = [
+    (["validate", "--seed", "-1"], "--seed", "integer >= 0"),
+    (["validate", "--seed", "1.5"], "--seed", "integer >= 0"),
+    (["validate", "--samples", "0"], "--samples", "integer >= 1"),
+    (["validate", "--samples", "many"], "--samples", "integer >= 1"),
+    (["validate", "--payload", "-2"], "--payload", ">= 0 (kg)"),
+    (["validate", "--payload", "nan"], "--payload", "finite"),
+    (["validate", "--payload", "inf"], "--payload", "finite"),
+    (["validate", "--payload", "two"], "--payload", ">= 0 (kg)"),
+    (["describe", "--payload", "-1"], "--payload", ">= 0 (kg)"),
+    (["urdf", "--payload", "x"], "--payload", ">= 0 (kg)"),
+    (["mjcf", "--payload", "-0.5"], "--payload", ">= 0 (kg)"),
+    (["validate", "--bogus"], "--bogus", "unrecognized"),
+    (["mjcf", "--physical"], "--physical", "unrecognized"),  # mjcf is always physical
+    (["frobnicate"], "frobnicate", "invalid choice"),
+    ([], "COMMAND", "required"),
+]
+
+
+@pytest.mark.parametrize(("argv", "option", "expects"), BAD_VALUES)
+def test_bad_values_end_in_one_line_and_status_2(
+    argv: list[str], option: str, expects: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, out, err = run(capsys, *argv)
+    assert status == 2 and out == ""
+    assert_one_line_error(err, option, expects)
+
+
+def test_a_real_process_exits_2_with_one_line() -> None:
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.run(
+        [sys.executable, "-m", "puma_pin", "validate", "--seed", "-1"],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert_one_line_error(proc.stderr, "--seed", "expected an integer >= 0, got '-1'")
+
+
+@pytest.fixture
+def blocked(tmp_path: Path) -> Path:
+    """A path no one can write, even root: its parent is a regular file."""
+    wall = tmp_path / "wall"
+    wall.write_text("not a folder")
+    return wall / "out.file"
+
+
+@pytest.mark.parametrize("command", ["validate", "urdf", "mjcf"])
+def test_unwritable_out_is_a_usage_error_naming_the_path(
+    command: str, blocked: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    extra = ["--samples", "1", "--quiet"] if command == "validate" else []
+    status, out, err = run(capsys, command, *extra, "--out", str(blocked))
+    assert status == 2 and out == ""  # checked before any work: no table printed
+    assert_one_line_error(err, "--out", str(blocked), "not a folder")
+    assert ".tmp" not in err
+
+
+def test_out_that_resolves_to_a_folder_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "puma560.urdf").mkdir()
+    status, _, err = run(capsys, "urdf", "--out", str(tmp_path))
+    assert status == 2
+    assert_one_line_error(err, "--out", str(tmp_path / "puma560.urdf"), "is a folder")
+
+
+def test_a_write_failure_after_the_check_names_the_destination(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The folder vanishes between the check and the write: still one line, exit 2.
+    import tempfile
+
+    def fail(*args: object, **kwargs: object) -> tuple[int, str]:
+        raise PermissionError(13, "Permission denied", str(tmp_path / ".puma560.xml.abc.tmp"))
+
+    monkeypatch.setattr(tempfile, "mkstemp", fail)
+    status, _, err = run(capsys, "mjcf", "--out", str(tmp_path))
+    assert status == 2
+    assert_one_line_error(err, "--out", str(tmp_path / "puma560.xml"), "Permission denied")
+    assert ".tmp" not in err
+
+
+# --- validation failure: exit 1 -----------------------------------------------------------------
+
+
+def test_validation_failure_exits_1(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def wrong(params: object) -> ExplicitDynamics:
+        c = ExplicitConstants.from_parameters(AKB86)
+        return ExplicitDynamics(c.replace(I12=c["I12"] * 1.001))
+
+    monkeypatch.setitem(backends.BACKENDS, "wrong", wrong)
+    status, out, err = run(capsys, "validate", "--samples", "2")
+    assert status == 1
+    assert "FAILED" in out and "wrong: mass_matrix error" in out
+    assert err == ""  # stderr is not a terminal here: no progress bar
+
+
+# --- outputs ------------------------------------------------------------------------------------
+
+
+def test_out_may_name_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "validate", "--samples", "2", "--out", str(tmp_path))
+    assert status == 0 and "PASSED" in out
+    assert json.loads((tmp_path / "validation.json").read_text())["samples"] == 2
+    assert run(capsys, "urdf", "--out", str(tmp_path))[1].strip() == str(tmp_path / "puma560.urdf")
+    assert run(capsys, "mjcf", "--out", str(tmp_path))[0] == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "puma560.urdf",
+        "puma560.xml",
+        "validation.json",
+    ]  # and no temporary file left beside them
+
+
+@pytest.fixture
+def umask() -> Iterator[None]:
+    old = os.umask(0o022)
+    os.umask(old)
+    yield
+    os.umask(old)
+
+
+@pytest.mark.parametrize("mask", [0o022, 0o077, 0o002])
+def test_file_modes_follow_the_umask(
+    mask: int, tmp_path: Path, umask: None, capsys: pytest.CaptureFixture[str]
+) -> None:
+    os.umask(mask)
+    out = tmp_path / "arm.urdf"
+    assert run(capsys, "urdf", "--out", str(out))[0] == 0
+    assert out.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_urdf_and_mjcf_print_without_out(capsys: pytest.CaptureFixture[str]) -> None:
+    assert run(capsys, "urdf")[1] == urdf_string(AKB86)
+    assert run(capsys, "urdf", "--physical")[1] == urdf_string(AKB86_PHYSICAL)
+    loaded = AKB86.with_payload(2.3).with_thesis_friction()
+    assert run(capsys, "urdf", "--payload", "2.3", "--friction")[1] == urdf_string(loaded)
+    assert run(capsys, "mjcf")[1] == mjcf_string(AKB86_PHYSICAL)
+    assert run(capsys, "mjcf", "--payload", "1.15")[1] == mjcf_string(
+        AKB86_PHYSICAL.with_payload(1.15)
+    )
+
+
+def test_describe_options_reach_the_tables(capsys: pytest.CaptureFixture[str]) -> None:
+    _, plain, _ = run(capsys, "describe")
+    _, loaded, _ = run(capsys, "describe", "--payload", "2.3", "--friction")
+    _, physical, _ = run(capsys, "describe", "--physical")
+    assert "PUMA 560 (AKB86):" in plain and "+ 2.3 kg load + friction" in loaded
+    assert "2.39" in loaded and "0.471" in loaded  # link-6 mass; viscous 0.1 Im2
+    assert "0.0835" in physical and "0.0835" not in plain
+    for text in (plain, loaded, physical):
+        assert max(len(line) for line in text.splitlines()) <= 100
+        assert "[kg m^2]" in text and "[N m]" in text
+
+
+def test_validate_and_constants_tables_carry_units_within_100_columns(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    _, text, _ = run(capsys, "validate", "--samples", "2")
+    assert max(len(line) for line in text.splitlines()) <= 100
+    for unit in ("[N m]", "[kg m^2]", "[rad/s^2]"):
+        assert unit in text
+    _, text, _ = run(capsys, "constants")
+    assert "| constant | unit | computed |" in text and "| I1 | kg m^2 |" in text
+    assert "shared/" not in text and "SPEC" not in text
+    assert max(len(line) for line in text.splitlines()) <= 100
+
+
+# --- progress -----------------------------------------------------------------------------------
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bar_on_a_terminal_only_and_not_when_quiet() -> None:
+    screen = _Terminal()
+    with progress_bar(10, "validate", file=screen, unit="state") as progress:
+        progress("pinocchio", 5)
+        progress("explicit", 5)
+    assert "validate:" in screen.getvalue() and "/10 " in screen.getvalue()  # drawn, then cleared
+    quiet, pipe = _Terminal(), io.StringIO()
+    for stream, kwargs in ((quiet, {"quiet": True}), (pipe, {})):
+        with progress_bar(10, "validate", file=stream, **kwargs) as progress:  # type: ignore[arg-type]
+            progress("pinocchio", 10)
+        assert stream.getvalue() == ""
