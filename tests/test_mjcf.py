@@ -138,3 +138,58 @@ def test_write_mjcf_into_a_folder(tmp_path: Path) -> None:
     out = write_mjcf(tmp_path)
     assert out == tmp_path / "puma560.xml"
     assert out.read_text(encoding="utf-8") == mjcf_string()
+
+
+def test_readme_states_the_measured_effect_of_the_physical_variant() -> None:
+    # The README's figures, re-measured on the states it names (validate's, 2000, seed 0).
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    states = list(zip(*random_states(6, 2000, seed=0), strict=True))
+    published, physical = PinocchioDynamics(AKB86), PinocchioDynamics(AKB86_PHYSICAL)
+    tau = np.array([physical.inverse_dynamics(*s) - published.inverse_dynamics(*s) for s in states])
+    worst = np.abs(tau).max(axis=0)
+    mass = max(
+        float(np.abs(physical.mass_matrix(s[0]) - published.mass_matrix(s[0])).max())
+        for s in states
+    )
+    gravity = max(
+        float(np.abs(physical.gravity(s[0]) - published.gravity(s[0])).max()) for s in states
+    )
+    assert (
+        f"at most **{worst.max():.2g} N m** (joints 2\nand 3; {worst[0]:.2g} N m at joint 1"
+        in readme
+    )
+    assert worst[1:3].max() == worst.max() and worst[3:].max() < 1e-12 and gravity < 1e-12
+    assert f"matrix by at most {mass:.2g} kg m^2" in readme
+
+    # MuJoCo's own fix, balanceinertia, on AKB86 with link 1 given a mass so that it loads.
+    loadable = AKB86.with_links(
+        [dataclasses.replace(AKB86.links[0], mass=1.0), *AKB86.links[1:]], "m1"
+    )
+    text = urdf_string(loadable).replace(
+        '<robot name="puma560">',
+        '<robot name="puma560"><mujoco><compiler balanceinertia="true"/></mujoco>',
+    )
+    m = mujoco.MjModel.from_xml_string(text)
+    m.dof_armature[:] = AKB86.motor_inertias
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    d = mujoco.MjData(m)
+    balanced = 0.0
+    for q, qd, qdd in states:
+        d.qpos[:], d.qvel[:], d.qacc[:] = q, qd, qdd
+        mujoco.mj_inverse(m, d)
+        balanced = max(
+            balanced, float(np.abs(d.qfrc_inverse - published.inverse_dynamics(q, qd, qdd)).max())
+        )
+    mean = float(np.mean(AKB86.links[2].inertia[:3]))
+    np.testing.assert_allclose(m.body_inertia[3], mean, rtol=1e-12)
+    assert f"their mean, {mean:.3g})" in readme
+    assert f"by up to **{balanced:.1g} N m**" in readme
+
+
+def test_link1_mass_of_the_physical_variant_changes_no_torque() -> None:
+    one, five = PinocchioDynamics(AKB86_PHYSICAL), PinocchioDynamics(AKB86.physical(5.0))
+    for q, qd, qdd in zip(*random_states(6, 50, seed=3), strict=True):
+        np.testing.assert_allclose(
+            five.inverse_dynamics(q, qd, qdd), one.inverse_dynamics(q, qd, qdd), atol=1e-12
+        )
+        np.testing.assert_allclose(five.mass_matrix(q), one.mass_matrix(q), atol=1e-12)
