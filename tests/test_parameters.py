@@ -170,3 +170,21 @@ def test_physical_refuses_a_massless_link_that_would_change_torques() -> None:
         AKB86.with_links(links, "x").physical()
     with pytest.raises(ValueError, match="first_link_mass"):
         AKB86.physical(first_link_mass=0.0)
+
+
+def test_helpers_and_variants_refuse_bad_input() -> None:
+    with pytest.raises(TypeError, match="fraction"):
+        AKB86.with_thesis_friction(True)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="fraction"):
+        AKB86.with_thesis_friction(-0.1)
+    with pytest.raises(TypeError, match="suffix"):
+        AKB86.with_links(AKB86.links, 3)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="r must have shape"):
+        parallel_axis(1.0, np.zeros(2))
+    with pytest.raises(ValueError, match="mass"):
+        parallel_axis(-1.0, np.zeros(3))
+    # A load inertia no rigid body has is refused even when the union would pass.
+    with pytest.raises(ValueError, match="rigid body"):
+        AKB86.with_payload(1.0, inertia=(-1e-5, 1e-5, 1e-5, 0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="rigid body"):
+        AKB86.with_payload(1.0, inertia=(1e-3, 1e-3, 3e-3, 0.0, 0.0, 0.0))

@@ -93,3 +93,19 @@ def test_write_urdf_into_a_folder_and_needs_a_destination(tmp_path: Path) -> Non
         write_urdf()  # type: ignore[call-arg]
     with pytest.raises(TypeError, match="ArmParameters"):
         urdf_string("AKB86")  # type: ignore[arg-type]
+
+
+def test_names_that_would_break_the_xml_are_refused_or_escaped() -> None:
+    from puma_pin.model.mjcf import mjcf_string
+
+    for bad in ('a"b', "a b", "", "<x>", 7):
+        with pytest.raises(ValueError, match="robot_name"):
+            urdf_string(AKB86, robot_name=bad)  # type: ignore[arg-type]
+        with pytest.raises(ValueError, match="model_name"):
+            mjcf_string(AKB86_PHYSICAL, model_name=bad)  # type: ignore[arg-type]
+    tricky = AKB86_PHYSICAL.with_links(AKB86_PHYSICAL.links, "-- a <test> -")
+    pin.buildModelFromXML(urdf_string(tricky))  # the name sits in a comment: still valid XML
+    import xml.etree.ElementTree as ET
+
+    ET.fromstring(urdf_string(tricky).split("\n", 1)[1])
+    ET.fromstring(mjcf_string(tricky))

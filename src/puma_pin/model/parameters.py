@@ -34,6 +34,9 @@ References
 .. [WC91] L.-C. T. Wang, C. C. Chen, "A combined optimization method for solving the inverse
    kinematics problem", IEEE Trans. Robotics and Automation 7(4), 1991 (joint limits, via
    Corke's ``Puma560.py``).
+.. [thesis] The master's thesis whose simulation study the project reproduces (adaptive
+   computed-torque control of the PUMA 560; its CONST routine, payload m6ld and friction eq.
+   4.26). Its author, title and year are not in the project's OCR copy; see the README.
 """
 
 from __future__ import annotations
@@ -123,8 +126,9 @@ def parallel_axis(mass: float, r: FloatArray) -> FloatArray:
     >>> float(parallel_axis(2.0, np.array([0.0, 0.0, 1.0]))[0, 0])
     2.0
     """
-    r = np.asarray(r, dtype=np.float64)
-    return mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
+    m = check_real("mass", mass, low=0.0)
+    r = check_vector("r", r, 3)
+    return m * (float(r @ r) * np.eye(3) - np.outer(r, r))
 
 
 @dataclass(frozen=True)
@@ -265,6 +269,8 @@ class ArmParameters:
 
     def with_links(self, links: Sequence[Link], suffix: str) -> ArmParameters:
         """A copy with other links and a name telling how it was derived."""
+        if not isinstance(suffix, str):
+            raise TypeError(f"suffix must be a string, got {suffix!r}")
         return replace(self, links=tuple(links), name=f"{self.name} {suffix}")
 
     def with_payload(
@@ -296,11 +302,16 @@ class ArmParameters:
         last = self.links[-1]
         c_link = last.com_array
         c_load = c_link if com is None else np.array(_as_tuple("com", com, 3))
-        i_load = (
-            np.zeros((3, 3))
-            if inertia is None
-            else inertia_matrix(_as_tuple("inertia", inertia, 6))
-        )
+        i_load = np.zeros((3, 3))
+        if inertia is not None:
+            i_load = inertia_matrix(_as_tuple("inertia", inertia, 6))
+            eig = np.linalg.eigvalsh(i_load)
+            scale = max(1.0, float(np.max(np.abs(eig))))
+            if eig[0] < -_TOL * scale or eig[0] + eig[1] - eig[2] < -_TOL * scale:
+                raise ValueError(
+                    "inertia must be a rigid body's: positive semi-definite, principal moments "
+                    f"with I1 + I2 >= I3; got principal moments {eig.tolist()}"
+                )
         total = last.mass + mass
         c = c_link if total == 0.0 else (last.mass * c_link + mass * c_load) / total
         i_total = (
@@ -345,8 +356,9 @@ class ArmParameters:
         >>> round(float(AKB86.with_thesis_friction().viscous[1]), 6)
         0.471
         """
+        f = check_real("fraction", fraction, low=0.0)
         im = self.motor_inertias
-        return self.with_friction(fraction * im, fraction * im)
+        return self.with_friction(f * im, f * im)
 
     def without_friction(self) -> ArmParameters:
         """The same arm with all friction coefficients zero."""
