@@ -273,3 +273,26 @@ def test_progress_bar_on_a_terminal_only_and_not_when_quiet() -> None:
         with progress_bar(10, "validate", file=stream, **kwargs) as progress:  # type: ignore[arg-type]
             progress("pinocchio", 10)
         assert stream.getvalue() == ""
+
+
+def test_out_ending_in_a_slash_is_a_folder_to_make(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, out, _ = run(capsys, "mjcf", "--out", f"{tmp_path}/new/")
+    assert status == 0 and out.strip() == str(tmp_path / "new" / "puma560.xml")
+    assert (tmp_path / "new" / "puma560.xml").is_file()
+
+
+def test_a_closed_pipe_ends_quietly(monkeypatch: pytest.MonkeyPatch) -> None:
+    # `puma-pin describe | head -1`: the reader goes away; no traceback, status 141 (SIGPIPE).
+    read, write = os.pipe()
+    os.close(read)
+    stdout = os.fdopen(write, "w")
+    errors = io.StringIO()
+    monkeypatch.setattr(sys, "stdout", stdout)
+    monkeypatch.setattr(sys, "stderr", errors)
+    try:
+        assert cli.main(["describe"]) == 141
+    finally:
+        stdout.close()
+    assert errors.getvalue() == ""

@@ -95,12 +95,17 @@ def nonnegative_real(unit: str) -> Callable[[str], float]:
     return parse
 
 
-def writable_destination(path: Path, default_name: str) -> Path:
-    """The file ``--out`` names (``path``, or ``path / default_name`` for an existing folder),
-    checked before any work is done: raises :class:`UsageError` naming the path if it is a
-    folder or its nearest existing ancestor is not a writable folder.
+def writable_destination(path: Path | str, default_name: str) -> Path:
+    """The file ``--out`` names, checked before any work is done.
+
+    ``path`` itself, or ``path / default_name`` when ``path`` is an existing folder or ends in
+    ``/`` (a folder to create). Raises :class:`UsageError` naming the file if it is a folder or
+    its nearest existing ancestor is not a writable folder.
     """
-    out = path / default_name if path.is_dir() else path
+    folder = Path(path).is_dir() or str(path).endswith(
+        ("/", os.sep)
+    )  # "new/" names a folder to make
+    out = Path(path) / default_name if folder else Path(path)
     if out.is_dir():
         raise UsageError("--out", f"cannot write {out}: it is a folder")
     parent = out.parent

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from importlib import metadata
@@ -72,10 +73,10 @@ def _params(args: argparse.Namespace, physical: bool = False) -> ArmParameters:
 def _out_option(p: argparse.ArgumentParser, default_name: str, what: str) -> None:
     p.add_argument(
         "--out",
-        type=Path,
+        type=str,
         default=None,
         metavar="PATH",
-        help=f"write {what} to PATH, a file or an existing folder (then {default_name} in it)",
+        help=f"write {what} to PATH: a file, or a folder (then {default_name} in it)",
     )
 
 
@@ -140,7 +141,7 @@ def build_parser() -> Parser:
     return parser
 
 
-def _write(out: Path, default_name: str, text: str) -> Path:
+def _write(out: str, default_name: str, text: str) -> Path:
     """Write ``text`` to the ``--out`` destination, a usage error (exit 2) if it cannot be."""
     dest = writable_destination(out, default_name)
     try:
@@ -207,10 +208,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return _run(args)
+        status = _run(args)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+        return status
     except UsageError as exc:
         print(f"puma-pin {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (`puma-pin urdf | head`): no traceback
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # Python would flush into the closed pipe on exit
+        return 128 + 13  # what the shell reports for a tool ended by SIGPIPE
 
 
 if __name__ == "__main__":  # pragma: no cover
