@@ -98,6 +98,8 @@ BAD_VALUES = [
     (["mjcf", "--physical"], "--physical", "unrecognized"),  # mjcf is always physical
     (["frobnicate"], "frobnicate", "invalid choice"),
     ([], "COMMAND", "required"),
+    (["urdf", "--out", ""], "--out", "expected a file or folder name"),
+    (["validate", "--out", " ", "--samples", "1"], "--out", "expected a file or folder name"),
 ]
 
 

@@ -102,6 +102,8 @@ def writable_destination(path: Path | str, default_name: str) -> Path:
     ``/`` (a folder to create). Raises :class:`UsageError` naming the file if it is a folder or
     its nearest existing ancestor is not a writable folder.
     """
+    if not str(path).strip():
+        raise UsageError("--out", "expected a file or folder name, got ''")
     folder = Path(path).is_dir() or str(path).endswith(
         ("/", os.sep)
     )  # "new/" names a folder to make
