@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -25,7 +26,7 @@ __all__ = [
     "path_figure",
 ]
 
-_STYLE = {
+_STYLE: dict[str, Any] = {
     "figure.dpi": 100,
     "savefig.dpi": 100,
     "font.size": 9,
@@ -38,7 +39,7 @@ _STYLE = {
 }
 
 
-def _plt():  # type: ignore[no-untyped-def]
+def _plt() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -48,7 +49,7 @@ def _plt():  # type: ignore[no-untyped-def]
     return plt
 
 
-def _save(fig, path: Path) -> Path:  # type: ignore[no-untyped-def]
+def _save(fig: Any, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     import matplotlib.pyplot as plt
@@ -102,13 +103,21 @@ def convergence_figure(r: ScenarioResult, path: Path) -> Path:
 def error_figure(r: ScenarioResult, path: Path, joints: Sequence[int] = (0, 1, 2)) -> Path:
     """Position error of some joints: the non-adaptive run and every adaptive trial."""
     plt = _plt()
-    fig, axes = plt.subplots(1, len(joints), figsize=(3 * len(joints), 2.6), layout="constrained", sharey=False)
+    fig, axes = plt.subplots(
+        1, len(joints), figsize=(3 * len(joints), 2.6), layout="constrained", sharey=False
+    )
     colours = _trial_colours(len(r.adaptive))
     for ax, j in zip(np.atleast_1d(axes), joints, strict=True):
         base = r.baseline.result
         ax.plot(base.t * 1e3, np.degrees(base.e[:, j]), "k--", lw=1.2, label="computed torque")
         for run, c in zip(r.adaptive, colours, strict=True):
-            ax.plot(run.result.t * 1e3, np.degrees(run.result.e[:, j]), color=c, lw=1, label=f"{run.controller} {run.trial}")
+            ax.plot(
+                run.result.t * 1e3,
+                np.degrees(run.result.e[:, j]),
+                color=c,
+                lw=1,
+                label=f"{run.controller} {run.trial}",
+            )
         ax.set(title=f"joint {j + 1}", xlabel="time (ms)")
     np.atleast_1d(axes)[0].set_ylabel("position error (deg)")
     np.atleast_1d(axes)[-1].legend(ncol=1)
@@ -120,7 +129,9 @@ def estimates_figure(results: Sequence[ScenarioResult], path: Path) -> Path:
     """The estimates at the end of each trial, per scenario, with truth and bounds."""
     plt = _plt()
     p = len(results[0].parameters[:3])
-    fig, axes = plt.subplots(len(results), p, figsize=(3 * p, 2.1 * len(results)), layout="constrained", squeeze=False)
+    fig, axes = plt.subplots(
+        len(results), p, figsize=(3 * p, 2.1 * len(results)), layout="constrained", squeeze=False
+    )
     for row, r in zip(axes, results, strict=True):
         est = r.estimates()
         for k, ax in enumerate(row):
@@ -142,7 +153,10 @@ def load_estimation_figure(study: StudyResult, path: Path) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(9, 2.8), layout="constrained", sharey=True)
     for ax, case in zip(axes, ("half-load", "full-load"), strict=True):
         thesis, est = study.get(case), study.get("load-estimation", case)
-        for r, style, label in ((thesis, "--", "Im1-Im3 (thesis)"), (est, "-", "Im1-Im6 + m6, MZ6")):
+        for r, style, label in (
+            (thesis, "--", "Im1-Im3 (thesis)"),
+            (est, "-", "Im1-Im6 + m6, MZ6"),
+        ):
             if r is None:
                 continue
             worst = [np.max(np.abs(run.final_deg)) for run in r.runs]
@@ -163,7 +177,10 @@ def no_acceleration_figure(study: StudyResult, path: Path) -> Path:
     for ax, case in zip(axes, cases, strict=True):
         runs = [
             (study.get(case), "Craig, measured qdd"),
-            (study.get("no-acceleration", f"{case}/craig-differenced"), "Craig, differenced encoder"),
+            (
+                study.get("no-acceleration", f"{case}/craig-differenced"),
+                "Craig, differenced encoder",
+            ),
             (study.get("no-acceleration", f"{case}/slotine-li"), "Slotine & Li"),
         ]
         for r, label in runs:
@@ -188,8 +205,12 @@ def excitation_figure(study: StudyResult, path: Path) -> Path:
         err = np.max(np.abs(r.estimates() - r.truth) / r.truth, axis=1) * 100
         axes[1].plot(range(len(err)), err, marker="o", ms=3, label=r.scenario.variant)
         axes[0].loglog([r.scenario.path_duration], [lam], "o", label=r.scenario.variant)
-    axes[0].set(xlabel="path duration (s)", ylabel="smallest eigenvalue of int W'W dt", title="excitation")
-    axes[1].set(xlabel="trial (0: initial)", ylabel="largest |error| of Im1-Im3 (%)", title="estimates")
+    axes[0].set(
+        xlabel="path duration (s)", ylabel="smallest eigenvalue of int W'W dt", title="excitation"
+    )
+    axes[1].set(
+        xlabel="trial (0: initial)", ylabel="largest |error| of Im1-Im3 (%)", title="estimates"
+    )
     axes[1].legend()
     fig.suptitle("persistent excitation: path duration and a designed path")
     return _save(fig, path)
