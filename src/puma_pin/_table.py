@@ -56,6 +56,8 @@ def format_table(
     | joint | mass [kg] |
     |---|---:|
     | 2 | 17.4 |
+    >>> print(format_table(["x"], [["max |e|"]], markdown=True).splitlines()[-1])
+    | max \\|e\\| |
     """
     n = len(headers)
     align = align if align is not None else "l" + "r" * (n - 1)
@@ -64,10 +66,14 @@ def format_table(
     for row in rows:
         if len(row) != n:
             raise ValueError(f"every row must have {n} cells, got {len(row)}: {list(row)!r}")
-    if markdown:
-        lines = ["| " + " | ".join(h.replace("\n", " ") for h in headers) + " |"]
+    if markdown:  # a "|" inside a cell is escaped, or it would end the cell
+
+        def cell(c: str) -> str:
+            return c.replace("\n", " ").replace("|", "\\|")
+
+        lines = ["| " + " | ".join(cell(h) for h in headers) + " |"]
         lines.append("|" + "|".join("---" if a == "l" else "---:" for a in align) + "|")
-        lines += ["| " + " | ".join(row) + " |" for row in rows]
+        lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows]
         return "\n".join(lines)
     head = [h.split("\n") for h in headers]
     depth = max(len(h) for h in head)

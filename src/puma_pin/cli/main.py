@@ -1,4 +1,5 @@
-"""The ``puma-pin`` command line: ``describe``, ``validate``, ``constants``, ``urdf``, ``mjcf``."""
+"""The ``puma-pin`` command line: ``describe``, ``validate``, ``constants``, ``urdf``, ``mjcf``,
+``study``."""
 
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ commands:
   constants  the explicit model's constants beside AKB86's quoted values (Markdown)
   urdf       the URDF generated from the parameters
   mjcf       the MJCF (MuJoCo) model, physical variant, with the motor inertias as armature
+  study      the thesis's chapter 6 study reproduced and extended: report, tables, figures
 """
 
 EPILOG = """\
@@ -138,6 +140,10 @@ def build_parser() -> Parser:
     )
     _add_arm_options(p, physical_flag=False)
     _out_option(p, "puma560.xml", "the MJCF")
+
+    from . import study
+
+    study.add_parser(sub)
     return parser
 
 
@@ -178,6 +184,10 @@ def _run(args: argparse.Namespace) -> int:
         print(describe(_params(args)))
     elif args.command == "validate":
         return _validate(args)
+    elif args.command == "study":
+        from . import study
+
+        return study.run(args)
     elif args.command == "constants":
         from ..report.text import constants_report
 

@@ -1,0 +1,118 @@
+"""``puma-pin study``: the thesis's chapter 6 study, reproduced and extended (the main job)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor
+from pathlib import Path
+
+from .._io import OutputError
+from .arguments import UsageError, count
+
+__all__ = ["add_parser", "run", "specs"]
+
+DESCRIPTION = """\
+Runs the thesis's chapter 6 study (computed torque against Craig's adaptive computed torque on
+the PUMA 560: convergence, no load, half and full load, friction, inaccurate load), the
+extensions beyond it (load estimation, adaptation without measured acceleration, persistent
+excitation) and the sensitivity variants, then writes into --out: REPORT.md (each published
+finding beside what this run measured), table.csv, estimates.csv, table.md, results.json and
+figures/*.png. Files are written to a temporary name and moved into place; other files in
+--out are left alone."""
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    from ..study.scenarios import SCENARIOS
+
+    names = sorted({name for name, _ in SCENARIOS})
+    p = sub.add_parser("study")
+    p.description = DESCRIPTION
+    p.add_argument(
+        "--out", default="results", metavar="DIR", help="output folder (default %(default)s)"
+    )
+    p.add_argument(
+        "--scenario",
+        action="append",
+        choices=names,
+        metavar="NAME",
+        help=f"run only this scenario, with its variants (repeatable): {', '.join(names)}",
+    )
+    p.add_argument(
+        "--trials",
+        type=count(1),
+        default=None,
+        metavar="N",
+        help="at most N adaptive trials per scenario (a reduced run; default: the thesis's)",
+    )
+    p.add_argument("--no-sensitivity", action="store_true", help="skip the sensitivity variants")
+    p.add_argument("--no-figures", action="store_true", help="tables and report only")
+    p.add_argument(
+        "--save-runs",
+        action="store_true",
+        help="also save every trial's trajectories as runs/*.npz (puma-pin animate reads them)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=count(1),
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="parallel processes (default: the number of CPUs, %(default)s here)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+
+
+def specs(selected: list[str] | None, sensitivity: bool) -> list[tuple[str, str]]:
+    """The (scenario, variant) pairs to run, in the report's order."""
+    from ..study.scenarios import EXTENSIONS, THESIS_SCENARIOS, VARIANTS
+
+    keep = set(selected) if selected else None
+    out = [(s.name, s.variant) for s in (*THESIS_SCENARIOS, *EXTENSIONS)]
+    if sensitivity:
+        out += [(name, v.name) for v in VARIANTS for name in v.scenarios]
+    return [s for s in out if keep is None or s[0] in keep]
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..report.study import write_study
+    from ..study.run import run_study
+    from .progress import progress_bar
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError("--out", f"{out} exists and is not a folder")
+    todo = specs(args.scenario, not args.no_sensitivity)
+    overrides = {} if args.trials is None else {"trials": args.trials}
+    start = time.perf_counter()
+    executor: Executor | None = ProcessPoolExecutor(args.jobs) if args.jobs > 1 else None
+    try:
+        with progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress:
+            done = [0]
+
+            def tick(result: object) -> None:
+                done[0] += 1
+                progress("scenarios", done[0])
+
+            study = run_study(todo, executor, tick, **overrides)
+    finally:
+        if executor is not None:
+            executor.shutdown()
+    computed = time.perf_counter() - start
+    try:
+        written = write_study(
+            study, out, with_figures=not args.no_figures, save_runs=args.save_runs
+        )
+    except OutputError as exc:
+        raise UsageError("--out", str(exc)) from exc
+    if not args.quiet:
+        from ..report.study import all_findings
+
+        for f in all_findings(study)["thesis"]:
+            print(f"{f.verdict:>15}  {f.key}")
+        total = time.perf_counter() - start
+        print(
+            f"{len(todo)} scenario runs in {computed:.1f} s, files in {total - computed:.1f} s: "
+            f"{len(written)} files in {out}/ (start with {out / 'REPORT.md'})"
+        )
+    return 0

@@ -1,0 +1,490 @@
+"""The study's files: tables (CSV, Markdown, JSON), figures and ``REPORT.md``.
+
+:func:`write_study` renders everything into a temporary folder inside ``out``, then moves each
+file into place (an atomic rename per file), so an interrupted or failed run leaves the previous
+files as they were; files in ``out`` that the study does not write are never touched.
+
+``table.csv`` and ``estimates.csv`` follow SPEC section 10 (a contract other tools read): tidy,
+one row per observation, header first, UTF-8, ``.`` as decimal point.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._io import OutputError
+from .._table import format_table, num
+from ..study.findings import CHECKS, MAIN, Finding, check_all, excitation_gramian
+from ..study.run import ScenarioResult, StudyResult
+from ..study.scenarios import OPEN_SETTINGS, VARIANTS
+from . import figures
+
+__all__ = [
+    "ESTIMATE_COLUMNS",
+    "TABLE_COLUMNS",
+    "estimates_csv",
+    "report_markdown",
+    "results_json",
+    "table_csv",
+    "table_markdown",
+    "write_study",
+]
+
+TABLE_COLUMNS = (
+    "scenario",
+    "variant",
+    "controller",
+    "trial",
+    "joint",
+    "max_abs_e_deg",
+    "final_e_deg",
+    "rms_e_deg",
+)
+ESTIMATE_COLUMNS = ("scenario", "variant", "trial", "parameter", "value", "lower", "upper")
+
+
+def _csv(columns: Sequence[str], rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(columns), lineterminator="\n")
+    w.writeheader()
+    for row in rows:
+        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+    return buf.getvalue()
+
+
+def table_csv(study: StudyResult) -> str:
+    """``table.csv``: scenario, variant, controller, trial, joint and the three errors, deg."""
+    return _csv(TABLE_COLUMNS, [row for r in study.results for row in r.table_rows()])
+
+
+def estimates_csv(study: StudyResult) -> str:
+    """``estimates.csv``: the adapted parameters after each trial (trial 0: the initial ones)."""
+    return _csv(ESTIMATE_COLUMNS, [row for r in study.results for row in r.estimate_rows()])
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, np.floating):
+        return float(x)
+    return x
+
+
+def results_json(study: StudyResult, findings: dict[str, list[Finding]]) -> str:
+    """``results.json``: every scenario's settings, runs and estimates, and every finding.
+
+    Deterministic: two runs give the same text (no timings, no dates).
+    """
+    scenarios = []
+    for r in study.results:
+        scenarios.append(
+            {
+                "scenario": r.scenario.name,
+                "variant": r.scenario.variant,
+                "settings": _jsonable(r.scenario.settings()),
+                "parameters": list(r.parameters),
+                "truth": r.truth.tolist(),
+                "initial": r.initial.tolist(),
+                "lower": r.lower.tolist(),
+                "upper": r.upper.tolist(),
+                "runs": [
+                    {
+                        "controller": run.controller,
+                        "trial": run.trial,
+                        "max_abs_e_deg": run.max_abs_deg.tolist(),
+                        "final_e_deg": run.final_deg.tolist(),
+                        "rms_e_deg": run.rms_deg.tolist(),
+                        "estimates": (run.result.record[-1].tolist() if run.trial else None),
+                    }
+                    for run in r.runs
+                ],
+            }
+        )
+    data = {
+        "units": {"errors": "deg", "estimates": "SI (kg m^2, kg, kg m)"},
+        "scenarios": scenarios,
+        "findings": {variant: [f.__dict__ for f in fs] for variant, fs in findings.items()},
+    }
+    return json.dumps(data, indent=1) + "\n"
+
+
+def _scenario_table(r: ScenarioResult) -> str:
+    headers = ["controller", "trial"] + [
+        f"joint {j + 1}\nmax / final / rms [deg]" for j in range(6)
+    ]
+    rows = []
+    for run in r.runs:
+        cells = [
+            f"{mx:.3f} / {fi:+.3f} / {rm:.3f}"
+            for mx, fi, rm in zip(run.max_abs_deg, run.final_deg, run.rms_deg, strict=True)
+        ]
+        rows.append([run.controller, str(run.trial), *cells])
+    est = r.estimates()
+    est_headers = ["trial", *(f"{p}" for p in r.parameters)]
+    est_rows = [[str(i), *(num(v, 5) for v in row)] for i, row in enumerate(est)]
+    est_rows.append(["truth", *(num(v, 5) for v in r.truth)])
+    est_rows.append(
+        [
+            "bounds",
+            *(f"[{num(lo, 4)}, {num(hi, 4)}]" for lo, hi in zip(r.lower, r.upper, strict=True)),
+        ]
+    )
+    return (
+        format_table(headers, rows, markdown=True)
+        + "\n\nestimates after each trial (trial 0: initial):\n\n"
+        + format_table(est_headers, est_rows, markdown=True)
+    )
+
+
+def table_markdown(study: StudyResult) -> str:
+    """``table.md``: per scenario, the errors of every run and joint and the estimates."""
+    out = [
+        "# Results table",
+        "",
+        "The thesis's Table 6.1 is not in its text; this is the table a run of `puma-pin study` "
+        "measures. Errors `e = q_desired - q` in degrees over the trial, sampled at the 1 ms "
+        "plant step; `final` is signed, at the end of the trial. Trial 0 is the non-adaptive "
+        "computed-torque run. The same numbers, tidy: `table.csv`, `estimates.csv`.",
+        "",
+    ]
+    for r in study.results:
+        out += [f"## {r.scenario.name} / {r.scenario.variant}", "", r.scenario.description, ""]
+        out += [_scenario_table(r), ""]
+    return "\n".join(out)
+
+
+def _findings_table(fs: list[Finding]) -> str:
+    return format_table(
+        ["finding", "verdict", "measured"],
+        [[f.key, f"**{f.verdict}**", f.measured] for f in fs],
+        align="lll",
+        markdown=True,
+    )
+
+
+def report_markdown(
+    study: StudyResult, findings: dict[str, list[Finding]], figure_names: Sequence[str]
+) -> str:
+    """``REPORT.md``: every finding beside the measured numbers, the open settings, the
+    sensitivity of the conclusions, the extensions, and the figures."""
+    thesis = findings["thesis"]
+    out = [
+        "# The thesis's chapter 6, reproduced and extended",
+        "",
+        "Written by `puma-pin study`: every number below is computed by this run; nothing is "
+        "tuned to agree. Settings are the thesis's (the explicit model as plant and controller, "
+        "+10 % inertial constants in the controller, kp = 100, kv = 20, psi = 8, 1 ms plant, "
+        "5 ms controller, the thesis's integrator, Im1-Im3 adapted within -10 % / +15 % from "
+        "+10 %, every joint 0.1 -> 1.1 rad in 0.5 s). Verdicts follow the rule stated with "
+        "each finding. Errors are in degrees; trial 0 is non-adaptive computed torque.",
+        "",
+        "## Findings",
+        "",
+        _findings_table(thesis),
+        "",
+    ]
+    for f in thesis:
+        out += [
+            f"### {f.key}: {f.verdict}",
+            "",
+            f"*Thesis:* {f.claim}.",
+            "",
+            f"*Measured:* {f.measured}.",
+            "",
+        ]
+        if f.reason:
+            out += [f"*Why, and the rule:* {f.reason}", ""]
+    out += [
+        "## Settings the thesis leaves open",
+        "",
+        "Each is a named field of `puma_pin.study.scenarios.Scenario`; the sensitivity section "
+        "measures the alternative.",
+        "",
+        format_table(
+            ["setting", "choice", "the thesis's words", "variant"],
+            [list(row) for row in OPEN_SETTINGS],
+            align="llll",
+            markdown=True,
+        ),
+        "",
+        "## Sensitivity: which conclusions survive",
+        "",
+        "Findings 1-5 under each variant (a variant changes one setting; the scenarios it does "
+        "not cover keep the thesis's settings).",
+        "",
+    ]
+    variants = [v for v in VARIANTS if v.name in findings]
+    rows = [["thesis", "the thesis's settings", *(f.verdict for f in thesis[: len(MAIN)])]]
+    rows += [[v.name, v.description, *(f.verdict for f in findings[v.name])] for v in variants]
+    out += [
+        format_table(
+            ["variant", "what it changes", *(f.key for f in thesis[: len(MAIN)])],
+            rows,
+            align="l" * (2 + len(MAIN)),
+            markdown=True,
+        ),
+        "",
+    ]
+    survive = [
+        f.key
+        for k, f in enumerate(thesis[: len(MAIN)])
+        if all(findings[v.name][k].verdict == f.verdict for v in variants)
+    ]
+    out += [
+        "Verdicts unchanged by every variant: " + (", ".join(survive) if survive else "none") + ".",
+        "",
+    ]
+    out += _extensions(study)
+    out += ["## Figures", ""]
+    out += [f"![{name}](figures/{name})" for name in figure_names]
+    out += [
+        "",
+        "## Reproduce",
+        "",
+        "    puma-pin study --out results        # this report, the tables and the figures",
+        "",
+    ]
+    return "\n".join(out) + "\n"
+
+
+def _extensions(study: StudyResult) -> list[str]:
+    out = ["## Beyond the thesis", ""]
+    rows = []
+    for case in ("half-load", "full-load"):
+        thesis, est = study.get(case), study.get("load-estimation", case)
+        if thesis is None or est is None:
+            continue
+        for r, scheme in ((thesis, "Im1-Im3 (thesis)"), (est, "Im1-Im6, m6, MZ6")):
+            worst = np.max(np.abs(r.adaptive[min(4, len(r.adaptive) - 1)].final_deg))
+            rows.append(
+                [case, scheme, f"{np.max(np.abs(r.baseline.final_deg)):.3f}", f"{worst:.3f}"]
+            )
+    if rows:
+        full = study.get("load-estimation", "full-load")
+        met = (
+            full is not None
+            and len(full.adaptive) >= 5
+            and float(np.max(np.abs(full.adaptive[4].final_deg))) < 0.5
+        )
+        out += [
+            "### Load estimation",
+            "",
+            "Craig's scheme adapting the payload's mass `m6` and first moment `MZ6` through the "
+            "Pinocchio model's regressor, with all six motor inertias, against the thesis's "
+            "Im1-Im3 scheme (Gamma by one stated rule: `puma_pin.study.scenarios`). Goal: final "
+            "error under 0.5 deg on every joint by trial 5 at full load: "
+            + ("**met**." if met else "**not met**."),
+            "",
+            format_table(
+                [
+                    "load",
+                    "adapted",
+                    "computed torque\nmax |final e| [deg]",
+                    "trial 5\nmax |final e| [deg]",
+                ],
+                rows,
+                markdown=True,
+            ),
+            "",
+        ]
+    rows = []
+    for case in ("no-load", "friction", "full-load"):
+        for res, label in (
+            (study.get(case), "Craig, measured acceleration"),
+            (
+                study.get("no-acceleration", f"{case}/craig-differenced"),
+                "Craig, differenced 1e-4 rad encoder",
+            ),
+            (study.get("no-acceleration", f"{case}/slotine-li"), "Slotine & Li (no acceleration)"),
+        ):
+            if res is not None:
+                rows.append(
+                    [
+                        case,
+                        label,
+                        f"{np.max(res.baseline.max_abs_deg[:3]):.3f}",
+                        f"{np.max(res.adaptive[-1].max_abs_deg[:3]):.3f}",
+                    ]
+                )
+    if rows:
+        out += [
+            "### Adaptation without measured acceleration",
+            "",
+            "Slotine & Li's law needs only the desired acceleration; its gains by the stated rule "
+            "(Lambda = kv / 2, K_D = (kv / 2) D^, Gamma = Craig's / D^_ii at the start). Craig's "
+            "scheme is also run with W from twice-differenced, quantised encoder positions.",
+            "",
+            format_table(
+                [
+                    "case",
+                    "scheme",
+                    "computed torque\nmax |e| j1-3 [deg]",
+                    "last trial\nmax |e| j1-3 [deg]",
+                ],
+                rows,
+                markdown=True,
+            ),
+            "",
+        ]
+    rs = [r for r in study.results if r.scenario.name == "excitation"]
+    if rs:
+        rows = []
+        for r in rs:
+            g = excitation_gramian(r)
+            eig = np.linalg.eigvalsh(g)
+            err = np.max(np.abs(r.estimates() - r.truth) / r.truth, axis=1) * 100
+            within = next((i for i, e in enumerate(err) if e < 5.0), None)
+            rows.append(
+                [
+                    r.scenario.variant,
+                    num(eig[0], 4),
+                    num(eig[-1] / eig[0], 4),
+                    f"{err[-1]:.2f}",
+                    "-" if within is None else str(within),
+                ]
+            )
+        out += [
+            "### Persistent excitation",
+            "",
+            "The convergence scenario (exact model but Im1-Im3 +10 %) on quintics of 0.25 to 2 s "
+            "and on a path designed to excite the motor inertias (0.1 -> 1.1 -> 0.1 rad in "
+            "0.5 s). `int W^T W dt` with the thesis's `W = diag(qdd1, qdd2, qdd3)` along the "
+            "desired path; its condition number is 1 on these paths (every joint moves alike), "
+            "so excitation is its size.",
+            "",
+            format_table(
+                [
+                    "path",
+                    "smallest eigenvalue\n[rad^2/s^3]",
+                    "condition\nnumber",
+                    "largest error\nafter trial 5 [%]",
+                    "first trial\nwithin 5 %",
+                ],
+                rows,
+                markdown=True,
+            ),
+            "",
+        ]
+    return out
+
+
+def _figures(study: StudyResult, folder: Path) -> list[str]:
+    """Draw every figure whose results are present; returns the file names."""
+    made: list[Path] = [figures.path_figure(folder / "path.png")]
+    conv = study.get("convergence")
+    if conv is not None:
+        made.append(figures.convergence_figure(conv, folder / "convergence.png"))
+    for name in ("no-load", "half-load", "full-load", "friction", "inaccurate-load"):
+        r = study.get(name)
+        if r is not None:
+            made.append(figures.error_figure(r, folder / f"error_{name}.png"))
+    loads = [
+        r for n in ("half-load", "full-load", "inaccurate-load") if (r := study.get(n)) is not None
+    ]
+    if loads:
+        made.append(figures.estimates_figure(loads, folder / "estimates_loads.png"))
+    if study.get("load-estimation", "full-load") is not None:
+        made.append(figures.load_estimation_figure(study, folder / "load_estimation.png"))
+    if any(r.scenario.name == "no-acceleration" for r in study.results):
+        made.append(figures.no_acceleration_figure(study, folder / "no_acceleration.png"))
+    if any(r.scenario.name == "excitation" for r in study.results):
+        made.append(figures.excitation_figure(study, folder / "excitation.png"))
+    return [p.name for p in made]
+
+
+def all_findings(study: StudyResult) -> dict[str, list[Finding]]:
+    """Every check under the thesis's settings, findings 1-5 under every variant that ran."""
+    out = {"thesis": check_all(study, "thesis", CHECKS)}
+    ran = {r.scenario.variant for r in study.results}
+    for v in VARIANTS:
+        if v.name in ran:
+            out[v.name] = check_all(study, v.name, MAIN)
+    return out
+
+
+def run_file_name(r: ScenarioResult, controller: str, trial: int) -> str:
+    """``runs/``'s name of one trial's saved result, e.g. ``no-load--thesis--adaptive-3.npz``."""
+    variant = r.scenario.variant.replace("/", "--")
+    return f"{r.scenario.name}--{variant}--{controller}-{trial}.npz"
+
+
+def write_study(
+    study: StudyResult,
+    out: str | Path,
+    with_figures: bool = True,
+    save_runs: bool = False,
+    extra: Callable[[Path], Sequence[Path]] | None = None,
+) -> list[Path]:
+    """Write the study's files into ``out``; returns the paths written.
+
+    Parameters
+    ----------
+    study : StudyResult
+    out : path
+        The folder (created if missing). Files the study does not write are left alone.
+    with_figures : bool
+        Draw the figures (``figures/*.png``).
+    save_runs : bool
+        Also save every trial's :class:`~puma_pin.sim.simulate.SimulationResult` as
+        ``runs/<scenario>--<variant>--<controller>-<trial>.npz`` (about 0.1 MB each).
+    extra : callable, optional
+        Called with the temporary folder; writes more files there and returns their paths
+        (for example the animations); they are moved into place with the rest.
+
+    Raises
+    ------
+    OutputError
+        If ``out`` cannot be written; the previous files are then untouched.
+    """
+    target = Path(out)
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".puma-pin-study-", dir=target))
+    except OSError as exc:
+        raise OutputError(target, exc.strerror or str(exc)) from exc
+    try:
+        findings = all_findings(study)
+        names = _figures(study, staging / "figures") if with_figures else []
+        files = {
+            "table.csv": table_csv(study),
+            "estimates.csv": estimates_csv(study),
+            "table.md": table_markdown(study),
+            "results.json": results_json(study, findings),
+            "REPORT.md": report_markdown(study, findings, names),
+        }
+        for name, text in files.items():
+            (staging / name).write_text(text, encoding="utf-8")
+        if save_runs:
+            for r in study.results:
+                for run in r.runs:
+                    run.result.save(staging / "runs" / run_file_name(r, run.controller, run.trial))
+        if extra is not None:
+            extra(staging)
+        written = []
+        mask = os.umask(0)
+        os.umask(mask)
+        for src in sorted(p for p in staging.rglob("*") if p.is_file()):
+            dest = target / src.relative_to(staging)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            os.chmod(src, 0o666 & ~mask)
+            os.replace(src, dest)
+            written.append(dest)
+        return written
+    except OSError as exc:
+        raise OutputError(target, exc.strerror or str(exc)) from exc
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
