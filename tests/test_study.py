@@ -1,0 +1,221 @@
+"""The study: settings read back against SPEC section 8, a reduced run of every scenario writing
+every file, the tables recomputed from the saved trajectories, determinism, interruption."""
+
+from __future__ import annotations
+
+import csv
+import json
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from puma_pin import AKB86, ExplicitConstants, SimulationResult, cli
+from puma_pin.cli.study import specs
+from puma_pin.report import study as report
+from puma_pin.study.findings import CHECKS, check_all
+from puma_pin.study.run import build, run_scenario, run_study
+from puma_pin.study.scenarios import SCENARIOS, THESIS_SCENARIOS, VARIANTS, Scenario, scenario
+
+TRUE_IM = np.array([1.14, 4.71, 0.827])
+
+# SPEC section 8: (plant payload kg, plant friction, model payload kg, inertia bias, Gamma, trials)
+SPEC_8 = {
+    "convergence": (0.0, False, 0.0, 0.0, (2.0, 2.0, 0.2), 10),
+    "no-load": (0.0, False, 0.0, 0.1, (2.0, 2.0, 0.2), 5),
+    "half-load": (1.15, False, 0.0, 0.1, (0.5, 0.5, 0.05), 5),
+    "full-load": (2.3, False, 0.0, 0.1, (0.5, 0.5, 0.05), 5),
+    "friction": (0.0, True, 0.0, 0.1, (2.0, 2.0, 0.2), 5),
+    "inaccurate-load": (1.15, False, 1.0, 0.1, (2.0, 2.0, 0.2), 5),
+}
+
+
+@pytest.mark.parametrize("name", list(SPEC_8))
+def test_thesis_settings_read_back(name: str) -> None:
+    s = scenario(name)
+    payload, friction, model_payload, bias, gamma, trials = SPEC_8[name]
+    assert (s.payload, s.friction, s.model_payload, s.inertia_bias, s.gamma, s.trials) == (
+        payload, friction, model_payload, bias, gamma, trials,
+    )  # fmt: skip
+    assert (s.psi, s.bounds, s.period, s.integrator, s.path_duration) == (
+        8.0, (-0.10, 0.15), 0.005, "thesis", 0.5,
+    )  # fmt: skip
+    setup = build(s)
+    np.testing.assert_allclose(setup.initial, [1.254, 5.181, 0.9097], atol=1e-12)
+    np.testing.assert_allclose(setup.truth, TRUE_IM, atol=1e-15)
+    np.testing.assert_allclose(setup.lower, 0.9 * TRUE_IM)
+    np.testing.assert_allclose(setup.upper, 1.15 * TRUE_IM)
+    assert setup.settings.dt == 0.001 and setup.adaptive.period == 0.005
+    q_d = setup.path.evaluate(np.array([0.0, 0.5]))[0]
+    np.testing.assert_allclose(q_d, [[0.1] * 6, [1.1] * 6], atol=1e-15)
+    np.testing.assert_array_equal(setup.adaptive.gains.kp, 100.0)
+    np.testing.assert_array_equal(setup.adaptive.gains.kv, 20.0)
+    # the plant: AKB86 + payload (+ friction 0.1 Im, viscous = Coulomb) by the explicit model
+    plant_c = ExplicitConstants.from_parameters(AKB86.with_payload(payload))
+    np.testing.assert_allclose(setup.plant.parameters()[:33], plant_c.vector)
+    im = AKB86.motor_inertias
+    np.testing.assert_allclose(setup.plant.unchecked.viscous, 0.1 * im if friction else 0.0)
+    np.testing.assert_allclose(setup.plant.unchecked.coulomb, 0.1 * im if friction else 0.0)
+    # the controller's model: the model load's constants, inertial ones +bias, Im1-3 initial
+    model_c = ExplicitConstants.from_parameters(AKB86.with_payload(model_payload)).scaled(bias)
+    want = model_c.replace(Im1=1.254, Im2=5.181, Im3=1.1 * 0.827).vector
+    np.testing.assert_allclose(setup.baseline.model.parameters()[:33], want, rtol=1e-14)
+    assert not setup.baseline.model.unchecked.has_friction  # no friction in the controller
+
+
+def test_scenario_errors_are_named() -> None:
+    with pytest.raises(ValueError, match="no scenario 'nope'"):
+        scenario("nope")
+    with pytest.raises(ValueError, match="variant 'load-bias-exact'"):
+        scenario("no-load", "load-bias-exact")  # that variant only changes the inaccurate load
+    for field, value, match in (
+        ("scheme", "magic", "Scenario.scheme"),
+        ("trials", 0, "Scenario.trials"),
+        ("bounds", (0.1, 0.2), "Scenario.bounds"),
+        ("payload", -1.0, "Scenario.payload"),
+        ("period", 0.0, "Scenario.period"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            scenario("no-load").with_(**{field: value})
+
+
+def test_variants_change_only_what_they_say() -> None:
+    base = scenario("inaccurate-load")
+    for v in VARIANTS:
+        for name in v.scenarios:
+            s = scenario(name, v.name)
+            changed = {k for k, val in s.settings().items() if val != scenario(name).settings()[k]}
+            assert changed <= {"variant", *v.changes}, (v.name, name, changed)
+    assert scenario("inaccurate-load", "load-gamma").gamma == (0.5, 0.5, 0.05) != base.gamma
+
+
+@pytest.fixture(scope="module")
+def reduced(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[Path]]:
+    """Every scenario and variant, at most 2 trials, written with figures and saved runs."""
+    study = run_study(specs(None, True), trials=2)
+    assert {r.key for r in study.results} == set(specs(None, True))
+    out = tmp_path_factory.mktemp("study")
+    (out / "notes.txt").write_text("mine", encoding="utf-8")
+    return out, report.write_study(study, out, save_runs=True)
+
+
+def test_reduced_run_writes_every_file(reduced: tuple[Path, list[Path]]) -> None:
+    out, written = reduced
+    for name in ("REPORT.md", "table.md", "table.csv", "estimates.csv", "results.json"):
+        assert (out / name).is_file() and (out / name) in written
+    figures = {p.name for p in (out / "figures").iterdir()}
+    assert {"path.png", "convergence.png", "error_full-load.png", "load_estimation.png"} <= figures
+    assert {"no_acceleration.png", "excitation.png", "estimates_loads.png"} <= figures
+    assert (out / "notes.txt").read_text(encoding="utf-8") == "mine"  # not the study's: kept
+    assert not list(out.glob(".puma-pin-study-*"))  # no staging folder left
+    text = (out / "REPORT.md").read_text(encoding="utf-8")
+    headings = [line for line in text.splitlines() if line.startswith("### ")]
+    assert len([h for h in headings if h[4].isdigit()]) == len(CHECKS)  # one per finding
+    assert "## Sensitivity" in text and "## Beyond the thesis" in text
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open(encoding="utf-8", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_table_equals_what_the_saved_trajectories_give(reduced: tuple[Path, list[Path]]) -> None:
+    out, _ = reduced
+    rows = _rows(out / "table.csv")
+    assert list(rows[0]) == list(report.TABLE_COLUMNS)
+    runs: dict[str, SimulationResult] = {}
+    for row in rows:
+        variant = row["variant"].replace("/", "--")
+        name = f"{row['scenario']}--{variant}--{row['controller']}-{row['trial']}.npz"
+        if name not in runs:
+            runs[name] = SimulationResult.load(out / "runs" / name)
+        res, j = runs[name], int(row["joint"]) - 1
+        e = np.degrees(res.q_d[:, j] - res.q[:, j])
+        assert float(row["max_abs_e_deg"]) == np.max(np.abs(e))
+        assert float(row["final_e_deg"]) == e[-1]
+        assert float(row["rms_e_deg"]) == pytest.approx(np.sqrt(np.mean(e * e)), rel=1e-14)
+    est = _rows(out / "estimates.csv")
+    assert list(est[0]) == list(report.ESTIMATE_COLUMNS)
+    for row in est:
+        if row["trial"] == "0":
+            continue
+        controller = (
+            "adaptive" if row["scenario"] not in ("load-estimation", "no-acceleration") else None
+        )
+        matches = [
+            r for n, r in runs.items()
+            if n.startswith(f"{row['scenario']}--{row['variant'].replace('/', '--')}--")
+            and n.endswith(f"-{row['trial']}.npz") and "computed-torque" not in n
+            and (controller is None or f"--{controller}-" in n)
+        ]  # fmt: skip
+        assert len(matches) == 1
+        k = matches[0].record_names.index(row["parameter"])
+        assert float(row["value"]) == matches[0].record[-1, k]
+        assert float(row["lower"]) <= float(row["value"]) <= float(row["upper"])
+
+
+def test_results_json_is_deterministic(tmp_path: Path) -> None:
+    todo = [
+        ("no-load", "thesis"),
+        ("full-load", "thesis"),
+        ("no-acceleration", "no-load/slotine-li"),
+    ]
+    a = report.write_study(run_study(todo, trials=1), tmp_path / "a", with_figures=False)
+    b = report.write_study(
+        run_study(todo, ThreadPoolExecutor(2), trials=1), tmp_path / "b", with_figures=False
+    )
+    assert [p.name for p in a] == [p.name for p in b]
+    for name in ("results.json", "table.csv", "estimates.csv", "REPORT.md", "table.md"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    data = json.loads((tmp_path / "a" / "results.json").read_text(encoding="utf-8"))
+    assert [s["scenario"] for s in data["scenarios"]] == ["no-load", "full-load", "no-acceleration"]
+
+
+def test_a_failure_while_writing_leaves_the_previous_files(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    study = run_study([("no-load", "thesis")], trials=1)
+    report.write_study(study, tmp_path, with_figures=False)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()}
+
+    def broken(*args: object) -> str:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(report, "report_markdown", broken)
+    with pytest.raises(OSError, match="No space left"):
+        report.write_study(
+            run_study([("full-load", "thesis")], trials=1), tmp_path, with_figures=False
+        )
+    after = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()}
+    assert after == before
+    assert not list(tmp_path.glob(".puma-pin-study-*"))
+
+
+def test_findings_not_run_without_their_scenarios() -> None:
+    study = run_study([("no-load", "thesis")], trials=1)
+    verdicts = {f.key: f.verdict for f in check_all(study)}
+    assert verdicts["1 convergence"] == "not run" and verdicts["3 loads"] == "not run"
+    assert verdicts["2 no load"] in ("agrees", "agrees in part", "disagrees")
+    assert verdicts["7 quintic extremes"] == "agrees in part"  # (3 -+ sqrt 3) / 6, not 1/4
+
+
+def test_run_scenario_accepts_a_scenario_and_overrides() -> None:
+    s = Scenario("custom", "a test", payload=0.5, trials=3)
+    r = run_scenario(s, trials=1)
+    assert [(x.controller, x.trial) for x in r.runs] == [("computed-torque", 0), ("adaptive", 1)]
+    assert r.scenario.payload == 0.5 and r.key == ("custom", "thesis")
+    assert len(SCENARIOS) >= len(THESIS_SCENARIOS)
+
+
+def test_cli_study(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "res"
+    args = ["study", "--scenario", "no-load", "--trials", "1", "--no-sensitivity", "--jobs", "1"]
+    assert cli.main([*args, "--out", str(out), "--no-figures"]) == 0
+    text = capsys.readouterr().out
+    assert "2 no load" in text and "REPORT.md" in text
+    assert (out / "REPORT.md").is_file() and (out / "table.csv").is_file()
+    blocker = tmp_path / "file"
+    blocker.write_text("x", encoding="utf-8")
+    assert cli.main([*args, "--out", str(blocker), "--quiet"]) == 2
+    assert "--out" in capsys.readouterr().err
