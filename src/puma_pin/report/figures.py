@@ -204,7 +204,7 @@ def excitation_figure(study: StudyResult, path: Path) -> Path:
         lam = float(np.linalg.eigvalsh(excitation_gramian(r))[0])
         err = np.max(np.abs(r.estimates() - r.truth) / r.truth, axis=1) * 100
         axes[1].plot(range(len(err)), err, marker="o", ms=3, label=r.scenario.variant)
-        axes[0].loglog([r.scenario.path_duration], [lam], "o", label=r.scenario.variant)
+        axes[0].semilogy([r.scenario.path_duration], [lam], "o", label=r.scenario.variant)
     axes[0].set(
         xlabel="path duration (s)", ylabel="smallest eigenvalue of int W'W dt", title="excitation"
     )

@@ -35,6 +35,7 @@ __all__ = [
     "estimates_csv",
     "report_markdown",
     "results_json",
+    "summary_markdown",
     "table_csv",
     "table_markdown",
     "write_study",
@@ -165,6 +166,45 @@ def table_markdown(study: StudyResult) -> str:
         out += [f"## {r.scenario.name} / {r.scenario.variant}", "", r.scenario.description, ""]
         out += [_scenario_table(r), ""]
     return "\n".join(out)
+
+
+def summary_markdown(study: StudyResult, findings: list[Finding]) -> str:
+    """``SUMMARY.md``: the headline rows (the README quotes this text as it is)."""
+    rows = []
+    for name in ("convergence", "no-load", "half-load", "full-load", "friction", "inaccurate-load"):
+        r = study.get(name)
+        if r is None:
+            continue
+        last = r.adaptive[-1]
+        rows.append(
+            [
+                name,
+                _fmt3(r.baseline.max_abs_deg),
+                f"{last.trial}: {_fmt3(last.max_abs_deg)}",
+                f"{r.baseline.final_deg[2]:+.2f} / {last.final_deg[2]:+.2f}",
+                ", ".join(f"{v:.3f}" for v in r.estimates()[-1][:3]),
+            ]
+        )
+    table = format_table(
+        [
+            "scenario",
+            "computed torque\nmax |e| j1-3 [deg]",
+            "adaptive, last trial\nmax |e| j1-3 [deg]",
+            "j3 final e [deg]\nCT / adaptive",
+            "Im1^, Im2^, Im3^\n[kg m^2]",
+        ],
+        rows,
+        align="lllrl",
+        markdown=True,
+    )
+    verdicts = format_table(
+        ["finding", "verdict"], [[f.key, f.verdict] for f in findings], align="ll", markdown=True
+    )
+    return table + "\n\n" + verdicts + "\n"
+
+
+def _fmt3(x: Any) -> str:
+    return ", ".join(f"{v:.2f}" for v in np.asarray(x)[:3])
 
 
 def _findings_table(fs: list[Finding]) -> str:
@@ -464,6 +504,7 @@ def write_study(
             "estimates.csv": estimates_csv(study),
             "table.md": table_markdown(study),
             "results.json": results_json(study, findings),
+            "SUMMARY.md": summary_markdown(study, findings["thesis"]),
             "REPORT.md": report_markdown(study, findings, names),
         }
         for name, text in files.items():
