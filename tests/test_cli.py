@@ -21,7 +21,7 @@ from puma_pin.model.mjcf import mjcf_string
 from puma_pin.model.urdf import urdf_string
 
 SRC = Path(__file__).resolve().parents[1] / "src"
-COMMANDS = ("describe", "validate", "constants", "urdf", "mjcf")
+COMMANDS = ("describe", "validate", "constants", "urdf", "mjcf", "study")
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -68,7 +68,7 @@ def test_help_lists_every_command_plainly_within_100_columns(
             assert markup not in text, (argv, markup)
 
 
-@pytest.mark.parametrize("command", ["validate"])
+@pytest.mark.parametrize("command", ["validate", "study"])
 def test_long_commands_take_quiet(command: str, capsys: pytest.CaptureFixture[str]) -> None:
     _, text, _ = run(capsys, command, "--help")
     assert "--quiet" in text
