@@ -5,7 +5,8 @@
 joint ``joint{i}`` carries the fixed part of Craig's modified-DH transform,
 ``Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)``, as its origin and turns about its own ``z``
 axis, so Pinocchio's joint frame ``i`` *is* the modified-DH frame ``i`` of AKB86. Inertials are
-written in the link frames: centre of mass and inertia about it.
+written in the link frames: centre of mass and inertia about it. Visual shapes come from
+:mod:`.visuals`.
 
 URDF has no field for reflected motor inertia;
 :func:`puma_pin.dynamics.pinocchio_backend.build_model` sets ``model.armature`` from the same
@@ -23,6 +24,7 @@ import numpy as np
 from .._io import write_text_atomic
 from .dh import link_transform
 from .parameters import AKB86, ArmParameters, Link
+from .visuals import link_visuals, urdf_visual_elements
 
 __all__ = ["DEFAULT_URDF", "urdf_string", "write_urdf"]
 
@@ -85,8 +87,9 @@ def urdf_string(params: ArmParameters = AKB86, robot_name: str = "puma560") -> s
         f"Effort and velocity limits are not part of the data set ({_EFFORT_NOT_MODELLED:g} "
         "means not modelled). -->",
         f'<robot name="{robot_name}">',
-        '  <link name="base_link"/>',
     ]
+    visuals = link_visuals(params)  # drawing only (model/visuals.py); the dynamics never see it
+    lines += ['  <link name="base_link">', *urdf_visual_elements(visuals[0]), "  </link>"]
     for i, link in enumerate(params.links, start=1):
         ixx, iyy, izz, ixy, ixz, iyz = link.inertia
         cx, cy, cz = link.com
@@ -98,6 +101,7 @@ def urdf_string(params: ArmParameters = AKB86, robot_name: str = "puma560") -> s
             f'      <inertia ixx="{_num(ixx)}" ixy="{_num(ixy)}" ixz="{_num(ixz)}" '
             f'iyy="{_num(iyy)}" iyz="{_num(iyz)}" izz="{_num(izz)}"/>',
             "    </inertial>",
+            *urdf_visual_elements(visuals[i]),
             "  </link>",
         ]
         xyz, rpy = _joint_origin(link)
