@@ -95,6 +95,8 @@ _PUBLIC: dict[str, str] = {
     "max_abs_error": "sim.metrics",
     "final_error": "sim.metrics",
     "rms_error": "sim.metrics",
+    # report
+    "animate": "report.animation",
 }
 """Public name -> the module (below ``puma_pin``) that defines it."""
 
@@ -151,6 +153,7 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
     from .kinematics.rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, pose
     from .model.parameters import AKB86, FULL_LOAD, HALF_LOAD, POSES, ArmParameters, Link
     from .model.urdf import urdf_string, write_urdf
+    from .report.animation import animate
     from .sim.integrators import INTEGRATORS
     from .sim.metrics import final_error, max_abs_error, rms_error
     from .sim.simulate import (

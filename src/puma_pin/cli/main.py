@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..model.parameters import AKB86
+from . import animate as animate_cli
 
 __all__ = ["main"]
 
@@ -57,7 +58,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_urdf.add_argument(
         "--out", type=Path, default=Path("models/puma560.urdf"), help="default: %(default)s"
     )
+    animate_cli.add_parser(sub)
     args = parser.parse_args(argv)
+    if args.command == "animate":
+        return animate_cli.run(args)
 
     if args.command == "describe":
         from ..report.text import describe
