@@ -280,8 +280,9 @@ def _commands(scene: AnimationScene, mc: Any) -> list[Any]:
     return out
 
 
-# The view, in three.js's y-up coordinates (frame-0 x, z, -y; MeshCat turns its scene so):
-# the camera in front of the arm and to its right, above the shoulder, aimed at the shoulder.
+# The view, in three.js's y-up coordinates (frame-0 x, z, -y: MeshCat turns its scene so), from
+# the floor: the camera on the arm's side (+y0), a little in front (+x0), 1.05 m up, aimed just
+# below the shoulder, so the thesis path's sweep is seen nearly face on.
 _CAMERA = (0.9, 1.05, -1.9)
 _TARGET = (0.3, PEDESTAL_HEIGHT - 0.15, -0.2)
 
