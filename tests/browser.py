@@ -40,7 +40,7 @@ def find_chromium() -> str | None:
     """Path of a Chromium-like browser, ``$PUMA_PIN_CHROMIUM`` first, or ``None``."""
     env = os.environ.get("PUMA_PIN_CHROMIUM")
     if env:
-        return env
+        return shutil.which(env)
     for name in EXECUTABLES:
         found = shutil.which(name)
         if found:

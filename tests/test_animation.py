@@ -216,14 +216,18 @@ def test_the_page_in_a_browser(browser: Browser, page: Path, tmp_path: Path) -> 
     empty = _pixels(browser.screenshot(tmp_path / "empty.png"))
     assert _changed(start, empty) > 0.01, "the arm is not drawn: the screenshot is background"
     assert _changed(start, end) > 0.002, "the arm did not move between t = 0 and the end"
-    # Real speed: played for 0.2 s of wall time, the animation is 0.2 s further on.
-    elapsed = browser.evaluate(
-        "(async () => { pumaPin.seek(0); const t0 = performance.now(); pumaPin.play(true);"
-        " await new Promise(r => setTimeout(r, 200)); const wall = (performance.now() - t0) / 1e3;"
-        " await new Promise(r => requestAnimationFrame(r)); pumaPin.play(false);"
-        " return [pumaPin.time(), wall]; })()"
+    # Real speed (here at the 0.5x setting): after w s of wall time the animation is w / 2 s on,
+    # less at most the drawing of one frame (software WebGL on a busy machine: up to 0.2 s).
+    played, wall = browser.evaluate(
+        "(async () => { pumaPin.seek(0); const speed = document.getElementById('puma-speed');"
+        " speed.value = '0.5'; speed.dispatchEvent(new Event('change'));"
+        " const t0 = performance.now(); pumaPin.play(true);"
+        " await new Promise(r => setTimeout(r, 300));"
+        " await new Promise(r => requestAnimationFrame(r));"
+        " const t = pumaPin.time(), wall = (performance.now() - t0) / 1e3;"
+        " pumaPin.play(false); return [t, wall]; })()"
     )
-    assert elapsed[0] == pytest.approx(elapsed[1], abs=0.12)
+    assert wall / 2 - 0.1 <= played <= wall / 2 + 0.01, (played, wall)
     # The choice of trial shows one arm at a time.
     browser.evaluate("pumaPin.showTrial(1)")
     shown = browser.evaluate(
