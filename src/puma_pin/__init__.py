@@ -100,6 +100,8 @@ _PUBLIC: dict[str, str] = {
     "max_abs_error": "sim.metrics",
     "final_error": "sim.metrics",
     "rms_error": "sim.metrics",
+    # report
+    "animate": "report.animation",
 }
 """Public name -> the module (below ``puma_pin``) that defines it."""
 
@@ -165,6 +167,7 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
         Link,
     )
     from .model.urdf import urdf_path, urdf_string, write_urdf
+    from .report.animation import animate
     from .sim.integrators import INTEGRATORS
     from .sim.metrics import final_error, max_abs_error, rms_error
     from .sim.simulate import (

@@ -27,6 +27,7 @@ commands:
   urdf       the URDF generated from the parameters
   mjcf       the MJCF (MuJoCo) model, physical variant, with the motor inertias as armature
   study      the thesis's chapter 6 study reproduced and extended: report, tables, figures
+  animate    a self-contained 3-D animation page (HTML) of saved simulation results
 """
 
 EPILOG = """\
@@ -141,9 +142,10 @@ def build_parser() -> Parser:
     _add_arm_options(p, physical_flag=False)
     _out_option(p, "puma560.xml", "the MJCF")
 
-    from . import study
+    from . import animate, study
 
     study.add_parser(sub)
+    animate.add_parser(sub)
     return parser
 
 
@@ -188,6 +190,10 @@ def _run(args: argparse.Namespace) -> int:
         from . import study
 
         return study.run(args)
+    elif args.command == "animate":
+        from . import animate
+
+        return animate.run(args)
     elif args.command == "constants":
         from ..report.text import constants_report
 
