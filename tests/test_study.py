@@ -219,3 +219,14 @@ def test_cli_study(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     blocker.write_text("x", encoding="utf-8")
     assert cli.main([*args, "--out", str(blocker), "--quiet"]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_cli_study_animate_writes_a_page_per_scenario(tmp_path: Path) -> None:
+    out = tmp_path / "res"
+    argv = ["study", "--scenario", "half-load", "--trials", "1", "--no-sensitivity", "--jobs", "1"]
+    assert cli.main([*argv, "--no-figures", "--animate", "--quiet", "--out", str(out)]) == 0
+    pages = sorted(p.name for p in (out / "animations").iterdir())
+    assert pages == ["half-load--thesis.html"]
+    page = (out / "animations" / pages[0]).read_text(encoding="utf-8")
+    assert "computed torque" in page and "adaptive, trial 1" in page
+    assert "(animations/half-load--thesis.html)" in (out / "REPORT.md").read_text(encoding="utf-8")

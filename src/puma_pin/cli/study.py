@@ -60,6 +60,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
         metavar="N",
         help="parallel processes (default: the number of CPUs, %(default)s here)",
     )
+    p.add_argument(
+        "--animate",
+        action="store_true",
+        help="also write a 3-D animation page per scenario (needs the viz extra: meshcat)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
 
 
@@ -82,6 +87,13 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UsageError("--out", f"{out} exists and is not a folder")
+    if args.animate:
+        from ..report.animation import VizUnavailable, require_viz
+
+        try:
+            require_viz()  # before any work is done
+        except VizUnavailable as exc:
+            raise UsageError("--animate", str(exc)) from exc
     todo = specs(args.scenario, not args.no_sensitivity)
     overrides = {} if args.trials is None else {"trials": args.trials}
     start = time.perf_counter()
@@ -101,7 +113,11 @@ def run(args: argparse.Namespace) -> int:
     computed = time.perf_counter() - start
     try:
         written = write_study(
-            study, out, with_figures=not args.no_figures, save_runs=args.save_runs
+            study,
+            out,
+            with_figures=not args.no_figures,
+            save_runs=args.save_runs,
+            animations=args.animate,
         )
     except OutputError as exc:
         raise UsageError("--out", str(exc)) from exc

@@ -16,7 +16,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -217,7 +217,10 @@ def _findings_table(fs: list[Finding]) -> str:
 
 
 def report_markdown(
-    study: StudyResult, findings: dict[str, list[Finding]], figure_names: Sequence[str]
+    study: StudyResult,
+    findings: dict[str, list[Finding]],
+    figure_names: Sequence[str],
+    animation_names: Sequence[str] = (),
 ) -> str:
     """``REPORT.md``: every finding beside the measured numbers, the open settings, the
     sensitivity of the conclusions, the extensions, and the figures."""
@@ -291,6 +294,16 @@ def report_markdown(
     out += _extensions(study)
     out += ["## Figures", ""]
     out += [f"![{name}](figures/{name})" for name in figure_names]
+    if animation_names:
+        out += [
+            "",
+            "## Animations",
+            "",
+            "Self-contained pages (open offline in a browser): the non-adaptive run and the last "
+            "adaptive trial of each scenario.",
+            "",
+        ]
+        out += [f"* [{name}](animations/{name})" for name in animation_names]
     out += [
         "",
         "## Reproduce",
@@ -462,12 +475,40 @@ def run_file_name(r: ScenarioResult, controller: str, trial: int) -> str:
     return f"{r.scenario.name}--{variant}--{controller}-{trial}.npz"
 
 
+def _animations(study: StudyResult, folder: Path) -> list[str]:
+    """One page per scenario (thesis settings and extensions): the non-adaptive run beside the
+    last adaptive trial, the plant's payload drawn."""
+    from .animation import animate
+
+    names = []
+    for r in study.results:
+        if r.scenario.variant != "thesis" and r.scenario.name not in (
+            "load-estimation",
+            "no-acceleration",
+            "excitation",
+        ):
+            continue
+        last = r.adaptive[-1]
+        name = run_file_name(r, "animation", last.trial).replace(
+            f"--animation-{last.trial}.npz", ".html"
+        )
+        animate(
+            [r.baseline.result, last.result],
+            folder / name,
+            labels=["computed torque", f"{last.controller}, trial {last.trial}"],
+            payload=r.scenario.payload,
+            title=f"{r.scenario.name} / {r.scenario.variant}: {r.scenario.description}",
+        )
+        names.append(name)
+    return names
+
+
 def write_study(
     study: StudyResult,
     out: str | Path,
     with_figures: bool = True,
     save_runs: bool = False,
-    extra: Callable[[Path], Sequence[Path]] | None = None,
+    animations: bool = False,
 ) -> list[Path]:
     """Write the study's files into ``out``; returns the paths written.
 
@@ -481,9 +522,9 @@ def write_study(
     save_runs : bool
         Also save every trial's :class:`~puma_pin.sim.simulate.SimulationResult` as
         ``runs/<scenario>--<variant>--<controller>-<trial>.npz`` (about 0.1 MB each).
-    extra : callable, optional
-        Called with the temporary folder; writes more files there and returns their paths
-        (for example the animations); they are moved into place with the rest.
+    animations : bool
+        Also write ``animations/<scenario>--<variant>.html``, one 3-D page per scenario (needs
+        the ``viz`` extra), linked from ``REPORT.md``.
 
     Raises
     ------
@@ -499,13 +540,14 @@ def write_study(
     try:
         findings = all_findings(study)
         names = _figures(study, staging / "figures") if with_figures else []
+        pages = _animations(study, staging / "animations") if animations else []
         files = {
             "table.csv": table_csv(study),
             "estimates.csv": estimates_csv(study),
             "table.md": table_markdown(study),
             "results.json": results_json(study, findings),
             "SUMMARY.md": summary_markdown(study, findings["thesis"]),
-            "REPORT.md": report_markdown(study, findings, names),
+            "REPORT.md": report_markdown(study, findings, names, pages),
         }
         for name, text in files.items():
             (staging / name).write_text(text, encoding="utf-8")
@@ -513,8 +555,6 @@ def write_study(
             for r in study.results:
                 for run in r.runs:
                     run.result.save(staging / "runs" / run_file_name(r, run.controller, run.trial))
-        if extra is not None:
-            extra(staging)
         written = []
         mask = os.umask(0)
         os.umask(mask)
