@@ -43,7 +43,7 @@ from .._checks import FloatArray, check_vector
 from ..dynamics.interface import Dynamics, LinearInParameters, solve_spd
 from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
 
-__all__ = ["ACCELERATION_SOURCES", "Adaptation", "CraigAdaptive"]
+__all__ = ["ACCELERATION_SOURCES", "Adaptation", "AdaptiveController", "CraigAdaptive"]
 
 ACCELERATION_SOURCES = ("measured", "differenced")
 """Where the regressor's joint acceleration comes from (see the module docstring)."""
@@ -116,7 +116,83 @@ class Adaptation:
         return cls(("Im1", "Im2", "Im3"), gamma, 0.9 * t, 1.15 * t, **kw)
 
 
-class CraigAdaptive(StatefulController):
+class AdaptiveController(StatefulController):
+    """What every parameter-adapting controller shares: the model whose named parameters are
+    estimated, the estimates as learned state, the projection bounds, the record.
+
+    A subclass calls :meth:`_init_adaptive` in ``__init__`` and :meth:`_update_estimates` with
+    each update's estimates; :attr:`model` is the controller's model at the current estimates.
+    """
+
+    transient: tuple[str, ...] = ()
+
+    def _init_adaptive(
+        self, model: Any, gains: Gains, adaptation: Adaptation, period: float, **state: FloatArray
+    ) -> None:
+        if not isinstance(model, Dynamics) or not isinstance(model, LinearInParameters):
+            raise TypeError(
+                "model must implement Dynamics and LinearInParameters (regressor, parameters, "
+                f"with_parameters), got {type(model).__name__}"
+            )
+        if not isinstance(gains, Gains) or not isinstance(adaptation, Adaptation):
+            raise TypeError("gains must be Gains and adaptation an Adaptation")
+        if model.n != gains.n:
+            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
+        unknown = [p for p in adaptation.parameters if p not in model.parameter_names]
+        if unknown:
+            raise ValueError(
+                f"adaptation.parameters {unknown} are not parameters of the model; it has "
+                f"{list(model.parameter_names)}"
+            )
+        self.index = np.array([model.parameter_names.index(p) for p in adaptation.parameters])
+        theta = model.parameters()
+        start = theta[self.index]
+        if np.any(start < adaptation.lower) or np.any(start > adaptation.upper):
+            raise ValueError(
+                f"the initial estimates {start.tolist()} of {list(adaptation.parameters)} must "
+                f"lie within [lower, upper] = {adaptation.lower.tolist()}, "
+                f"{adaptation.upper.tolist()}"
+            )
+        self.gains, self.adaptation = gains, adaptation
+        self.n, self.period = gains.n, check_period(period)
+        self.record_names = adaptation.parameters
+        self._theta = theta
+        self._base_model: Any = model
+        self._model: Any = model
+        self._init_state({"estimates": start, **state})
+
+    @property
+    def model(self) -> Any:
+        """The controller's model at the current estimates."""
+        return self._model
+
+    def _update_estimates(self, new: FloatArray) -> None:
+        """Project ``new`` onto the bounds; rebuild the model if the estimates changed."""
+        a = self.adaptation
+        new = np.clip(new, a.lower, a.upper)
+        if not np.array_equal(new, self.state["estimates"]):
+            self.state["estimates"] = new
+            self._set_model(new)
+
+    def _set_model(self, estimates: FloatArray) -> None:
+        theta = self._theta.copy()
+        theta[self.index] = estimates
+        self._model = self._base_model.with_parameters(theta)
+
+    def reset(self) -> None:
+        super().reset()
+        self._model = self._base_model
+
+    def restore(self, state: Any) -> None:
+        super().restore(state)
+        self._set_model(self.state["estimates"])
+
+    def record(self) -> FloatArray:
+        out: FloatArray = self.state["estimates"].copy()
+        return out
+
+
+class CraigAdaptive(AdaptiveController):
     """Craig's adaptive computed torque (5.20-5.28, 6.1; thesis routine ADPT).
 
     Parameters
@@ -144,67 +220,21 @@ class CraigAdaptive(StatefulController):
     def __init__(
         self, model: Any, gains: Gains, adaptation: Adaptation, period: float = 0.005
     ) -> None:
-        if not isinstance(model, Dynamics) or not isinstance(model, LinearInParameters):
-            raise TypeError(
-                "model must implement Dynamics and LinearInParameters (regressor, parameters, "
-                f"with_parameters), got {type(model).__name__}"
-            )
-        if not isinstance(gains, Gains) or not isinstance(adaptation, Adaptation):
-            raise TypeError("gains must be Gains and adaptation an Adaptation")
-        if model.n != gains.n:
-            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
-        unknown = [p for p in adaptation.parameters if p not in model.parameter_names]
-        if unknown:
-            raise ValueError(
-                f"adaptation.parameters {unknown} are not parameters of the model; it has "
-                f"{list(model.parameter_names)}"
-            )
+        self._init_adaptive(
+            model,
+            gains,
+            adaptation,
+            period,
+            qd_previous=np.zeros(gains.n),
+            has_previous=np.zeros(1),
+        )
         psi = np.broadcast_to(np.asarray(adaptation.psi, dtype=np.float64), (gains.n,)).copy()
         if np.any(psi <= 0.0) or np.any(psi >= gains.kv):
             raise ValueError(
                 f"adaptation.psi must satisfy 0 < psi < kv on every joint (E1 strictly positive "
                 f"real), got psi = {psi.tolist()}, kv = {gains.kv.tolist()}"
             )
-        self.index = np.array([model.parameter_names.index(p) for p in adaptation.parameters])
-        theta = model.parameters()
-        start = theta[self.index]
-        if np.any(start < adaptation.lower) or np.any(start > adaptation.upper):
-            raise ValueError(
-                f"the initial estimates {start.tolist()} of {list(adaptation.parameters)} must "
-                f"lie within [lower, upper] = {adaptation.lower.tolist()}, "
-                f"{adaptation.upper.tolist()}"
-            )
-        self.gains, self.adaptation, self.psi = gains, adaptation, psi
-        self.n, self.period = gains.n, check_period(period)
-        self.record_names = adaptation.parameters
-        self._theta = theta
-        self._base_model = model
-        self._model = model
-        self._init_state(
-            {"estimates": start, "qd_previous": np.zeros(self.n), "has_previous": np.zeros(1)}
-        )
-
-    @property
-    def model(self) -> Any:
-        """The controller's model at the current estimates."""
-        return self._model
-
-    def _set_model(self, estimates: FloatArray) -> None:
-        theta = self._theta.copy()
-        theta[self.index] = estimates
-        self._model = self._base_model.with_parameters(theta)
-
-    def reset(self) -> None:
-        super().reset()
-        self._model = self._base_model
-
-    def restore(self, state: Any) -> None:
-        super().restore(state)
-        self._set_model(self.state["estimates"])
-
-    def record(self) -> FloatArray:
-        out: FloatArray = self.state["estimates"].copy()
-        return out
+        self.psi = psi
 
     def _acceleration(self, sensed: Sensed) -> FloatArray:
         if self.adaptation.acceleration == "measured":
@@ -226,9 +256,5 @@ class CraigAdaptive(StatefulController):
         tau: FloatArray = k.inverse_dynamics(q, qd, ref.qdd + g.kv * ed + g.kp * e)  # (5.20)
         w = model.regressor_columns(q, qd, self._acceleration(sensed), a.parameters)
         x = solve_spd(k.mass_matrix(q), ed + self.psi * e)  # D^^{-1} E1 at P^(n-1)
-        old = self.state["estimates"]
-        new = np.clip(old + self.period * a.gamma * (w.T @ x), a.lower, a.upper)  # (6.1)
-        if not np.array_equal(new, old):
-            self.state["estimates"] = new
-            self._set_model(new)
+        self._update_estimates(self.state["estimates"] + self.period * a.gamma * (w.T @ x))  # 6.1
         return tau

@@ -32,14 +32,13 @@ from typing import Any
 import numpy as np
 
 from .._checks import FloatArray
-from ..dynamics.interface import Dynamics, LinearInParameters
-from .adaptive import Adaptation
-from .base import Gains, Reference, Sensed, StatefulController, check_period
+from .adaptive import Adaptation, AdaptiveController
+from .base import Gains, Reference, Sensed
 
 __all__ = ["SlotineLi"]
 
 
-class SlotineLi(StatefulController):
+class SlotineLi(AdaptiveController):
     """Slotine & Li's adaptive controller adapting motor inertias ``Im``.
 
     Parameters
@@ -59,11 +58,7 @@ class SlotineLi(StatefulController):
     def __init__(
         self, model: Any, gains: Gains, adaptation: Adaptation, period: float = 0.005
     ) -> None:
-        if not (
-            isinstance(model, Dynamics)
-            and isinstance(model, LinearInParameters)
-            and hasattr(model, "coriolis_matrix")
-        ):
+        if not hasattr(model, "coriolis_matrix"):
             raise TypeError(
                 "model must be LinearInParameters with a coriolis_matrix (e.g. "
                 f"PinocchioDynamics), got {type(model).__name__}"
@@ -76,41 +71,9 @@ class SlotineLi(StatefulController):
                     f"adaptation.parameters must be motor inertias Im1..Im{n}, got {p!r}"
                 )
             joints.append(int(p[2:]) - 1)
-        self.index = np.array([model.parameter_names.index(p) for p in adaptation.parameters])
+        self._init_adaptive(model, gains, adaptation, period)
         self.joints = np.array(joints)
-        theta = model.parameters()
-        start = theta[self.index]
-        if np.any(start < adaptation.lower) or np.any(start > adaptation.upper):
-            raise ValueError(
-                f"the initial estimates {start.tolist()} must lie within [lower, upper]"
-            )
-        self.gains, self.adaptation = gains, adaptation
-        self.n, self.period = gains.n, check_period(period)
         self.lam = gains.kv / 2.0
-        self.record_names = adaptation.parameters
-        self._theta, self._base_model, self._model = theta, model, model
-        self._init_state({"estimates": start})
-
-    @property
-    def model(self) -> Any:
-        return self._model
-
-    def reset(self) -> None:
-        super().reset()
-        self._model = self._base_model
-
-    def restore(self, state: Any) -> None:
-        super().restore(state)
-        self._set_model(self.state["estimates"])
-
-    def _set_model(self, estimates: FloatArray) -> None:
-        theta = self._theta.copy()
-        theta[self.index] = estimates
-        self._model = self._base_model.with_parameters(theta)
-
-    def record(self) -> FloatArray:
-        out: FloatArray = self.state["estimates"].copy()
-        return out
 
     def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
         model, a, lam = self._model, self.adaptation, self.lam
@@ -123,11 +86,6 @@ class SlotineLi(StatefulController):
         c = model.coriolis_matrix(q, qd)
         tau: FloatArray = m @ (qdd_r + lam * s) + c @ qd_r + k.gravity(q) + k.friction(qd)
         # Y = diag(qdd_r) restricted to the adapted joints: Y^T s = qdd_r[j] s[j]
-        old = self.state["estimates"]
-        new = np.clip(
-            old + self.period * a.gamma * qdd_r[self.joints] * s[self.joints], a.lower, a.upper
-        )
-        if not np.array_equal(new, old):
-            self.state["estimates"] = new
-            self._set_model(new)
+        step = self.period * a.gamma * qdd_r[self.joints] * s[self.joints]
+        self._update_estimates(self.state["estimates"] + step)
         return tau
