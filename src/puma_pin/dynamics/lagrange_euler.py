@@ -22,9 +22,8 @@ C. S. G. Lee, "Robot arm kinematics, dynamics, and control", IEEE Computer 15(12
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_vector
+from .._checks import FloatArray
 from ..kinematics.rotations import rigid_inverse
 from ..model.dh import link_transform
 from ..model.parameters import AKB86, ArmParameters
@@ -154,11 +153,3 @@ class LagrangeEulerDynamics(CheckedDynamics):
         self.params = params
         self.n = params.n
         self.unchecked = LagrangeEulerKernel(params)
-
-    def velocity_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """h : (n,) N m, Coriolis and centrifugal torques ``sum_km h_ikm qd_k qd_m`` (eq. 4.9b)."""
-        k = self.unchecked
-        q, qd = check_vector("q", q, self.n), check_vector("qd", qd, self.n)
-        u, u2 = k._derivatives(q, second=True)
-        assert u2 is not None
-        return k._velocity(u, u2, qd)
