@@ -1,6 +1,6 @@
 """Computed torque against Craig's adaptive computed torque on the thesis path: the README figure.
 
-    python examples/closed_loop.py            # writes docs/closed_loop.png
+python examples/closed_loop.py            # writes docs/closed_loop.png
 """
 
 from pathlib import Path

@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray, check_batch, check_vector
 from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
+from . import compiled as _compiled
 from .interface import (
     CheckedDynamics,
     KernelBase,
@@ -57,9 +58,11 @@ __all__ = [
     "PAIRS",
     "PARAMETER_NAMES",
     "QUOTED_AKB86",
+    "CompiledExplicitKernel",
     "ExplicitConstants",
     "ExplicitDynamics",
     "ExplicitKernel",
+    "compiled_functions",
     "velocity_products",
 ]
 
@@ -688,14 +691,12 @@ def _plan(where: tuple[tuple[str, int, int, int, float], ...]) -> Plan:
 _PLANS = (_plan(A_MAP), _plan(VEL_MAP), _plan(G_MAP))
 
 
-def _compile(plan: Plan, name: str) -> Callable[[Any, tuple[Any, ...], Any], None]:
-    """A plan as straight-line code: ``tau[row] += factor * value * motion[term]`` (in place).
+def _contraction_source(plan: Plan, name: str) -> str:
+    """A plan as the source of straight-line code: ``tau[row] += factor * value * motion[term]``.
 
-    The plan is unrolled once, at import, into a function of ``(tau, values, motion)`` that
-    performs exactly the plan's operations in the plan's order, so it runs on floats, on NumPy
-    rows of a batch and on operation counters alike (and a batch row equals a single call bit
-    for bit). Unrolling removes the interpreter's loop overhead, three quarters of a single
-    call's time.
+    The function ``name(tau, values, motion)`` performs exactly the plan's operations in the
+    plan's order (in place). :func:`_compile` runs it in Python; :mod:`.compiled` compiles the same
+    text with numba.
     """
     lines = [f"def {name}(tau, values, motion):"]
     for u, terms in plan:
@@ -709,8 +710,20 @@ def _compile(plan: Plan, name: str) -> Callable[[Any, tuple[Any, ...], Any], Non
                     lines.append(f"    tau[{i}] -= p")
                 else:
                     lines.append(f"    tau[{i}] += {f!r} * p")
+    return "\n".join(lines) + "\n"
+
+
+def _compile(plan: Plan, name: str) -> Callable[[Any, tuple[Any, ...], Any], None]:
+    """A plan unrolled once, at import, into a function of ``(tau, values, motion)``
+    (:func:`_contraction_source`).
+
+    It runs on floats, on NumPy rows of a batch and on operation counters alike (and a batch row
+    equals a single call bit for bit). Unrolling removes the interpreter's loop overhead, three
+    quarters of a single call's time.
+    """
     namespace: dict[str, Any] = {}
-    exec(compile("\n".join(lines), f"<explicit model: {name}>", "exec"), namespace)
+    code = compile(_contraction_source(plan, name), f"<explicit model: {name}>", "exec")
+    exec(code, namespace)
     fn: Callable[[Any, tuple[Any, ...], Any], None] = namespace[name]
     return fn
 
@@ -890,6 +903,10 @@ class ExplicitDynamics(CheckedDynamics):
         the batch methods then take one row per arm, each evaluated with its own constants.
     viscous, coulomb : (6,) or (N, 6) float, optional
         Joint friction added on the torque side (thesis eq. 4.26); default none.
+    compiled : bool, optional
+        Run on the numba-compiled kernel (:class:`CompiledExplicitKernel`, the ``fast`` extra)
+        or on NumPy; default: compiled when numba is installed and ``PUMA_PIN_COMPILED`` is not
+        ``0``. Both give the same numbers (:mod:`.compiled` says where, to rounding).
 
     >>> dyn = ExplicitDynamics.from_parameters(AKB86)
     >>> q = np.zeros(6)
@@ -907,6 +924,7 @@ class ExplicitDynamics(CheckedDynamics):
         constants: ExplicitConstants | ArrayLike,
         viscous: ArrayLike | None = None,
         coulomb: ArrayLike | None = None,
+        compiled: bool | None = None,
     ) -> None:
         if isinstance(constants, ExplicitConstants):
             table = constants.vector[None, :]
@@ -929,8 +947,12 @@ class ExplicitDynamics(CheckedDynamics):
         self.constants = ExplicitConstants(tuple(table[0].tolist())) if arms is None else None
         self.constants_table = table
         k = tuple(table[0].tolist()) if arms is None else tuple(np.ascontiguousarray(table.T))
-        self.unchecked = ExplicitKernel(
-            k, self._friction_arg("viscous", viscous), self._friction_arg("coulomb", coulomb), arms
+        friction = self._friction_arg("viscous", viscous), self._friction_arg("coulomb", coulomb)
+        self.compiled = _use_compiled(compiled)
+        self.unchecked = (
+            CompiledExplicitKernel(k, *friction, arms, table)
+            if self.compiled
+            else ExplicitKernel(k, *friction, arms)
         )
 
     def _friction_arg(self, name: str, x: ArrayLike | None) -> FloatArray:
@@ -988,4 +1010,140 @@ class ExplicitDynamics(CheckedDynamics):
     def with_parameters(self, theta: ArrayLike) -> ExplicitDynamics:
         """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order."""
         th = check_vector("theta", theta, len(PARAMETER_NAMES))
-        return ExplicitDynamics(th[:33], th[33:39], th[39:])
+        return ExplicitDynamics(th[:33], th[33:39], th[39:], compiled=self.compiled)
+
+
+# --------------------------------------------------------------------------------------------
+# The compiled path (optional extra ``fast``): the formula functions and plans above, compiled by
+# numba in :mod:`.compiled`; nothing below holds a formula.
+# --------------------------------------------------------------------------------------------
+def compiled_functions() -> Any:
+    """The numba-compiled functions of this model (:func:`.compiled.build`), built once.
+
+    Raises
+    ------
+    puma_pin.dynamics.compiled.CompiledPathUnavailable
+        Without numba.
+    """
+    names = ("contract_mass", "contract_velocity", "contract_gravity")
+    return _compiled.build(
+        (_mass_entries, _velocity_entries, _gravity_entries),
+        tuple(_contraction_source(p, n) for p, n in zip(_PLANS, names, strict=True)),
+        A_MAP,
+        G_MAP,
+        PAIRS,
+    )
+
+
+def _use_compiled(compiled: bool | None) -> bool:
+    if compiled is None:
+        return _compiled.enabled()
+    if compiled and not _compiled.available():
+        raise _compiled.CompiledPathUnavailable(
+            "compiled=True needs numba: pip install 'puma_pin[fast]'"
+        )
+    return bool(compiled)
+
+
+class CompiledExplicitKernel(ExplicitKernel):
+    """:class:`ExplicitKernel` on the compiled functions; ``table`` (1 or N, 33) the constants.
+
+    Inverse dynamics, mass matrix and gravity equal the NumPy kernel's bit for bit; forward
+    dynamics to rounding (its own Cholesky solve instead of LAPACK's).
+    """
+
+    def __init__(
+        self,
+        k: tuple[Any, ...],
+        viscous: FloatArray,
+        coulomb: FloatArray,
+        arms: int | None,
+        table: FloatArray,
+    ) -> None:
+        super().__init__(k, viscous, coulomb, arms)
+        self._fn = compiled_functions()
+        self._table = np.ascontiguousarray(table, dtype=np.float64)
+        self._k1 = self._table[0]
+        rows = max(np.atleast_2d(viscous).shape[0], np.atleast_2d(coulomb).shape[0])
+        self._v2, self._c2 = (
+            np.ascontiguousarray(np.broadcast_to(x, (rows, 6))) for x in (viscous, coulomb)
+        )
+
+    # -- one state -----------------------------------------------------------------------------
+    def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        self._single()
+        out: FloatArray = self._fn.inverse_one(
+            q, qd, qdd, self._k1, self.viscous, self.coulomb, self.has_friction, True
+        )
+        return out
+
+    def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        self._single()
+        out: FloatArray = self._fn.inverse_one(
+            q, qd, _ZERO6, self._k1, self.viscous, self.coulomb, self.has_friction, False
+        )
+        return out
+
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
+        self._single()
+        out: FloatArray = self._fn.mass_rows(q.reshape(1, 6), self._table)[0]
+        return out
+
+    def gravity(self, q: FloatArray) -> FloatArray:
+        self._single()
+        out: FloatArray = self._fn.gravity_rows(q.reshape(1, 6), self._table)[0]
+        return out
+
+    def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        self._single()
+        out, ok = self._fn.forward_one(
+            q, qd, tau, self._k1, self.viscous, self.coulomb, self.has_friction
+        )
+        if not ok:
+            raise SingularMassMatrix("mass matrix is not positive definite")
+        qdd: FloatArray = out
+        return qdd
+
+    # -- batches ---------------------------------------------------------------------------------
+    def _rows_of(self, *x: FloatArray) -> list[FloatArray]:
+        self._batch_rows(x[0])
+        return [np.ascontiguousarray(a) for a in x]
+
+    def _batch_rows(self, q: FloatArray) -> None:
+        if self.arms is not None and q.shape[0] != self.arms:
+            raise ValueError(f"q must have {self.arms} rows, one per arm, got {q.shape[0]}")
+
+    def inverse_dynamics_batch(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        q, qd, qdd = self._rows_of(q, qd, qdd)
+        f = self._fn.inverse_rows
+        out: FloatArray = f(q, qd, qdd, self._table, self._v2, self._c2, self.has_friction, True)
+        return out
+
+    def bias_torques_batch(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        q, qd = self._rows_of(q, qd)
+        zero = np.zeros_like(qd)
+        f = self._fn.inverse_rows
+        out: FloatArray = f(q, qd, zero, self._table, self._v2, self._c2, self.has_friction, False)
+        return out
+
+    def mass_matrix_batch(self, q: FloatArray) -> FloatArray:
+        (q,) = self._rows_of(q)
+        out: FloatArray = self._fn.mass_rows(q, self._table)
+        return out
+
+    def gravity_batch(self, q: FloatArray) -> FloatArray:
+        (q,) = self._rows_of(q)
+        out: FloatArray = self._fn.gravity_rows(q, self._table)
+        return out
+
+    def forward_dynamics_batch(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        q, qd, tau = self._rows_of(q, qd, tau)
+        out, bad = self._fn.forward_rows(
+            q, qd, tau, self._table, self._v2, self._c2, self.has_friction
+        )
+        if bad >= 0:
+            raise SingularMassMatrix(
+                f"a mass matrix of the batch is not positive definite (row {bad})"
+            )
+        qdd: FloatArray = out
+        return qdd
