@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..model.parameters import AKB86
+from . import bench, robustness
 
 __all__ = ["main"]
 
@@ -57,7 +58,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_urdf.add_argument(
         "--out", type=Path, default=Path("models/puma560.urdf"), help="default: %(default)s"
     )
+    bench.add_parser(sub)
+    robustness.add_parser(sub)
     args = parser.parse_args(argv)
+    if hasattr(args, "handler"):  # subcommands in their own modules register a handler
+        return int(args.handler(args))
 
     if args.command == "describe":
         from ..report.text import describe

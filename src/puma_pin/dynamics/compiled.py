@@ -156,30 +156,31 @@ def _source(
 _DRIVERS = '''
 @njit(cache=True)
 def cholesky_solve(a, b, x):
-    """x = a^-1 b for SPD a (6, 6), overwriting a with its factor; False if a is not SPD."""
+    """x = a^-1 b for SPD a (6, 6): a's lower triangle becomes L (a = L L^T) with its diagonal
+    inverted (multiplications by 1 / L_jj, as LAPACK's dpotf2 scales); False if not SPD."""
     for j in range(6):
         s = a[j, j]
         for p in range(j):
             s -= a[j, p] * a[j, p]
         if not s > 0.0:
             return False
-        d = math.sqrt(s)
-        a[j, j] = d
+        r = 1.0 / math.sqrt(s)
+        a[j, j] = r
         for i in range(j + 1, 6):
             s = a[i, j]
             for p in range(j):
                 s -= a[i, p] * a[j, p]
-            a[i, j] = s / d
+            a[i, j] = s * r
     for i in range(6):
         s = b[i]
         for p in range(i):
             s -= a[i, p] * x[p]
-        x[i] = s / a[i, i]
+        x[i] = s * a[i, i]
     for i in range(5, -1, -1):
         s = x[i]
         for p in range(i + 1, 6):
             s -= a[p, i] * x[p]
-        x[i] = s / a[i, i]
+        x[i] = s * a[i, i]
     return True
 
 

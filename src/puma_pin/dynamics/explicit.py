@@ -968,9 +968,12 @@ class ExplicitDynamics(CheckedDynamics):
         return out
 
     @classmethod
-    def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitDynamics:
+    def from_parameters(
+        cls, params: ArmParameters = AKB86, compiled: bool | None = None
+    ) -> ExplicitDynamics:
         """Constants computed from ``params``, friction taken from it too."""
-        return cls(ExplicitConstants.from_parameters(params), params.viscous, params.coulomb)
+        c = ExplicitConstants.from_parameters(params)
+        return cls(c, params.viscous, params.coulomb, compiled=compiled)
 
     # -- the model's matrices ----------------------------------------------------------------
     def matrices(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
