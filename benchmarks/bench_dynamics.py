@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import platform
-import timeit
 from collections.abc import Callable
 from typing import Any
 
@@ -21,24 +20,11 @@ import numpy as np
 import pinocchio as pin
 
 from puma_pin import AKB86, LagrangeEulerDynamics, NewtonEulerDynamics, PinocchioDynamics
+from puma_pin.cli.bench import best, states
 from puma_pin.dynamics import explicit as ex
 from puma_pin.dynamics.newton_euler import build_chain, rne
 from puma_pin.dynamics.opcount import OpCounter
 from puma_pin.dynamics.walker_orin import cholesky_solve, mass_matrix_1, mass_matrix_3
-
-
-def best(fn: Callable[[], Any], number: int, repeat: int) -> float:
-    """Best time of one call, s."""
-    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number
-
-
-def states(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    return (
-        rng.uniform(-np.pi, np.pi, (n, 6)),
-        rng.uniform(-3, 3, (n, 6)),
-        rng.uniform(-10, 10, (n, 6)),
-    )
 
 
 def explicit_vs_rnea(quick: bool) -> list[tuple[str, float]]:

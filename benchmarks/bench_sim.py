@@ -31,29 +31,15 @@ from puma_pin import (
     simulate,
     thesis_path,
 )
+from puma_pin.cli.bench import bare_loop as _bare_loop
 
 PATH = thesis_path()
 DURATION = PATH.duration
 
 
 def bare_loop(model: pin.Model, ctrl_model: pin.Model) -> None:
-    """The floor: raw Pinocchio, the thesis's integrator, the torque held for 5 steps."""
-    data, cdata = model.createData(), ctrl_model.createData()
-    dt, m = 0.001, 5
-    t = np.arange(501) * dt
-    q_d, qd_d, qdd_d = PATH.evaluate(t)
-    kp, kv = 100.0, 20.0
-    q, qd = q_d[0].copy(), qd_d[0].copy()
-    out_q, out_qd = np.empty((501, 6)), np.empty((501, 6))
-    tau = np.zeros(6)
-    for k in range(500):
-        out_q[k], out_qd[k] = q, qd
-        if k % m == 0:
-            cmd = qdd_d[k] + kv * (qd_d[k] - qd) + kp * (q_d[k] - q)
-            tau = pin.rnea(ctrl_model, cdata, q, qd, cmd)
-        qdd = pin.aba(model, data, q, qd, tau)
-        qd = qd + qdd * dt
-        q = q + qd * dt + (0.5 * dt * dt) * qdd
+    """The floor: raw Pinocchio, the thesis's integrator (shared with ``puma-pin bench``)."""
+    _bare_loop(model, ctrl_model, PATH)
 
 
 def rtf(fn: Callable[[], Any], repeat: int) -> float:
