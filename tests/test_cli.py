@@ -21,7 +21,17 @@ from puma_pin.model.mjcf import mjcf_string
 from puma_pin.model.urdf import urdf_string
 
 SRC = Path(__file__).resolve().parents[1] / "src"
-COMMANDS = ("describe", "validate", "constants", "urdf", "mjcf", "study", "animate")
+COMMANDS = (
+    "describe",
+    "validate",
+    "constants",
+    "urdf",
+    "mjcf",
+    "study",
+    "animate",
+    "bench",
+    "robustness",
+)
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:

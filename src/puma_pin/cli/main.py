@@ -28,6 +28,8 @@ commands:
   mjcf       the MJCF (MuJoCo) model, physical variant, with the motor inertias as armature
   study      the thesis's chapter 6 study reproduced and extended: report, tables, figures
   animate    a self-contained 3-D animation page (HTML) of saved simulation results
+  bench      the benchmark suite in about a minute: one table of ratios measured in the run
+  robustness Monte Carlo over parameter error: computed torque against adaptive control
 """
 
 EPILOG = """\
@@ -142,10 +144,12 @@ def build_parser() -> Parser:
     _add_arm_options(p, physical_flag=False)
     _out_option(p, "puma560.xml", "the MJCF")
 
-    from . import animate, study
+    from . import animate, bench, robustness, study
 
     study.add_parser(sub)
     animate.add_parser(sub)
+    bench.add_parser(sub)
+    robustness.add_parser(sub)
     return parser
 
 
@@ -180,6 +184,8 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if hasattr(args, "handler"):  # commands in their own modules register a handler
+        return int(args.handler(args))
     if args.command == "describe":
         from ..report.text import describe
 
