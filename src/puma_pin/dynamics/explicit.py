@@ -32,6 +32,7 @@ GRPUMA, CONST).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -1062,8 +1063,12 @@ class ExplicitDynamics(CheckedDynamics):
 # The compiled path (optional extra ``fast``): the formula functions and plans above, compiled by
 # numba in :mod:`.compiled`; nothing below holds a formula.
 # --------------------------------------------------------------------------------------------
+@functools.cache
 def compiled_functions() -> Any:
     """The numba-compiled functions of this model (:func:`.compiled.build`), built once.
+
+    Cached here: building means generating and hashing the sources (milliseconds), and every
+    new model (an adaptive controller makes one per update) asks for the functions.
 
     Raises
     ------
