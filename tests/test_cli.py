@@ -78,7 +78,7 @@ def test_help_lists_every_command_plainly_within_100_columns(
             assert markup not in text, (argv, markup)
 
 
-@pytest.mark.parametrize("command", ["validate", "study"])
+@pytest.mark.parametrize("command", ["validate", "study", "robustness"])
 def test_long_commands_take_quiet(command: str, capsys: pytest.CaptureFixture[str]) -> None:
     _, text, _ = run(capsys, command, "--help")
     assert "--quiet" in text
@@ -110,6 +110,17 @@ BAD_VALUES = [
     ([], "COMMAND", "required"),
     (["urdf", "--out", ""], "--out", "expected a file or folder name"),
     (["validate", "--out", " ", "--samples", "1"], "--out", "expected a file or folder name"),
+    (["study", "--trials", "0"], "--trials", "integer >= 1"),
+    (["study", "--jobs", "0"], "--jobs", "integer >= 1"),
+    (["study", "--scenario", "nope"], "--scenario", "invalid choice"),
+    (["robustness", "--samples", "0"], "--samples", "integer >= 1"),
+    (["robustness", "--spread", "1.5"], "--spread", "[0, 1)"),
+    (["robustness", "--spread", "akb"], "--spread", "'akb86'"),
+    (["robustness", "--payload", "-1"], "--payload", ">= 0 (kg)"),
+    (["robustness", "--workers", "-1"], "--workers", "integer >= 0"),
+    (["bench", "--repeat", "0"], "--repeat", "integer >= 1"),
+    (["animate", "nope.npz", "--out", "x.html"], "RESULT", "no such file"),
+    (["animate", "--fps", "0", "a.npz", "--out", "x.html"], "--fps", "> 0"),
 ]
 
 
@@ -308,3 +319,15 @@ def test_a_closed_pipe_ends_quietly(monkeypatch: pytest.MonkeyPatch) -> None:
     finally:
         stdout.close()
     assert errors.getvalue() == ""
+
+
+@pytest.mark.parametrize("command", ["study", "robustness"])
+def test_out_that_is_a_file_is_refused_before_the_work(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x", encoding="utf-8")
+    extra = ["--samples", "2", "--workers", "0"] if command == "robustness" else ["--trials", "1"]
+    status, out, err = run(capsys, command, *extra, "--quiet", "--out", str(blocker))
+    assert status == 2 and out == ""
+    assert_one_line_error(err, "--out", "not a folder")

@@ -226,6 +226,7 @@ def test_unchecked_kernel_equals_checked(name: str) -> None:
 
 
 @names
+@pytest.mark.filterwarnings("ignore:overflow encountered", "ignore:invalid value encountered")
 def test_absurd_state_raises_instead_of_nan(name: str) -> None:
     dyn = ALL[name]
     with pytest.raises(NonFiniteResult, match="forward_dynamics is not finite"):

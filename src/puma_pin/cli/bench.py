@@ -25,6 +25,9 @@ from typing import Any
 
 import numpy as np
 
+from .._table import format_table
+from .arguments import count
+
 __all__ = [
     "add_parser",
     "bare_loop",
@@ -274,23 +277,31 @@ def batch_rows(sizes: tuple[int, ...], numpy_up_to: int, repeat: int) -> list[Ro
 
 def _table(title: str, rows: list[Row], unit: str = "us") -> str:
     scale = {"us": 1e6, "ms": 1e3, "s": 1.0}[unit]
-    lines = [
-        f"## {title}",
-        "",
-        f"| measured | {unit} | against | {unit} | speed-up |",
-        "|---|---:|---|---:|---:|",
+    body = [
+        [what, f"{t * scale:.3f}", ref, f"{tr * scale:.3f}", f"{tr / t:.2f}x"]
+        for what, t, ref, tr in rows
     ]
-    for what, t, ref, tr in rows:
-        lines.append(f"| {what} | {t * scale:.3f} | {ref} | {tr * scale:.3f} | {tr / t:.2f}x |")
-    return "\n".join(lines) + "\n"
+    table = format_table(
+        ["measured", f"time\n[{unit}]", "against", f"time\n[{unit}]", "speed-up"],
+        body,
+        align="lrlrr",
+        markdown=True,
+    )
+    return f"## {title}\n\n{table}\n"
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Register the ``bench`` subcommand."""
-    p: argparse.ArgumentParser = sub.add_parser(
-        "bench", help="the benchmark suite in about a minute: one table of ratios"
+    p: argparse.ArgumentParser = sub.add_parser("bench")
+    p.description = (
+        "The benchmark suite in about a minute: explicit model (NumPy and compiled) against\n"
+        "Pinocchio, the recursive algorithms, closed-loop real-time factors beside a bare loop,\n"
+        "batched against sequential simulation. One Markdown table of ratios, all measured in\n"
+        "this run (read the ratios, not the absolute times: machines are noisy)."
     )
-    p.add_argument("--repeat", type=int, default=5, help="repeats, best taken (default 5)")
+    p.add_argument(
+        "--repeat", type=count(1), default=5, metavar="N", help="repeats, best taken (default 5)"
+    )
     p.add_argument("--quick", action="store_true", help="fewer repeats and sizes (a smoke run)")
     p.set_defaults(handler=run)
     return p

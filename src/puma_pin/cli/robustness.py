@@ -15,6 +15,8 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from .arguments import UsageError, count, nonnegative_real
+
 __all__ = ["add_parser", "run"]
 
 
@@ -24,37 +26,71 @@ def _spread(text: str) -> float | str:
     if text.lower() == SPREAD_AKB86:
         return SPREAD_AKB86
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
+        value = -1.0
+    if not 0.0 <= value < 1.0:
         raise argparse.ArgumentTypeError(
-            f"--spread must be a number or {SPREAD_AKB86!r}, got {text!r}"
-        ) from None
+            f"expected a relative spread in [0, 1) or {SPREAD_AKB86!r}, got {text!r}"
+        )
+    return value
+
+
+DESCRIPTION = """\
+Monte Carlo over parameter error on the thesis path: N arms whose inertial constants are off by
+up to +-S (relative, uniform) or by AKB86's quoted +- ('akb86'), each under computed torque on
+the nominal model and under Craig's adaptive control (Im1..Im3, T trials). Prints the table of
+maximum and final errors per joint; writes table.md and histograms.png into --out. The work is
+split into chunks on local processes, or with --scheduler on a Dask cluster (the cluster extra);
+the numbers are the same whichever runs them."""
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Register the ``robustness`` subcommand on ``sub`` (an argparse subparsers object)."""
-    p: argparse.ArgumentParser = sub.add_parser(
-        "robustness", help="Monte Carlo over parameter error: computed torque vs adaptive"
+    p: argparse.ArgumentParser = sub.add_parser("robustness")
+    p.description = DESCRIPTION
+    p.add_argument(
+        "--samples",
+        type=count(1),
+        default=1000,
+        metavar="N",
+        help="sampled arms (default %(default)s)",
     )
-    p.add_argument("--samples", type=int, default=1000, help="sampled arms (default %(default)s)")
     p.add_argument(
         "--spread",
         type=_spread,
         default=0.1,
-        help="relative spread on the inertial constants, or 'akb86' for AKB86's quoted ± "
-        "(default %(default)s)",
+        metavar="S",
+        help="relative spread in [0, 1), or 'akb86' for AKB86's quoted +- (default %(default)s)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
-    p.add_argument("--trials", type=int, default=5, help="adaptive trials (default 5)")
-    p.add_argument("--payload", type=float, default=0.0, help="load on link 6, kg (default 0)")
-    p.add_argument("--chunk", type=int, default=500, help="arms per task (default 500)")
+    p.add_argument("--seed", type=count(0), default=0, metavar="SEED", help="seed (default 0)")
     p.add_argument(
-        "--workers", type=int, default=None, help="local processes (default: cores; 0: serial)"
+        "--trials", type=count(1), default=5, metavar="T", help="adaptive trials (default 5)"
     )
-    p.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
     p.add_argument(
-        "--out", type=Path, default=Path("robustness"), help="directory (default %(default)s)"
+        "--payload",
+        type=nonnegative_real("kg"),
+        default=0.0,
+        metavar="KG",
+        help="load on link 6 (default 0)",
     )
+    p.add_argument(
+        "--chunk", type=count(1), default=500, metavar="K", help="arms per task (default 500)"
+    )
+    p.add_argument(
+        "--workers",
+        type=count(0),
+        default=None,
+        metavar="W",
+        help="local processes (default: the CPUs; 0: serial)",
+    )
+    p.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler's address"
+    )
+    p.add_argument(
+        "--out", default="robustness", metavar="DIR", help="output folder (default %(default)s)"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=run)
     return p
 
@@ -65,13 +101,16 @@ def _executor(args: argparse.Namespace) -> tuple[Executor | None, Callable[[], A
         try:
             from distributed import Client
         except ImportError:
-            sys.exit("--scheduler needs dask.distributed: pip install 'puma_pin[cluster]'")
-        client = Client(args.scheduler)  # type: ignore[no-untyped-call]
+            raise UsageError(
+                "--scheduler", "needs dask.distributed: pip install 'puma_pin[cluster]'"
+            ) from None
+        try:
+            client = Client(args.scheduler, timeout=10)  # type: ignore[no-untyped-call]
+        except (OSError, TimeoutError) as exc:
+            raise UsageError("--scheduler", f"cannot reach {args.scheduler}: {exc}") from exc
         executor: Executor = client.get_executor()  # type: ignore[no-untyped-call]
         return executor, client.close  # the cluster itself stays up
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
-    if workers < 0:
-        sys.exit(f"--workers must be >= 0, got {workers}")
     if workers == 0:
         return None, lambda: None
     pool = ProcessPoolExecutor(max_workers=workers)
@@ -80,12 +119,14 @@ def _executor(args: argparse.Namespace) -> tuple[Executor | None, Callable[[], A
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep, print the table, write ``table.md`` and ``histograms.png``."""
-    from tqdm import tqdm
-
-    from .._io import write_text_atomic
+    from .._io import OutputError, write_text_atomic
     from ..report.robustness import format_robustness, robustness_figure
     from ..study.robustness import RobustnessSettings, run_robustness
+    from .progress import progress_bar
 
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError("--out", f"{out} exists and is not a folder")
     settings = RobustnessSettings(
         samples=args.samples,
         spread=args.spread,
@@ -96,13 +137,15 @@ def run(args: argparse.Namespace) -> int:
     )
     executor, close = _executor(args)
     try:
-        with tqdm(total=settings.samples, unit="arm", file=sys.stderr) as bar:
-            result = run_robustness(settings, executor, lambda done: bar.update(done - bar.n))
+        with progress_bar(settings.samples, "robustness", quiet=args.quiet, unit="arm") as bar:
+            result = run_robustness(settings, executor, lambda done: bar("arms", done))
     finally:
         close()
     table = format_robustness(result)
     print(table, end="")
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(args.out / "table.md", table)
-    print(robustness_figure(result, args.out / "histograms.png"), file=sys.stderr)
+    try:
+        write_text_atomic(out / "table.md", table)
+        print(robustness_figure(result, out / "histograms.png"), file=sys.stderr)
+    except OutputError as exc:
+        raise UsageError("--out", str(exc)) from exc
     return 0

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._table import format_table
 from ..study.robustness import RobustnessResult, summary_rows
 
 __all__ = ["format_robustness", "robustness_figure"]
@@ -27,15 +28,34 @@ def format_robustness(result: RobustnessResult) -> str:
         f"(computed torque stopped on {int(np.sum(result.ct_status != 0))}, adaptive on "
         f"{int(np.sum(result.ad_status != 0))}).",
         "",
-        "| controller | joint | max abs e median | p95 | worst | final e p5 | median | p95 |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        format_table(
+            [
+                "controller",
+                "joint",
+                "max |e| median\n[deg]",
+                "max |e| p95\n[deg]",
+                "max |e| worst\n[deg]",
+                "final e p5\n[deg]",
+                "final e median\n[deg]",
+                "final e p95\n[deg]",
+            ],
+            [
+                [
+                    str(r["controller"]),
+                    str(r["joint"]),
+                    f"{r['max_median']:.4f}",
+                    f"{r['max_p95']:.4f}",
+                    f"{r['max_worst']:.4f}",
+                    f"{r['final_p5']:+.4f}",
+                    f"{r['final_median']:+.4f}",
+                    f"{r['final_p95']:+.4f}",
+                ]
+                for r in summary_rows(result)
+            ],
+            align="lrrrrrrr",
+            markdown=True,
+        ),
     ]
-    for r in summary_rows(result):
-        lines.append(
-            f"| {r['controller']} | {r['joint']} | {r['max_median']:.4f} | {r['max_p95']:.4f} | "
-            f"{r['max_worst']:.4f} | {r['final_p5']:+.4f} | {r['final_median']:+.4f} | "
-            f"{r['final_p95']:+.4f} |"
-        )
     est = result.estimates[ok]
     lines += [
         "",
