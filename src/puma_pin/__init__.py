@@ -43,6 +43,7 @@ _PUBLIC: dict[str, str] = {
     "inverse_kinematics": "kinematics.inverse",
     "inverse_kinematics_euler": "kinematics.inverse",
     "jacobian": "kinematics.jacobian",
+    "jacobian_dot": "kinematics.jacobian",
     "manipulability": "kinematics.jacobian",
     "singularities": "kinematics.jacobian",
     "Singularities": "kinematics.jacobian",
@@ -87,6 +88,17 @@ _PUBLIC: dict[str, str] = {
     "ModelTerms": "control.computed_torque",
     "Adaptation": "control.adaptive",
     "CraigAdaptive": "control.adaptive",
+    "SlotineLi": "control.slotine_li",
+    "MRAC": "control.mrac",
+    "MRACSettings": "control.mrac",
+    "SelfTuning": "control.self_tuning",
+    "SelfTuningSettings": "control.self_tuning",
+    "LeeChung": "control.perturbation",
+    "GuoAngeles": "control.perturbation",
+    "PerturbationSettings": "control.perturbation",
+    "ResolvedAcceleration": "control.resolved_acceleration",
+    "ResolvedAccelerationSettings": "control.resolved_acceleration",
+    "RLSSettings": "control.rls",
     "CONTROLLERS": "control.registry",
     "make_controller": "control.registry",
     # sim
@@ -129,8 +141,14 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
     from .control.base import Controller, ControllerState, Gains, Reference, Sensed
     from .control.computed_torque import ComputedTorque, ModelTerms
     from .control.feedforward import Feedforward
+    from .control.mrac import MRAC, MRACSettings
+    from .control.perturbation import GuoAngeles, LeeChung, PerturbationSettings
     from .control.pid import PD, PID
     from .control.registry import CONTROLLERS, make_controller
+    from .control.resolved_acceleration import ResolvedAcceleration, ResolvedAccelerationSettings
+    from .control.rls import RLSSettings
+    from .control.self_tuning import SelfTuning, SelfTuningSettings
+    from .control.slotine_li import SlotineLi
     from .dynamics.backends import BACKENDS
     from .dynamics.backends import make as make_backend
     from .dynamics.explicit import ExplicitConstants, ExplicitDynamics
@@ -154,7 +172,13 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
         inverse_kinematics,
         inverse_kinematics_euler,
     )
-    from .kinematics.jacobian import Singularities, jacobian, manipulability, singularities
+    from .kinematics.jacobian import (
+        Singularities,
+        jacobian,
+        jacobian_dot,
+        manipulability,
+        singularities,
+    )
     from .kinematics.rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, pose
     from .model.mjcf import mjcf_path, mjcf_string, write_mjcf
     from .model.parameters import (

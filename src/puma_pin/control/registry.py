@@ -2,8 +2,14 @@
 
 The shared property tests run over this registry (reset restores the initial state; zero error
 at rest on a gravity-compensated model gives the holding torque), so a controller registered
-here is checked without further wiring. The adaptive entry adapts Im1..Im3 within +-50 % of the
-model's values with the thesis's Gamma.
+here is checked without further wiring. The adaptive entries (``adaptive``, ``slotine-li``)
+adapt Im1..Im3 within +-50 % of the model's values with the thesis's Gamma.
+
+Every controller of the thesis's chapter 5 meets both shared properties, so none needs an
+exception: the decoupled schemes (``mrac``, ``str``) add the model's gravity torque, the
+perturbation schemes (``lpac``, ``lpac-pd``) the model's torque along the desired path (at rest,
+its gravity torque), and resolved-acceleration control commands ``qdd = 0`` at zero error.
+``slotine-li`` needs a model with a ``coriolis_matrix`` (Pinocchio's).
 """
 
 from __future__ import annotations
@@ -17,7 +23,12 @@ from .adaptive import Adaptation, CraigAdaptive
 from .base import Controller, Gains
 from .computed_torque import ComputedTorque
 from .feedforward import Feedforward
+from .mrac import MRAC
+from .perturbation import GuoAngeles, LeeChung
 from .pid import PD, PID
+from .resolved_acceleration import ResolvedAcceleration
+from .self_tuning import SelfTuning
+from .slotine_li import SlotineLi
 
 __all__ = ["CONTROLLERS", "make_controller"]
 
@@ -28,6 +39,12 @@ def _adaptive(model: Any, gains: Gains) -> CraigAdaptive:
     return CraigAdaptive(model, gains, Adaptation(names, (2.0, 2.0, 0.2), 0.5 * start, 1.5 * start))
 
 
+def _slotine_li(model: Any, gains: Gains) -> SlotineLi:
+    names = ("Im1", "Im2", "Im3")
+    start = model.parameters()[[model.parameter_names.index(p) for p in names]]
+    return SlotineLi(model, gains, Adaptation(names, (2.0, 2.0, 0.2), 0.5 * start, 1.5 * start))
+
+
 CONTROLLERS: dict[str, Callable[[Any, Gains], Controller]] = {
     "pd": lambda model, gains: PD(gains, gravity_model=model),
     "pid": lambda model, gains: PID(
@@ -36,6 +53,12 @@ CONTROLLERS: dict[str, Callable[[Any, Gains], Controller]] = {
     "feedforward": Feedforward,
     "computed-torque": ComputedTorque,
     "adaptive": _adaptive,
+    "slotine-li": _slotine_li,
+    "mrac": MRAC,
+    "str": SelfTuning,
+    "lpac": LeeChung,
+    "lpac-pd": GuoAngeles,
+    "resolved-acceleration": lambda model, gains: ResolvedAcceleration(model, gains),
 }
 """Name -> factory ``(model, gains) -> controller``; the name is the controller's ``name``."""
 

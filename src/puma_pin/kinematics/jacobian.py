@@ -13,7 +13,7 @@ from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
 from .forward import link_transforms
 
-__all__ = ["Singularities", "jacobian", "manipulability", "singularities"]
+__all__ = ["Singularities", "jacobian", "jacobian_dot", "manipulability", "singularities"]
 
 
 def jacobian(
@@ -30,17 +30,64 @@ def jacobian(
         or a point given in frame n (a tool point), m.
     """
     ts = link_transforms(q, params)
-    if isinstance(point, str):
-        if point not in ("flange", "wrist"):
-            raise ValueError(f"point must be 'flange', 'wrist' or a (3,) array, got {point!r}")
-        p = ts[-1][:3, 3] if point == "flange" else ts[3][:3, 3]
-    else:
-        p = ts[-1][:3, :3] @ check_vector("point", point, 3) + ts[-1][:3, 3]
+    p = _point(ts, point)
     z, o = ts[:, :3, 2], ts[:, :3, 3]
     j = np.empty((6, params.n))
     j[:3] = np.cross(z, p - o).T
     j[3:] = z.T
     return j
+
+
+def _point(ts: FloatArray, point: str | ArrayLike) -> FloatArray:
+    if isinstance(point, str):
+        if point not in ("flange", "wrist"):
+            raise ValueError(f"point must be 'flange', 'wrist' or a (3,) array, got {point!r}")
+        out: FloatArray = ts[-1][:3, 3] if point == "flange" else ts[3][:3, 3]
+        return out
+    p: FloatArray = ts[-1][:3, :3] @ check_vector("point", point, 3) + ts[-1][:3, 3]
+    return p
+
+
+def jacobian_dot(
+    q: ArrayLike, qd: ArrayLike, params: ArmParameters = AKB86, point: str | ArrayLike = "flange"
+) -> FloatArray:
+    """(6, n) time derivative of :func:`jacobian` along the motion ``qd``, analytically.
+
+    Joint i's axis ``z_i`` is fixed in link i, so ``z_i' = w_i x z_i`` with ``w_i = sum_{k<=i}
+    z_k qd_k`` link i's angular velocity; its origin ``o_i`` is fixed in link i-1, so ``o_i' =
+    sum_{k<i} z_k x (o_i - o_k) qd_k``; the point moves with ``p' = J_v qd``. Column i is then
+    ``[z_i' x (p - o_i) + z_i x (p' - o_i'); z_i']``. ``J' qd`` is the acceleration of the
+    point and of the flange's frame at ``qdd = 0`` (a test checks it against Pinocchio's
+    ``getFrameJacobianTimeVariation`` and against a finite difference of :func:`jacobian`).
+
+    Parameters
+    ----------
+    q : (n,) float, rad
+    qd : (n,) float, rad/s
+    point : as :func:`jacobian` (the wrist centre: the PUMA's axes 4-6 meet there, so it
+        moves with the last link too)
+
+    >>> q, qd = np.array([0.3, -0.8, 2.0, 0.4, 0.9, -0.5]), np.full(6, 0.7)
+    >>> h = 1e-6
+    >>> fd = (jacobian(q + h * qd) - jacobian(q - h * qd)) / (2 * h)
+    >>> bool(np.allclose(jacobian_dot(q, qd), fd, atol=1e-8))
+    True
+    """
+    ts = link_transforms(q, params)
+    v = check_vector("qd", qd, params.n)
+    p = _point(ts, point)
+    z, o = ts[:, :3, 2], ts[:, :3, 3]
+    w = np.cumsum(z * v[:, None], axis=0)  # w_i, link i's angular velocity
+    zd = np.cross(w, z)
+    zq = z * v[:, None]  # z_k qd_k
+    od = np.empty_like(o)
+    for i in range(params.n):
+        od[i] = np.sum(np.cross(zq[:i], o[i] - o[:i]), axis=0)
+    pd = np.sum(np.cross(zq, p - o), axis=0)
+    out = np.empty((6, params.n))
+    out[:3] = (np.cross(zd, p - o) + np.cross(z, pd - od)).T
+    out[3:] = zd.T
+    return out
 
 
 def manipulability(

@@ -1,0 +1,178 @@
+"""Resolved-acceleration control (Luh, Walker & Paul 1980): computed torque in Cartesian space.
+
+The flange's pose error is driven to zero by a Cartesian PD law, resolved into joint
+accelerations through the Jacobian and turned into torques by the controller model:
+
+    a*      = xdd_d + Kv (xd_d - xd) + Kp e,             e = [p_d - p; e_o]
+    qdd_cmd = J^-1 (a* - J' qd),                          tau = D^(q) qdd_cmd + N^(q, qd)
+
+with the orientation error of Luh, Walker & Paul, ``e_o = (n x n_d + s x s_d + a x a_d) / 2``
+(the columns of the flange's rotation; for small errors the rotation vector of ``R_d R^T``).
+With an exact model and a non-singular Jacobian, the flange's position error obeys
+``e'' + Kv e' + Kp e = 0`` (kp = 100, kv = 20: a double pole at -10, as joint-space computed
+torque).
+
+The desired Cartesian motion is the flange's motion along the joint-space reference:
+``x_d = FK(q_d)``, ``xd_d = J(q_d) qd_d``, ``xdd_d = J(q_d) qdd_d + J'(q_d, qd_d) qd_d``. On the
+straight line of :func:`~puma_pin.trajectory.cartesian.straight_line` the reference is the
+line to within the path's tolerance; on any joint path it is that path's flange motion.
+
+``J'`` is computed analytically (:func:`~puma_pin.kinematics.jacobian.jacobian_dot`), not by a
+finite difference: the control layer may not import Pinocchio, and a test checks the formula
+against Pinocchio's ``getFrameJacobianTimeVariation`` to round-off.
+
+Near singularities, ``J^-1`` becomes the damped least-squares inverse (Nakamura & Hanafusa
+1986; Maciejewski & Klein 1988): with ``J = U diag(s) V^T``, ``J^+ = V diag(s / (s^2 +
+lambda^2)) U^T``, ``lambda^2 = lambda_max^2 (1 - (s_min / epsilon)^2)`` when the smallest
+singular value ``s_min < epsilon``, else 0 (the exact inverse). The command then stays bounded,
+``|qdd_cmd| <= max(1 / epsilon, 1 / (2 lambda_max)) |a* - J' qd|``, at the price of a
+Cartesian error along the lost direction. Settings fixed once: ``epsilon = 0.05`` and
+``lambda_max = 0.05`` (the Jacobian's singular values are in m or m/rad: 5 cm of lever arm;
+the thesis path and the study's straight line stay far above it).
+
+References
+----------
+J. Y. S. Luh, M. W. Walker, R. P. C. Paul, "Resolved-acceleration control of mechanical
+manipulators", IEEE Trans. Automatic Control 25(3), 1980, pp. 468-474.
+Y. Nakamura, H. Hanafusa, "Inverse kinematic solutions with singularity robustness for robot
+manipulator control", ASME JDSMC 108, 1986. A. A. Maciejewski, C. A. Klein, "Numerical
+filtering for the operation of robotic manipulators through kinematically singular
+configurations", J. Robotic Systems 5(6), 1988.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import FloatArray, check_real
+from ..dynamics.interface import Dynamics
+from ..kinematics.forward import link_transforms
+from ..kinematics.jacobian import jacobian, jacobian_dot
+from ..model.parameters import AKB86, ArmParameters
+from .base import Gains, Reference, Sensed, StatefulController, check_period
+
+__all__ = ["ResolvedAcceleration", "ResolvedAccelerationSettings", "damped_solve", "pose_error"]
+
+
+@dataclass(frozen=True)
+class ResolvedAccelerationSettings:
+    """Open settings of :class:`ResolvedAcceleration` (module docstring: the rule).
+
+    ============ ====== ================================================================
+    field        unit   meaning
+    ============ ====== ================================================================
+    epsilon      m      smallest singular value of J below which damping starts
+    lambda_max   m      the damping at an exact singularity
+    ============ ====== ================================================================
+    """
+
+    epsilon: float = 0.05
+    lambda_max: float = 0.05
+
+    def __post_init__(self) -> None:
+        check_real("ResolvedAccelerationSettings.epsilon", self.epsilon, low=0.0, strict=True)
+        check_real("ResolvedAccelerationSettings.lambda_max", self.lambda_max, low=0.0, strict=True)
+
+
+def damped_solve(
+    j: FloatArray, rhs: FloatArray, epsilon: float, lambda_max: float
+) -> tuple[FloatArray, float]:
+    """``J^+ rhs`` by damped least squares (the exact solve when ``s_min >= epsilon``).
+
+    Returns the solution (n,) and the damping ``lambda`` used (0 away from singularities).
+
+    >>> x, lam = damped_solve(np.diag([1.0, 2.0]), np.array([1.0, 1.0]), 0.05, 0.05)
+    >>> x.tolist(), lam
+    ([1.0, 0.5], 0.0)
+    >>> x, lam = damped_solve(np.diag([1.0, 0.0]), np.array([1.0, 1.0]), 0.05, 0.05)
+    >>> np.round(x, 4).tolist(), lam  # the lost direction gets nothing, the other is damped
+    ([0.9975, 0.0], 0.05)
+    """
+    u, s, vt = np.linalg.svd(j)
+    s_min = float(s[-1])
+    lam2 = 0.0 if s_min >= epsilon else lambda_max**2 * (1.0 - (s_min / epsilon) ** 2)
+    out: FloatArray = vt.T @ ((s / (s * s + lam2)) * (u.T @ rhs))
+    return out, float(np.sqrt(lam2))
+
+
+def pose_error(t_d: FloatArray, t: FloatArray) -> FloatArray:
+    """(6,) ``[p_d - p; e_o]`` of two poses (4, 4), ``e_o`` Luh, Walker & Paul's
+    ``(n x n_d + s x s_d + a x a_d) / 2``.
+
+    >>> from puma_pin.kinematics.rotations import rot_z
+    >>> t_d = np.eye(4); t_d[:3, :3] = rot_z(0.01)
+    >>> np.round(pose_error(t_d, np.eye(4)), 6).tolist()  # about sin(0.01) around z
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.01]
+    """
+    r_d, r = t_d[:3, :3], t[:3, :3]
+    e_o = 0.5 * np.sum(np.cross(r.T, r_d.T), axis=0)
+    return np.concatenate([t_d[:3, 3] - t[:3, 3], e_o])
+
+
+class ResolvedAcceleration(StatefulController):
+    """Luh, Walker & Paul's resolved-acceleration control of the flange (module docstring).
+
+    Parameters
+    ----------
+    model : Dynamics
+        The controller's model (computed torque at ``qdd_cmd``).
+    gains : Gains
+        Cartesian ``kp`` (1/s^2) and ``kv`` (1/s); joint i's entry weighs Cartesian row i
+        (x, y, z, then the three rotations).
+    params : ArmParameters
+        The kinematics the controller believes (default AKB86).
+    settings : ResolvedAccelerationSettings, optional
+    period : float, s
+
+    The record is the damping ``lambda`` used at each update (0 away from singularities).
+    """
+
+    name = "resolved-acceleration"
+    record_names = ("lambda",)
+
+    def __init__(
+        self,
+        model: Dynamics,
+        gains: Gains,
+        params: ArmParameters = AKB86,
+        settings: ResolvedAccelerationSettings | None = None,
+        period: float = 0.005,
+    ) -> None:
+        if not isinstance(gains, Gains):
+            raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
+        if model.n != 6 or gains.n != 6 or params.n != 6:
+            raise ValueError("resolved-acceleration control needs six joints (a 6 x 6 Jacobian)")
+        s = ResolvedAccelerationSettings() if settings is None else settings
+        if not isinstance(s, ResolvedAccelerationSettings):
+            raise TypeError(
+                f"settings must be ResolvedAccelerationSettings, got {type(s).__name__}"
+            )
+        self.model, self.gains, self.params, self.settings = model, gains, params, s
+        self.n, self.period = 6, check_period(period)
+        self._kernel = model.unchecked
+        self._init_state({"lambda": np.zeros(1)})
+
+    def record(self) -> FloatArray:
+        out: FloatArray = self.state["lambda"].copy()
+        return out
+
+    def command_acceleration(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """``qdd_cmd`` (6,) rad/s^2; records the damping used."""
+        p = self.params
+        q, qd = sensed.q, sensed.qd
+        j, j_d = jacobian(q, p), jacobian(ref.q, p)
+        xd_d = j_d @ ref.qd
+        xdd_d = j_d @ ref.qdd + jacobian_dot(ref.q, ref.qd, p) @ ref.qd
+        e = pose_error(link_transforms(ref.q, p)[-1], link_transforms(q, p)[-1])
+        a = xdd_d + self.gains.kv * (xd_d - j @ qd) + self.gains.kp * e
+        rhs = a - jacobian_dot(q, qd, p) @ qd
+        qdd, lam = damped_solve(j, rhs, self.settings.epsilon, self.settings.lambda_max)
+        self.state["lambda"] = np.array([lam])
+        return qdd
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        qdd = self.command_acceleration(sensed, ref)
+        tau: FloatArray = self._kernel.inverse_dynamics(sensed.q, sensed.qd, qdd)
+        return tau
