@@ -130,7 +130,7 @@ class ResolvedAcceleration(StatefulController):
     """
 
     name = "resolved-acceleration"
-    record_names = ("lambda",)
+    record_names: tuple[str, ...] = ("lambda",)
 
     def __init__(
         self,
