@@ -20,25 +20,40 @@ import numpy as np
 
 from .._checks import FloatArray
 from ..control.adaptive import Adaptation, CraigAdaptive
-from ..control.base import Controller, Gains
+from ..control.base import Controller, ControllerState, Gains, Reference, Sensed
 from ..control.computed_torque import ComputedTorque
+from ..control.mrac import MRAC
+from ..control.perturbation import GuoAngeles, LeeChung
+from ..control.pid import PD, PID
+from ..control.self_tuning import SelfTuning
 from ..control.slotine_li import SlotineLi
+from ..dynamics.interface import Dynamics
 from ..dynamics.explicit import NAMES, QUOTED_AKB86, ExplicitConstants, ExplicitDynamics
 from ..dynamics.pinocchio_backend import PinocchioDynamics
 from ..dynamics.recursive import NewtonEulerDynamics
 from ..model.parameters import AKB86, ArmParameters
 from ..sim.metrics import final_error, max_abs_error, rms_error
-from ..sim.simulate import Sensing, SimulationResult, SimulationSettings, run_trials, simulate
+from ..sim.simulate import (
+    Sensing,
+    SimulationDiverged,
+    SimulationResult,
+    SimulationSettings,
+    run_trials,
+    simulate,
+)
 from ..trajectory.paths import Path, ViaPath, thesis_path
 from .scenarios import Scenario, scenario
 
 __all__ = [
     "LOAD_PARAMETERS",
+    "Divergence",
     "Run",
     "ScenarioResult",
     "Setup",
     "StudyResult",
+    "Timed",
     "build",
+    "compared_controllers",
     "excitation_path",
     "run_scenario",
     "run_study",
@@ -128,7 +143,7 @@ def build(s: Scenario) -> Setup:
     gains = Gains.thesis()
     base = _model_constants(s)
     adaptive: Controller
-    if s.scheme == "craig":
+    if s.scheme in ("craig", "comparison"):
         names = s.adapted
         idx = [NAMES.index(n) for n in names]
         truth = plant.parameters()[idx]
@@ -198,6 +213,113 @@ def build(s: Scenario) -> Setup:
 
 
 @dataclass(frozen=True)
+class Divergence:
+    """A trial that diverged: the controller, the trial, and where the simulator stopped it
+    (``t`` s, ``joint`` 1-based) with its message."""
+
+    controller: str
+    trial: int
+    t: float
+    joint: int
+    message: str
+
+
+class Timed:
+    """A controller wrapped to measure the wall-clock time of its updates (the comparison's
+    cost per update); it is the controller in every other respect."""
+
+    def __init__(self, inner: Controller) -> None:
+        self.inner = inner
+        self.name, self.n, self.period = inner.name, inner.n, inner.period
+        self.record_names = inner.record_names
+        self.seconds, self.updates = 0.0, 0
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        start = time.perf_counter()
+        tau = self.inner.update(t, sensed, ref)
+        self.seconds += time.perf_counter() - start
+        self.updates += 1
+        return tau
+
+    def begin_trial(self) -> None:
+        self.inner.begin_trial()
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def snapshot(self) -> ControllerState:
+        return self.inner.snapshot()
+
+    def restore(self, state: ControllerState) -> None:
+        self.inner.restore(state)
+
+    def record(self) -> FloatArray:
+        return self.inner.record()
+
+    @property
+    def microseconds(self) -> float:
+        """Mean cost of one update so far, us (nan before the first)."""
+        return 1e6 * self.seconds / self.updates if self.updates else float("nan")
+
+
+def compared_controllers(s: Scenario) -> dict[str, Controller]:
+    """Every controller of :data:`~puma_pin.study.scenarios.COMPARED` for scenario ``s``.
+
+    Each gets the same controller model, the scenario's (the explicit model, inertial
+    constants +10 %, the model's load), and the thesis's kp = 100, kv = 20 read as the target
+    closed loop ``s^2 + kv s + kp``. The rules fixing what the papers leave open:
+
+    * PD and PID are torque gains, so the closed loop is matched on the model's effective
+      inertia at the path's start: PD ``(kp, kv) D^_ii`` (a double pole at -10), PID ``(3 w^2,
+      3 w, w^3) D^_ii`` with ``w = 10`` (a triple pole at -10), both with the model's gravity
+      torque (PID's integral clamped at 20 N m);
+    * computed torque and Craig's scheme as the thesis scenario (Craig's Gamma is the case's);
+      Slotine & Li's as the ``no-acceleration`` extension's rule;
+    * MRAC, STR, LPAC and its PD variant with the defaults of their modules (each module
+      states its rule).
+    """
+    base = build(s.with_(scheme="craig"))
+    model: Dynamics = base.baseline.model  # type: ignore[attr-defined]
+    gains, period = Gains.thesis(), s.period
+    d = np.diag(model.mass_matrix(np.full(6, 0.1)))
+    w = np.sqrt(gains.kp)
+    out: dict[str, Controller] = {
+        "pd": PD(Gains(gains.kp * d, gains.kv * d), model, period),
+        "pid": PID(Gains(3 * w**2 * d, 3 * w * d, w**3 * d), 20.0, model, period),
+        "computed-torque": base.baseline,
+        "adaptive": base.adaptive,
+        "mrac": MRAC(model, gains, period=period),
+        "str": SelfTuning(model, gains, period=period),
+        "lpac": LeeChung(model, gains, period=period),
+        "lpac-pd": GuoAngeles(model, gains, period=period),
+        "slotine-li": build(s.with_(scheme="slotine-li")).adaptive,
+    }
+    return out
+
+
+def _run_comparison(s: Scenario, setup: Setup) -> ScenarioResult:
+    """Every compared controller over ``s.trials`` repeated trials (estimates carry over)."""
+    start = time.perf_counter()
+    runs, diverged, costs = [], [], []
+    for name, controller in compared_controllers(s).items():
+        timed = Timed(controller)
+        timed.reset()
+        for trial in range(1, s.trials + 1):
+            try:
+                res = simulate(setup.plant, timed, setup.path, setup.settings)
+            except SimulationDiverged as exc:
+                diverged.append(Divergence(name, trial, exc.t, exc.joint + 1, str(exc)))
+                break
+            runs.append(Run(name, trial, res))
+        costs.append((name, timed.microseconds))
+    empty = np.empty(0)
+    return ScenarioResult(
+        s, tuple(runs), (), empty, empty, empty, empty, time.perf_counter() - start,
+        tuple(diverged), tuple(costs),
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
 class Run:
     """One trial: the controller's name (table column ``controller``), its number, the result."""
 
@@ -230,6 +352,12 @@ class ScenarioResult:
     lower: FloatArray
     upper: FloatArray
     seconds: float
+    diverged: tuple[Divergence, ...] = ()
+    """Runs that stopped with :class:`~puma_pin.sim.simulate.SimulationDiverged` (the
+    ``controllers`` family; a diverged controller's later trials are not run)."""
+    update_us: tuple[tuple[str, float], ...] = ()
+    """(controller, mean wall-clock cost of one ``update`` in microseconds, measured in this
+    run) for the ``controllers`` family; timings, so never in ``results.json``."""
 
     @property
     def key(self) -> tuple[str, str]:
@@ -247,6 +375,8 @@ class ScenarioResult:
 
     def estimates(self) -> FloatArray:
         """(trials + 1, p): the initial estimates, then each adaptive trial's final ones."""
+        if not self.parameters:  # the controllers family: each controller records its own
+            return np.empty((len(self.adaptive) + 1, 0))
         return np.array([self.initial, *(r.result.record[-1] for r in self.adaptive)])
 
     def table_rows(self) -> list[dict[str, Any]]:
@@ -321,6 +451,8 @@ def run_scenario(
     )
     start = time.perf_counter()
     setup = build(s)
+    if s.scheme == "comparison":
+        return _run_comparison(s, setup)
     cb0 = None if progress is None else (lambda f: progress(0, f))
     runs = [
         Run(

@@ -24,6 +24,8 @@ from typing import Any
 from .._checks import check_real
 
 __all__ = [
+    "COMPARED",
+    "COMPARISON",
     "EXTENSIONS",
     "OPEN_SETTINGS",
     "SCENARIOS",
@@ -34,10 +36,20 @@ __all__ = [
     "scenario",
 ]
 
-SCHEMES = ("craig", "craig-load", "slotine-li")
+SCHEMES = ("craig", "craig-load", "slotine-li", "comparison")
 """Adaptive schemes: Craig's with the thesis's Im1..Im3 (``craig``), Craig's adapting the
 payload's mass and first moment too, through the Pinocchio regressor (``craig-load``), and
-Slotine & Li's, which needs no measured acceleration (``slotine-li``)."""
+Slotine & Li's, which needs no measured acceleration (``slotine-li``); ``comparison`` runs
+every controller of :data:`COMPARED` on the scenario instead (the ``controllers`` family)."""
+
+COMPARED = (
+    "pd", "pid", "computed-torque", "adaptive", "mrac", "str", "lpac", "lpac-pd", "slotine-li",
+)  # fmt: skip
+"""The controllers of the ``controllers`` family (thesis chapter 5), by their table names: PD
+(5.2) and PID (5.3) with gravity compensation, computed torque (5.6-5.7), Craig's adaptive
+computed torque (5.20-5.28), Dubowsky & DesForges' MRAC (5.13-5.15), the self-tuning
+regulator (5.16), Lee & Chung's LPAC and Guo & Angeles' PD variant (5.17-5.19), and Slotine &
+Li's adaptive control."""
 
 
 @dataclass(frozen=True)
@@ -248,8 +260,22 @@ EXTENSIONS: tuple[Scenario, ...] = (
 )
 """The study beyond the thesis (its chapter 7's future work; SPEC section 9)."""
 
+COMPARISON: tuple[Scenario, ...] = tuple(
+    case.with_(
+        name="controllers",
+        variant=case.name,
+        description=f"every controller of chapter 5: {case.description}",
+        scheme="comparison",
+    )
+    for case in THESIS_SCENARIOS
+    if case.name in ("no-load", "full-load", "friction", "inaccurate-load")
+)
+"""The ``controllers`` family: every controller of :data:`COMPARED` on the no-load, full-load,
+friction and inaccurate-load cases with the thesis's settings (the variant names the case;
+Craig's Gamma is the case's, Slotine & Li's by its stated rule), 5 repeated trials each."""
+
 SCENARIOS: dict[tuple[str, str], Scenario] = {
-    (s.name, s.variant): s for s in (*THESIS_SCENARIOS, *EXTENSIONS)
+    (s.name, s.variant): s for s in (*THESIS_SCENARIOS, *EXTENSIONS, *COMPARISON)
 }
 """Every scenario by (name, variant)."""
 
