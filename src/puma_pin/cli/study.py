@@ -17,10 +17,11 @@ DESCRIPTION = """\
 Runs the thesis's chapter 6 study (computed torque against Craig's adaptive computed torque on
 the PUMA 560: convergence, no load, half and full load, friction, inaccurate load), the
 extensions beyond it (load estimation, adaptation without measured acceleration, persistent
-excitation) and the sensitivity variants, then writes into --out: REPORT.md (each published
-finding beside what this run measured), table.csv, estimates.csv, table.md, results.json and
-figures/*.png. Files are written to a temporary name and moved into place; other files in
---out are left alone."""
+excitation), every controller of the thesis's chapter 5 on the same cases (the controllers
+family) and the sensitivity variants, then writes into --out: REPORT.md (each published
+finding beside what this run measured), table.csv, estimates.csv, table.md, results.json,
+SUMMARY.md, RANKING.md and figures/*.png. Files are written to a temporary name and moved
+into place; other files in --out are left alone."""
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -70,10 +71,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 
 def specs(selected: list[str] | None, sensitivity: bool) -> list[tuple[str, str]]:
     """The (scenario, variant) pairs to run, in the report's order."""
-    from ..study.scenarios import EXTENSIONS, THESIS_SCENARIOS, VARIANTS
+    from ..study.scenarios import COMPARISON, EXTENSIONS, THESIS_SCENARIOS, VARIANTS
 
     keep = set(selected) if selected else None
-    out = [(s.name, s.variant) for s in (*THESIS_SCENARIOS, *EXTENSIONS)]
+    out = [(s.name, s.variant) for s in (*THESIS_SCENARIOS, *EXTENSIONS, *COMPARISON)]
     if sensitivity:
         out += [(name, v.name) for v in VARIANTS for name in v.scenarios]
     return [s for s in out if keep is None or s[0] in keep]

@@ -17,6 +17,7 @@ from ..study.run import ScenarioResult, StudyResult
 from ..trajectory.paths import thesis_path
 
 __all__ = [
+    "comparison_figure",
     "convergence_figure",
     "error_figure",
     "estimates_figure",
@@ -213,4 +214,36 @@ def excitation_figure(study: StudyResult, path: Path) -> Path:
     )
     axes[1].legend()
     fig.suptitle("persistent excitation: path duration and a designed path")
+    return _save(fig, path)
+
+
+def comparison_figure(r: ScenarioResult, path: Path, joints: Sequence[int] = (1, 2)) -> Path:
+    """Every compared controller's error on joints 2 and 3, its last trial (the controllers
+    family); a symmetric log scale, so the PD's degrees and LPAC's hundredths both show."""
+    import matplotlib
+
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(joints), figsize=(4.5 * len(joints), 3.2), layout="constrained")
+    names = list(dict.fromkeys(run.controller for run in r.runs))
+    cmap = matplotlib.colormaps["tab10"]
+    for ax, j in zip(np.atleast_1d(axes), joints, strict=True):
+        for k, name in enumerate(names):
+            last = [run for run in r.runs if run.controller == name][-1]
+            ax.plot(
+                last.result.t * 1e3,
+                np.degrees(last.result.e[:, j]),
+                color=cmap(k % 10),
+                lw=1,
+                ls="-" if k < 5 else "--",
+                label=f"{name} (trial {last.trial})",
+            )
+        ax.set_yscale("symlog", linthresh=0.1)
+        ax.set(title=f"joint {j + 1}", xlabel="time (ms)")
+    np.atleast_1d(axes)[0].set_ylabel("position error (deg, symlog)")
+    np.atleast_1d(axes)[-1].legend(ncol=1, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    diverged = ", ".join(f"{d.controller} (trial {d.trial})" for d in r.diverged)
+    fig.suptitle(
+        f"every controller of chapter 5, {r.scenario.variant}: last trial"
+        + (f"; diverged: {diverged}" if diverged else "")
+    )
     return _save(fig, path)

@@ -24,6 +24,13 @@ import numpy as np
 
 from .._io import OutputError
 from .._table import format_table, num
+from ..study.controllers import (
+    TIMED_CLAIMS,
+    chapter5_claims,
+    comparison_results,
+    overall_ranking,
+    ranking,
+)
 from ..study.findings import CHECKS, MAIN, Finding, check_all, excitation_gramian
 from ..study.run import ScenarioResult, StudyResult
 from ..study.scenarios import OPEN_SETTINGS, VARIANTS
@@ -32,7 +39,9 @@ from . import figures
 __all__ = [
     "ESTIMATE_COLUMNS",
     "TABLE_COLUMNS",
+    "controllers_markdown",
     "estimates_csv",
+    "ranking_markdown",
     "report_markdown",
     "results_json",
     "summary_markdown",
@@ -102,6 +111,11 @@ def results_json(study: StudyResult, findings: dict[str, list[Finding]]) -> str:
                 "initial": r.initial.tolist(),
                 "lower": r.lower.tolist(),
                 "upper": r.upper.tolist(),
+                **(
+                    {"diverged": [d.__dict__ for d in r.diverged]}
+                    if r.scenario.name == "controllers"
+                    else {}
+                ),
                 "runs": [
                     {
                         "controller": run.controller,
@@ -134,6 +148,8 @@ def _scenario_table(r: ScenarioResult) -> str:
             for mx, fi, rm in zip(run.max_abs_deg, run.final_deg, run.rms_deg, strict=True)
         ]
         rows.append([run.controller, str(run.trial), *cells])
+    if not r.parameters:  # the controllers family: no shared estimates
+        return format_table(headers, rows, markdown=True)
     est = r.estimates()
     est_headers = ["trial", *(f"{p}" for p in r.parameters)]
     est_rows = [[str(i), *(num(v, 5) for v in row)] for i, row in enumerate(est)]
@@ -292,6 +308,7 @@ def report_markdown(
         "",
     ]
     out += _extensions(study)
+    out += controllers_markdown(study)
     out += ["## Figures", ""]
     out += [f"![{name}](figures/{name})" for name in figure_names]
     if animation_names:
@@ -435,6 +452,118 @@ def _extensions(study: StudyResult) -> list[str]:
     return out
 
 
+def _us(x: float) -> str:
+    return "-" if not np.isfinite(x) else f"{x:.0f}"
+
+
+def _deg(x: float) -> str:
+    return "-" if not np.isfinite(x) else f"{x:.2f}"
+
+
+def controllers_markdown(study: StudyResult) -> list[str]:
+    """``REPORT.md``'s section on the ``controllers`` family: the ranking of every case, the
+    overall ranking, and the thesis's chapter-5 claims beside what the run measured."""
+    results = comparison_results(study)
+    if not results:
+        return []
+    out = [
+        "## The thesis's chapter 5, tested: every controller on the same study",
+        "",
+        "Chapter 5 reviews the adaptive schemes before Craig's and argues for his on stability "
+        "grounds, but simulates only computed torque and Craig's scheme. Here every controller "
+        "it reviews runs the same cases (the thesis's settings: the explicit model as plant, "
+        "the controller model's inertial constants +10 %, the 0.5 s quintic, a 5 ms "
+        "controller), 5 repeated trials each, learned state carried over. Each gets the same "
+        "controller model; the thesis's kp = 100, kv = 20 is every scheme's target closed loop "
+        "(a double pole at -10), and every setting its paper leaves open is fixed once by a "
+        "rule stated in its module (`puma_pin.control.mrac`, `.self_tuning`, `.perturbation`; "
+        "PD and PID: `puma_pin.study.run.compared_controllers`). Ranked by the last trial's "
+        "max |e| over joints 1-3; RMS torque over the six joints; the cost of one update is "
+        "the mean wall-clock time in this run (Python, so a relative measure).",
+        "",
+    ]
+    for r in results:
+        rows = [
+            [
+                str(x.rank), x.controller, str(x.trials), _deg(x.max_abs_deg),
+                _deg(x.final_abs_deg), _deg(x.rms_torque), _us(x.update_us), x.status,
+            ]
+            for x in ranking(r)
+        ]  # fmt: skip
+        out += [
+            f"### {r.scenario.variant}",
+            "",
+            format_table(
+                [
+                    "rank", "controller", "trials", "max |e| j1-3\n[deg]",
+                    "final |e| j1-3\n[deg]", "RMS torque\n[N m]", "cost\n[us/update]",
+                    "status",
+                ],
+                rows,
+                align="rlrrrrrl",
+                markdown=True,
+            ),
+            "",
+        ]  # fmt: skip
+    overall = overall_ranking(results)
+    out += [
+        "### Overall",
+        "",
+        "Mean rank over the cases: "
+        + ", ".join(f"{k + 1}. {name} ({rank:.2f})" for k, (name, rank) in enumerate(overall))
+        + ".",
+        "",
+        "### The chapter's claims",
+        "",
+    ]
+    claims = chapter5_claims(study)
+    out += [_findings_table(claims), ""]
+    for f in claims:
+        out += [f"*{f.key}: {f.verdict}.* Thesis: {f.claim}. {f.reason}", ""]
+    place = {name: k + 1 for k, (name, _) in enumerate(overall)}
+    lines = [
+        f"Beside the stability argument, the tracking: the best mean rank is "
+        f"{overall[0][0]}'s; Craig's scheme (`adaptive`) ranks {place.get('adaptive', '-')} of "
+        f"{len(overall)}."
+    ]
+    for r in results:
+        rows = ranking(r)
+        craig = next(x for x in rows if x.controller == "adaptive")
+        if rows[0].controller != "adaptive":
+            lines.append(
+                f"On {r.scenario.variant}, {rows[0].controller} ends trial {rows[0].trials} at "
+                f"{_deg(rows[0].max_abs_deg)} deg against Craig's {_deg(craig.max_abs_deg)} deg."
+            )
+    out += [" ".join(lines), ""]
+    return out
+
+
+def ranking_markdown(study: StudyResult) -> str:
+    """``RANKING.md``: each case's order by max |e| j1-3 and the verdicts of the claims that
+    do not rest on timings (the README quotes this text as it is; deterministic)."""
+    results = comparison_results(study)
+    rows = [
+        [r.scenario.variant, ", ".join(f"{x.controller} {_deg(x.max_abs_deg)}" for x in ranking(r))]
+        for r in results
+    ]
+    overall = overall_ranking(results)
+    rows.append(["mean rank", ", ".join(f"{name} {rank:.2f}" for name, rank in overall)])
+    table = format_table(
+        ["case", "controllers, best first: last trial's max |e| j1-3 [deg]"],
+        rows,
+        align="ll",
+        markdown=True,
+    )
+    claims = [f for f in chapter5_claims(study) if f.key not in TIMED_CLAIMS]
+    verdicts = format_table(
+        ["chapter 5 claim", "verdict"],
+        [[f.key, f.verdict] for f in claims],
+        align="ll",
+        markdown=True,
+    )
+    return table + "\n\n" + verdicts + "\n"
+
+
 def _figures(study: StudyResult, folder: Path) -> list[str]:
     """Draw every figure whose results are present; returns the file names."""
     made: list[Path] = [figures.path_figure(folder / "path.png")]
@@ -456,6 +585,8 @@ def _figures(study: StudyResult, folder: Path) -> list[str]:
         made.append(figures.no_acceleration_figure(study, folder / "no_acceleration.png"))
     if any(r.scenario.name == "excitation" for r in study.results):
         made.append(figures.excitation_figure(study, folder / "excitation.png"))
+    for r in comparison_results(study):
+        made.append(figures.comparison_figure(r, folder / f"controllers_{r.scenario.variant}.png"))
     return [p.name for p in made]
 
 
@@ -547,6 +678,7 @@ def write_study(
             "table.md": table_markdown(study),
             "results.json": results_json(study, findings),
             "SUMMARY.md": summary_markdown(study, findings["thesis"]),
+            **({"RANKING.md": ranking_markdown(study)} if comparison_results(study) else {}),
             "REPORT.md": report_markdown(study, findings, names, pages),
         }
         for name, text in files.items():

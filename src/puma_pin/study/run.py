@@ -27,8 +27,8 @@ from ..control.perturbation import GuoAngeles, LeeChung
 from ..control.pid import PD, PID
 from ..control.self_tuning import SelfTuning
 from ..control.slotine_li import SlotineLi
-from ..dynamics.interface import Dynamics
 from ..dynamics.explicit import NAMES, QUOTED_AKB86, ExplicitConstants, ExplicitDynamics
+from ..dynamics.interface import Dynamics
 from ..dynamics.pinocchio_backend import PinocchioDynamics
 from ..dynamics.recursive import NewtonEulerDynamics
 from ..model.parameters import AKB86, ArmParameters

@@ -1,0 +1,246 @@
+"""The ``controllers`` family's numerics: the ranking of every chapter-5 controller and the
+thesis's chapter-5 claims beside what the simulation measures.
+
+Each controller of :data:`~puma_pin.study.scenarios.COMPARED` runs 5 repeated trials of each
+case (no load, full load, friction, inaccurate load); the ranking reads the **last trial** a
+controller completed (learning controllers have then learned what they can):
+
+================= ===================================================================
+column            meaning
+================= ===================================================================
+max |e|           the largest ``|e|`` over joints 1-3 (the arm) and the trial, deg
+final |e|         the largest ``|e|`` over joints 1-3 at the end of the trial, deg
+RMS torque        ``sqrt(mean(tau^2))`` over the trial's samples and the six joints, N m
+us / update       the mean wall-clock cost of one controller update in this run
+diverged          the trial, time and joint where the simulator stopped a run
+================= ===================================================================
+
+Controllers are ranked per case by max |e| (a diverged controller last), and overall by
+their mean rank over the cases. The claims' verdicts follow rules stated in each check, in the
+vocabulary of :mod:`~puma_pin.study.findings`; the two that rest on timings are kept apart
+(:data:`TIMED_CLAIMS`), since timings differ between runs and machines.
+
+References
+----------
+The thesis's chapter 5 ("Control"), section on adaptive control.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .findings import AGREES, DISAGREES, NOT_RUN, PART, Finding
+from .run import Divergence, ScenarioResult, StudyResult
+from .scenarios import COMPARED, COMPARISON
+
+__all__ = [
+    "CASES",
+    "REVIEWED",
+    "TIMED_CLAIMS",
+    "Ranked",
+    "chapter5_claims",
+    "comparison_results",
+    "overall_ranking",
+    "ranking",
+]
+
+CASES = tuple(s.variant for s in COMPARISON)
+"""The cases of the family, in the thesis's order."""
+
+REVIEWED = ("mrac", "str", "lpac", "lpac-pd")
+"""The schemes chapter 5 reviews whose stability proofs rest on decoupled or linearised
+models (Dubowsky & DesForges; Koivo & Guo, Walters & Bayoumi; Lee & Chung; Guo & Angeles)."""
+
+TIMED_CLAIMS = ("C4 Guo & Angeles cheaper", "C5 real-time rates")
+"""Claims whose verdicts rest on the measured update cost (not in the README's summary)."""
+
+ARM = slice(0, 3)
+
+
+@dataclass(frozen=True)
+class Ranked:
+    """One controller's line of a case's ranking (module docstring)."""
+
+    controller: str
+    rank: int
+    trials: int
+    max_abs_deg: float
+    final_abs_deg: float
+    rms_torque: float
+    update_us: float
+    diverged: Divergence | None
+
+    @property
+    def status(self) -> str:
+        d = self.diverged
+        if d is None:
+            return "stable"
+        return f"diverged in trial {d.trial} at t = {d.t:.3f} s (joint {d.joint})"
+
+
+def comparison_results(study: StudyResult) -> list[ScenarioResult]:
+    """The family's results present in ``study``, in the order of :data:`CASES`."""
+    return [r for case in CASES if (r := study.get("controllers", case)) is not None]
+
+
+def ranking(r: ScenarioResult) -> list[Ranked]:
+    """The ranking of one case (module docstring), best first."""
+    costs = dict(r.update_us)
+    rows = []
+    for name in COMPARED:
+        runs = [run for run in r.runs if run.controller == name]
+        div = next((d for d in r.diverged if d.controller == name), None)
+        if runs:
+            last = runs[-1]
+            mx = float(np.max(last.max_abs_deg[ARM]))
+            fi = float(np.max(np.abs(last.final_deg[ARM])))
+            rms = float(np.sqrt(np.mean(last.result.tau**2)))
+        else:
+            mx = fi = rms = float("nan")
+        rows.append((name, len(runs), mx, fi, rms, costs.get(name, float("nan")), div))
+    rows.sort(key=lambda x: (x[6] is not None, x[2] if np.isfinite(x[2]) else np.inf))
+    return [
+        Ranked(name, k + 1, n, mx, fi, rms, us, div)
+        for k, (name, n, mx, fi, rms, us, div) in enumerate(rows)
+    ]
+
+
+def overall_ranking(results: list[ScenarioResult]) -> list[tuple[str, float]]:
+    """(controller, mean rank over the cases), best first (ties by name)."""
+    ranks: dict[str, list[int]] = {name: [] for name in COMPARED}
+    for r in results:
+        for row in ranking(r):
+            ranks[row.controller].append(row.rank)
+    out = [(name, float(np.mean(v))) for name, v in ranks.items() if v]
+    return sorted(out, key=lambda x: (x[1], x[0]))
+
+
+def _runs(r: ScenarioResult, name: str) -> list[float]:
+    return [float(np.max(run.max_abs_deg[ARM])) for run in r.runs if run.controller == name]
+
+
+def chapter5_claims(study: StudyResult) -> list[Finding]:
+    """The thesis's chapter-5 claims the simulation can speak to, each with a verdict."""
+    results = comparison_results(study)
+    claims = [
+        (
+            "C1 Craig globally stable",
+            "Craig's adaptive computed torque is globally stable, unlike the schemes before it",
+        ),
+        (
+            "C2 proofs only for linear models",
+            "the reviewed schemes' stability proofs rest on decoupled linear (or linearised) "
+            "robot models, so they hold only under constrained conditions, not for all motion",
+        ),
+        ("C3 Slotine & Li like Craig", "Slotine's method is very similar to Craig's scheme"),
+        (
+            "C4 Guo & Angeles cheaper",
+            "compared with Lee & Chung's scheme, Guo & Angeles' is simpler and computationally "
+            "less complex",
+        ),
+        (
+            "C5 real-time rates",
+            "adaptive control offers acceptable results at computationally acceptable update rates",
+        ),
+    ]
+    if not results:
+        return [Finding(k, c, NOT_RUN, "", "") for k, c in claims]
+    cases = [r.scenario.variant for r in results]
+    out = []
+
+    # C1: no divergence, every trial within twice computed torque's max error
+    worst = []
+    for r in results:
+        craig, ct = _runs(r, "adaptive"), _runs(r, "computed-torque")
+        craig_div = any(d.controller == "adaptive" for d in r.diverged)
+        worst.append((craig_div, max(craig) / ct[0] if craig and ct else np.inf))
+    parts = [not d and ratio <= 2.0 for d, ratio in worst]
+    out.append(
+        Finding(
+            *claims[0],
+            verdict=AGREES if all(parts) else (PART if any(parts) else DISAGREES),
+            measured="largest max |e| j1-3 over the trials / computed torque's: "
+            + ", ".join(f"{c} {w:.2f}" for c, (_, w) in zip(cases, worst, strict=True))
+            + "; diverged: "
+            + (", ".join(c for c, (d, _) in zip(cases, worst, strict=True) if d) or "never"),
+            reason="rule: agrees if Craig's runs never diverge and no trial's max |e| exceeds "
+            "twice the non-adaptive computed torque's, in every case (a simulation can show "
+            "bounded behaviour on these paths, not a proof of global stability).",
+        )
+    )
+
+    # C2: a reviewed scheme diverging or getting worse from trial 1 to trial 5
+    grew = []
+    for r in results:
+        for name in REVIEWED:
+            e = _runs(r, name)
+            stopped = any(d.controller == name for d in r.diverged)
+            if stopped or (len(e) >= 2 and e[-1] > 1.25 * e[0]):
+                what = "diverged" if stopped else f"{e[0]:.2f} -> {e[-1]:.2f} deg"
+                grew.append(f"{name} on {r.scenario.variant} ({what})")
+    craig_grew = [
+        r.scenario.variant
+        for r in results
+        if len(e := _runs(r, "adaptive")) >= 2 and e[-1] > 1.25 * e[0]
+    ]
+    out.append(
+        Finding(
+            *claims[1],
+            verdict=(AGREES if grew and not craig_grew else PART) if grew else DISAGREES,
+            measured="reviewed schemes whose max |e| j1-3 grows by more than 25 % from the "
+            "first trial to the last, or that diverge: "
+            + ("; ".join(grew) if grew else "none")
+            + "; Craig's: "
+            + (", ".join(craig_grew) if craig_grew else "none"),
+            reason="rule: agrees if some reviewed scheme (MRAC, STR, LPAC, LPAC-PD) diverges or "
+            "degrades over the repeated trials on the coupled, nonlinear arm while Craig's does "
+            "not (in part if Craig's degrades too); disagrees if every reviewed scheme stays "
+            "stable and does not degrade, since the simulation then shows no cost of the "
+            "missing proofs. A missing proof itself cannot be simulated.",
+        )
+    )
+
+    # C3: Slotine & Li's last trial within a factor 1.5 of Craig's
+    ratios = []
+    for r in results:
+        sl, cr = _runs(r, "slotine-li"), _runs(r, "adaptive")
+        ratios.append(sl[-1] / cr[-1] if sl and cr else np.inf)
+    parts = [1 / 1.5 <= x <= 1.5 for x in ratios]
+    out.append(
+        Finding(
+            *claims[2],
+            verdict=AGREES if all(parts) else (PART if any(parts) else DISAGREES),
+            measured="Slotine & Li's last-trial max |e| j1-3 / Craig's: "
+            + ", ".join(f"{c} {x:.2f}" for c, x in zip(cases, ratios, strict=True)),
+            reason="rule: agrees if the ratio is within a factor 1.5 either way in every case.",
+        )
+    )
+
+    # C4, C5: timings of this run
+    cost = [dict(r.update_us) for r in results]
+    ga = [c.get("lpac-pd", np.nan) / c.get("lpac", np.nan) for c in cost]
+    parts = [bool(x < 1.0) for x in ga]
+    out.append(
+        Finding(
+            *claims[3],
+            verdict=AGREES if all(parts) else (PART if any(parts) else DISAGREES),
+            measured="cost per update, Guo & Angeles / Lee & Chung: "
+            + ", ".join(f"{c} {x:.2f}" for c, x in zip(cases, ga, strict=True)),
+            reason="rule: agrees if Guo & Angeles' update is cheaper in every case (measured "
+            "in this run, so the numbers vary from run to run).",
+        )
+    )
+    period_us = 1e6 * results[0].scenario.period
+    slowest = max((us, name) for c in cost for name, us in c.items())
+    out.append(
+        Finding(
+            *claims[4],
+            verdict=AGREES if slowest[0] < period_us else DISAGREES,
+            measured=f"the slowest update: {slowest[1]}, {slowest[0]:.0f} us, against the "
+            f"{period_us:.0f} us controller period (in Python, on this machine)",
+            reason="rule: agrees if every controller's mean update fits in the controller period.",
+        )
+    )
+    return out
