@@ -527,12 +527,13 @@ def controllers_markdown(study: StudyResult) -> list[str]:
         f"{len(overall)}."
     ]
     for r in results:
-        rows = ranking(r)
-        craig = next(x for x in rows if x.controller == "adaptive")
-        if rows[0].controller != "adaptive":
+        ranked = ranking(r)
+        best = ranked[0]
+        craig = next(x for x in ranked if x.controller == "adaptive")
+        if best.controller != "adaptive":
             lines.append(
-                f"On {r.scenario.variant}, {rows[0].controller} ends trial {rows[0].trials} at "
-                f"{_deg(rows[0].max_abs_deg)} deg against Craig's {_deg(craig.max_abs_deg)} deg."
+                f"On {r.scenario.variant}, {best.controller} ends trial {best.trials} at "
+                f"{_deg(best.max_abs_deg)} deg against Craig's {_deg(craig.max_abs_deg)} deg."
             )
     out += [" ".join(lines), ""]
     return out
