@@ -45,7 +45,7 @@ from puma_pin import (
     thesis_path,
     tool_pose,
 )
-from puma_pin.control.resolved_acceleration import damped_solve
+from puma_pin.control.resolved_acceleration import damped_solve, pose_error
 from puma_pin.control.rls import rls_update
 from puma_pin.kinematics.forward import link_transforms
 
@@ -137,7 +137,9 @@ def test_rls_recovers_the_arma_model_of_a_linear_joint() -> None:
 def test_rls_covariance_stays_bounded_without_excitation() -> None:
     theta, p = np.ones((1, 2)), np.eye(2)[None].copy()
     for _ in range(5000):  # a regressor that never changes: forgetting winds P up ...
-        theta, p = rls_update(theta, p, np.array([[1.0, 0.0]]), np.array([1.0]), 0.9, np.array([20.0]))
+        theta, p = rls_update(
+            theta, p, np.array([[1.0, 0.0]]), np.array([1.0]), 0.9, np.array([20.0])
+        )
     assert np.trace(p[0]) <= 20.0 * (1 + 1e-12)  # ... the bound holds it
     assert np.all(np.isfinite(theta))
 
@@ -245,3 +247,125 @@ def test_mrac_gains_converge_on_the_matched_ones() -> None:
         x, v, acc = _substeps(x, v, tau, ZERO, ZERO)
     np.testing.assert_allclose(ctrl.state["kp"], GAINS.kp * MASS, rtol=0.05)
     np.testing.assert_allclose(ctrl.state["kv"], GAINS.kv * MASS, rtol=0.05)
+
+
+@given(q=angles, qd=velocities)
+def test_jacobian_dot_is_pinocchios_time_variation(q: np.ndarray, qd: np.ndarray) -> None:
+    model = PIN.model
+    data = model.createData()
+    frame = model.getFrameId("link6")
+    pin.computeJointJacobiansTimeVariation(model, data, q, qd)
+    pin.updateFramePlacements(model, data)
+    want = pin.getFrameJacobianTimeVariation(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+    np.testing.assert_allclose(jacobian_dot(q, qd), want, atol=1e-12)
+    h = 1e-6  # and a central difference of the Jacobian along qd
+    fd = (jacobian(q + h * qd) - jacobian(q - h * qd)) / (2 * h)
+    np.testing.assert_allclose(jacobian_dot(q, qd), fd, atol=1e-7)
+
+
+Q_LINE = np.array([0.3, -0.8, 2.0, 0.4, 0.9, -0.5])
+
+
+@pytest.fixture(scope="module")
+def line() -> object:
+    goal = tool_pose(Q_LINE)
+    goal[:3, 3] += [-0.05, -0.05, -0.05]
+    return straight_line(Q_LINE, goal, duration=1.0, tolerance=1e-3)
+
+
+def _flange(q: np.ndarray) -> np.ndarray:
+    return np.array([link_transforms(row)[-1][:3, 3] for row in q])
+
+
+def test_resolved_acceleration_tracks_the_straight_line(line: object) -> None:
+    """On the exact model the flange follows the planned line within its 1 mm tolerance plus
+    computed torque's own tracking error on the same path (the 5 ms hold's)."""
+    rac = simulate(PLANT, ResolvedAcceleration(PLANT, GAINS), line)  # type: ignore[arg-type]
+    ct = simulate(PLANT, ComputedTorque(PLANT, GAINS), line)  # type: ignore[arg-type]
+    start, goal = _flange(rac.q_d[[0, -1]])
+    u = (goal - start) / np.linalg.norm(goal - start)
+
+    def off_line(p: np.ndarray) -> np.ndarray:
+        d = p - start
+        return np.linalg.norm(d - np.outer(d @ u, u), axis=1)
+
+    cartesian_ct = np.linalg.norm(_flange(ct.q) - _flange(ct.q_d), axis=1).max()
+    cartesian_rac = np.linalg.norm(_flange(rac.q) - _flange(rac.q_d), axis=1).max()
+    assert cartesian_rac <= cartesian_ct  # Cartesian control tracks the Cartesian path as well
+    assert off_line(_flange(rac.q)).max() <= 1e-3 + cartesian_ct
+    assert np.all(rac.record == 0.0)  # far from singularities: no damping
+
+
+def test_resolved_acceleration_error_obeys_the_chosen_dynamics(line: object) -> None:
+    """Started 5 mm off, the flange's position error follows e'' + kv e' + kp e = 0 (kp = 100,
+    kv = 20: e(t) = e0 (1 + 10 t) exp(-10 t) from rest), to 2 % of e0 with a 1 ms controller
+    (the hold and the integrator are the only differences)."""
+    j = jacobian(Q_LINE)
+    offset = np.linalg.solve(j, np.array([0.003, -0.004, 0.0, 0.0, 0.0, 0.0]))  # 5 mm, no turn
+    ctrl = ResolvedAcceleration(PLANT, GAINS, period=0.001)
+    res = simulate(
+        PLANT,
+        ctrl,
+        line,
+        SimulationSettings(integrator="rk4"),
+        q0=Q_LINE + offset,  # type: ignore[arg-type]
+    )
+    e = _flange(res.q_d) - _flange(res.q)
+    e0 = e[0]
+    want = e0 * ((1.0 + 10.0 * res.t) * np.exp(-10.0 * res.t))[:, None]
+    assert np.linalg.norm(e0) == pytest.approx(0.005, rel=0.05)
+    assert np.abs(e - want).max() <= 0.02 * np.linalg.norm(e0)
+
+
+def test_resolved_acceleration_near_a_singularity_is_damped_and_bounded() -> None:
+    """At the wrist singularity (q5 = 0) the command is the damped one, finite and within
+    ``max(1 / epsilon, 1 / (2 lambda_max)) |a* - J' qd|``; away from it, the exact solve."""
+    settings = ResolvedAccelerationSettings()
+    q = Q_LINE.copy()
+    q[4] = 0.0  # axes 4 and 6 aligned
+    ctrl = ResolvedAcceleration(PLANT, GAINS, settings=settings)
+    ref = Reference(q + 0.01, np.full(6, 0.5), np.ones(6))
+    sensed = Sensed(q, np.full(6, 0.2), ZERO)
+    qdd = ctrl.command_acceleration(sensed, ref)
+    assert ctrl.record()[0] == pytest.approx(settings.lambda_max)  # s_min = 0: full damping
+    assert np.all(np.isfinite(ctrl.update(0.0, sensed, ref)))
+    j, j_d = jacobian(q), jacobian(ref.q)
+    a = (
+        j_d @ ref.qdd + jacobian_dot(ref.q, ref.qd) @ ref.qd
+        + GAINS.kv * (j_d @ ref.qd - j @ sensed.qd)
+        + GAINS.kp * pose_error(link_transforms(ref.q)[-1], link_transforms(q)[-1])
+    )  # fmt: skip
+    rhs = a - jacobian_dot(q, sensed.qd) @ sensed.qd
+    bound = max(1 / settings.epsilon, 1 / (2 * settings.lambda_max))
+    assert np.linalg.norm(qdd) <= bound * np.linalg.norm(rhs)
+    x, lam = damped_solve(jacobian(Q_LINE), np.arange(6.0), settings.epsilon, settings.lambda_max)
+    assert lam == 0.0
+    np.testing.assert_allclose(x, np.linalg.solve(jacobian(Q_LINE), np.arange(6.0)), rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("build", "error", "match"),
+    [
+        (lambda: MRACSettings(rate=-1.0), ValueError, "MRACSettings.rate"),
+        (lambda: MRACSettings(mu=0.0), ValueError, "MRACSettings.mu"),
+        (lambda: MRACSettings(gain_bounds=(2.0, 3.0)), ValueError, "gain_bounds"),
+        (lambda: MRACSettings(gravity=1), TypeError, "MRACSettings.gravity"),  # type: ignore[arg-type]
+        (lambda: MRAC(PLANT, "gains"), TypeError, "gains must be Gains"),  # type: ignore[arg-type]
+        (lambda: MRAC(PLANT, GAINS, settings="x"), TypeError, "MRACSettings"),  # type: ignore[arg-type]
+        (lambda: RLSSettings(forgetting=1.5), ValueError, "forgetting must be in"),
+        (lambda: RLSSettings(forgetting=0.0), ValueError, "RLSSettings.forgetting"),
+        (lambda: RLSSettings(trace_limit=0.5), ValueError, "RLSSettings.trace_limit"),
+        (lambda: SelfTuningSettings(sigma=0.0), ValueError, "SelfTuningSettings.sigma"),
+        (lambda: SelfTuningSettings(rls=0.99), TypeError, "RLSSettings"),  # type: ignore[arg-type]
+        (lambda: SelfTuning(PLANT, Gains.thesis(3)), ValueError, "model has 6 joints"),
+        (lambda: PerturbationSettings(rls="x"), TypeError, "RLSSettings"),  # type: ignore[arg-type]
+        (lambda: LeeChung(PLANT, Gains(100.0, 10.0)), ValueError, "kv\\^2 >= 2 kp"),
+        (lambda: GuoAngeles(PLANT, GAINS, settings=1), TypeError, "PerturbationSettings"),  # type: ignore[arg-type]
+        (lambda: ResolvedAccelerationSettings(epsilon=0.0), ValueError, "epsilon"),
+        (lambda: ResolvedAccelerationSettings(lambda_max=-1.0), ValueError, "lambda_max"),
+        (lambda: ResolvedAcceleration(PLANT, Gains.thesis(3)), ValueError, "six joints"),
+    ],
+)
+def test_bad_settings_are_refused(build: object, error: type[Exception], match: str) -> None:
+    with pytest.raises(error, match=match):
+        build()  # type: ignore[operator]

@@ -14,9 +14,18 @@ import pytest
 from puma_pin import AKB86, ExplicitConstants, SimulationResult, cli
 from puma_pin.cli.study import specs
 from puma_pin.report import study as report
+from puma_pin.study import run as run_module
+from puma_pin.study.controllers import CASES, ranking
 from puma_pin.study.findings import CHECKS, check_all
-from puma_pin.study.run import build, run_scenario, run_study
-from puma_pin.study.scenarios import SCENARIOS, THESIS_SCENARIOS, VARIANTS, Scenario, scenario
+from puma_pin.study.run import StudyResult, build, run_scenario, run_study
+from puma_pin.study.scenarios import (
+    COMPARED,
+    SCENARIOS,
+    THESIS_SCENARIOS,
+    VARIANTS,
+    Scenario,
+    scenario,
+)
 
 TRUE_IM = np.array([1.14, 4.71, 0.827])
 
@@ -107,12 +116,76 @@ def test_reduced_run_writes_every_file(reduced: tuple[Path, list[Path]]) -> None
     figures = {p.name for p in (out / "figures").iterdir()}
     assert {"path.png", "convergence.png", "error_full-load.png", "load_estimation.png"} <= figures
     assert {"no_acceleration.png", "excitation.png", "estimates_loads.png"} <= figures
+    assert {f"controllers_{case}.png" for case in CASES} <= figures
     assert (out / "notes.txt").read_text(encoding="utf-8") == "mine"  # not the study's: kept
     assert not list(out.glob(".puma-pin-study-*"))  # no staging folder left
     text = (out / "REPORT.md").read_text(encoding="utf-8")
     headings = [line for line in text.splitlines() if line.startswith("### ")]
     assert len([h for h in headings if h[4].isdigit()]) == len(CHECKS)  # one per finding
     assert "## Sensitivity" in text and "## Beyond the thesis" in text
+    assert "## The thesis's chapter 5, tested" in text
+    assert all(f"### {case}" in text for case in CASES)
+    assert (out / "RANKING.md").read_text(encoding="utf-8").startswith("| case |")
+
+
+def test_the_controllers_family_has_rows_for_every_controller_and_case(
+    reduced: tuple[Path, list[Path]],
+) -> None:
+    out, _ = reduced
+    rows = [r for r in _rows(out / "table.csv") if r["scenario"] == "controllers"]
+    seen = {(r["variant"], r["controller"], r["trial"]) for r in rows}
+    want = {(case, name, str(t)) for case in CASES for name in COMPARED for t in (1, 2)}
+    assert seen == want  # nothing diverged in the reduced run, so nothing is missing
+    assert len(rows) == 6 * len(want)
+    data = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    family = [s for s in data["scenarios"] if s["scenario"] == "controllers"]
+    assert [s["variant"] for s in family] == list(CASES)
+    assert all(s["diverged"] == [] for s in family)
+    assert "update_us" not in json.dumps(family)  # timings vary: never in results.json
+
+
+class _Exploding:
+    """A controller that pushes joint 2 ever harder: the simulator must stop it."""
+
+    name, n, period, record_names = "pd", 6, 0.005, ()
+
+    def update(self, t: float, sensed: object, ref: object) -> np.ndarray:
+        return np.array([0.0, 1e6, 0.0, 0.0, 0.0, 0.0])
+
+    def begin_trial(self) -> None: ...
+    def reset(self) -> None: ...
+    def snapshot(self) -> object:
+        from puma_pin import ControllerState
+
+        return ControllerState({})
+
+    def restore(self, state: object) -> None: ...
+    def record(self) -> np.ndarray:
+        return np.empty(0)
+
+
+def test_a_diverging_controller_is_reported_not_dropped(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    original = run_module.compared_controllers
+
+    def with_a_bad_pd(s: Scenario) -> dict[str, object]:
+        out: dict[str, object] = dict(original(s))
+        out["pd"] = _Exploding()
+        return out
+
+    monkeypatch.setattr(run_module, "compared_controllers", with_a_bad_pd)
+    r = run_scenario("controllers", "no-load", trials=2)
+    (div,) = r.diverged
+    assert (div.controller, div.trial, div.joint) == ("pd", 1, 2) and 0.0 < div.t < 0.5
+    assert not [run for run in r.runs if run.controller == "pd"]
+    ranked = ranking(r)
+    assert ranked[-1].controller == "pd" and ranked[-1].status.startswith("diverged in trial 1")
+    report.write_study(StudyResult((r,)), tmp_path, with_figures=False)
+    text = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
+    assert f"diverged in trial 1 at t = {div.t:.3f} s (joint 2)" in text
+    data = json.loads((tmp_path / "results.json").read_text(encoding="utf-8"))
+    assert data["scenarios"][0]["diverged"][0]["controller"] == "pd"
 
 
 def _rows(path: Path) -> list[dict[str, str]]:

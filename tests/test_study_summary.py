@@ -1,4 +1,5 @@
-"""The README's study summary is what the study computes (the full thesis settings)."""
+"""The README's study summary and controllers ranking are what the study computes (the full
+thesis settings)."""
 
 from __future__ import annotations
 
@@ -33,4 +34,19 @@ def test_readme_summary_is_computed() -> None:
     assert block, "README lacks the study summary markers"
     assert block.group(1) == summary_markdown(study, check_all(study)), (
         "README's study summary is stale: run `puma-pin study` and copy results/SUMMARY.md"
+    )
+
+
+def test_readme_ranking_is_computed() -> None:
+    from puma_pin.report.study import ranking_markdown
+    from puma_pin.study.scenarios import COMPARISON
+
+    study = run_study([(s.name, s.variant) for s in COMPARISON])
+    text = README.read_text(encoding="utf-8")
+    block = re.search(
+        r"<!-- controllers-ranking:begin -->\n(.*?)<!-- controllers-ranking:end -->", text, re.S
+    )
+    assert block, "README lacks the controllers ranking markers"
+    assert block.group(1) == ranking_markdown(study), (
+        "README's controllers ranking is stale: run `puma-pin study` and copy results/RANKING.md"
     )
