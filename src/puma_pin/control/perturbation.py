@@ -26,12 +26,22 @@ directly from it by matching ``s^2 + kv s + kp``: ``Kp = m kp - k``, ``Kv = m kv
 (clipped at zero), ``dtau = Kp e + Kv ed``. Simpler and cheaper than Lee & Chung's (no Riccati
 equation), as the thesis says.
 
-Settings fixed once by a stated rule (never retuned per scenario): the LQ weights above (the
-closed loop of computed torque's kp = 100, kv = 20); the priors from the controller model's
-effective inertia at the path's start (``f21 = 0, f22 = 1, g2 = T / D^_ii``; ``m = D^_ii``,
-``c = k = 0``) with a prior standard deviation of 100 % on the inertia terms and ``sigma``
-scaled from it on the others; the forgetting factor and the covariance bound of
-:class:`~puma_pin.control.rls.RLSSettings` (the same as the self-tuning regulator's).
+Settings fixed once by a stated rule (never retuned per scenario):
+
+* the LQ weights above (the closed loop of computed torque's kp = 100, kv = 20);
+* the priors from the controller model's effective inertia at the path's start
+  (:data:`~puma_pin.control._joint.Q_NOMINAL`): ``f21 = 0, f22 = 1, g2 = T / D^_ii`` with prior
+  standard deviations ``kp T``, ``kv T`` (a spring and a damper as stiff as the loop itself) and
+  100 % of ``g2``, against an equation error of 1 % of ``T`` rad/s; ``m = D^_ii, c = k = 0``
+  with standard deviations ``m``, ``m kv``, ``m kp``, against an equation error of 1 % of
+  ``m kp`` N m;
+* the forgetting factor and the covariance bound of
+  :class:`~puma_pin.control.rls.RLSSettings` (the same as the self-tuning regulator's).
+
+Both identify in closed loop without external excitation: along the desired path the
+perturbation torque is a function of the deviation (``dtau = -K dx``), so the regression is
+close to degenerate and the estimates drift with the data (the study measures the effect over
+repeated trials); the covariance bound keeps them finite, not right.
 
 References
 ----------

@@ -25,6 +25,7 @@ import numpy as np
 from .._io import OutputError
 from .._table import format_table, num
 from ..study.controllers import (
+    CHAPTER5_SETTINGS,
     TIMED_CLAIMS,
     chapter5_claims,
     comparison_results,
@@ -479,7 +480,15 @@ def controllers_markdown(study: StudyResult) -> list[str]:
         "rule stated in its module (`puma_pin.control.mrac`, `.self_tuning`, `.perturbation`; "
         "PD and PID: `puma_pin.study.run.compared_controllers`). Ranked by the last trial's "
         "max |e| over joints 1-3; RMS torque over the six joints; the cost of one update is "
-        "the mean wall-clock time in this run (Python, so a relative measure).",
+        "the mean wall-clock time in this run (Python, so a relative measure). Every "
+        "controller runs trials 1-5 (the non-learning ones too: their trials are alike).",
+        "",
+        format_table(
+            ["controllers", "setting", "choice", "rule"],
+            [list(row) for row in CHAPTER5_SETTINGS],
+            align="llll",
+            markdown=True,
+        ),
         "",
     ]
     for r in results:
@@ -535,7 +544,13 @@ def controllers_markdown(study: StudyResult) -> list[str]:
                 f"On {r.scenario.variant}, {best.controller} ends trial {best.trials} at "
                 f"{_deg(best.max_abs_deg)} deg against Craig's {_deg(craig.max_abs_deg)} deg."
             )
-    out += [" ".join(lines), ""]
+    out += [
+        " ".join(lines),
+        "",
+        "Not tested here: Dubowsky & DesForges' assumption of slowly varying effective masses "
+        "(no case varies them faster than this path does), and the proofs themselves.",
+        "",
+    ]
     return out
 
 

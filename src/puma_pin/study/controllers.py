@@ -37,6 +37,7 @@ from .scenarios import COMPARED, COMPARISON
 
 __all__ = [
     "CASES",
+    "CHAPTER5_SETTINGS",
     "REVIEWED",
     "TIMED_CLAIMS",
     "Ranked",
@@ -57,6 +58,37 @@ TIMED_CLAIMS = ("C4 Guo & Angeles cheaper", "C5 real-time rates")
 """Claims whose verdicts rest on the measured update cost (not in the README's summary)."""
 
 ARM = slice(0, 3)
+
+CHAPTER5_SETTINGS: tuple[tuple[str, str, str, str], ...] = (
+    ("all", "target closed loop", "s^2 + 20 s + 100 (double pole at -10)",
+     "computed torque's kp = 100, kv = 20 (the thesis's gains)"),
+    ("pd", "torque gains", "(100, 20) x D^_ii(q = 0.1 rad)",
+     "the target closed loop on the model's effective inertia at the path's start"),
+    ("pid", "torque gains", "(300, 30, 1000) x D^_ii, integral clamped at 20 N m",
+     "a triple pole at -10 on the same inertia"),
+    ("mrac", "reference model", "a = 1/kp, b = kv/kp", "the target closed loop"),
+    ("mrac", "adaptation rate", "gamma = sqrt(kp) / 2, normalised by 1 + qdd^2 + qd^2",
+     "half the reference model's speed (the slow-variation assumption)"),
+    ("mrac", "initial gains, bounds", "matched on D^_ii; within [1/4, 4] x initial",
+     "the model's prior; a projection"),
+    ("str", "model order", "2, one delay (eq. 5.16)", "both papers"),
+    ("str", "closed-loop poles", "exp(-10 T) twice, observer exp(-20 T)",
+     "the target loop sampled; an observer twice as fast"),
+    ("str, lpac, lpac-pd", "forgetting factor", "0.99",
+     "a memory of 100 updates = 0.5 s, the thesis path's duration"),
+    ("str, lpac, lpac-pd", "covariance", "trace bounded at 10 x trace(P0)",
+     "cannot wind up with no excitation"),
+    ("str", "prior", "a ZOH double integrator of D^_ii, P0 = diag(1e-4, 1e-4, 1, 1) / 1e-8",
+     "the model; a 1e-4 rad equation error"),
+    ("lpac", "LQ weights", "Q = diag(kp^2, kv^2 - 2 kp) T, R = T / D^_ii^2",
+     "exactly the target loop on the double integrator D^_ii"),
+    ("lpac, lpac-pd", "prior", "the model's D^_ii; standard deviations as stiff as the loop",
+     "the model; module docstring"),
+    ("slotine-li", "Lambda, K_D, Gamma", "kv / 2, (kv / 2) D^, Craig's Gamma / D^_ii",
+     "a double pole at -kv / 2 = -10; Craig's gains through his D^^-1"),
+)  # fmt: skip
+"""(controllers, setting, choice, rule) of every setting the chapter-5 papers leave open, fixed
+once for every case (each controller's module says more)."""
 
 
 @dataclass(frozen=True)
@@ -90,7 +122,7 @@ def ranking(r: ScenarioResult) -> list[Ranked]:
     costs = dict(r.update_us)
     rows = []
     for name in COMPARED:
-        runs = [run for run in r.runs if run.controller == name]
+        runs = r.of(name)
         div = next((d for d in r.diverged if d.controller == name), None)
         if runs:
             last = runs[-1]
@@ -118,7 +150,7 @@ def overall_ranking(results: list[ScenarioResult]) -> list[tuple[str, float]]:
 
 
 def _runs(r: ScenarioResult, name: str) -> list[float]:
-    return [float(np.max(run.max_abs_deg[ARM])) for run in r.runs if run.controller == name]
+    return [float(np.max(run.max_abs_deg[ARM])) for run in r.of(name)]
 
 
 def chapter5_claims(study: StudyResult) -> list[Finding]:

@@ -365,8 +365,14 @@ class ScenarioResult:
 
     @property
     def baseline(self) -> Run:
-        """The non-adaptive run (trial 0)."""
+        """The non-adaptive run (trial 0); not meaningful for the ``controllers`` family
+        (use :meth:`of`)."""
         return self.runs[0]
+
+    def of(self, controller: str) -> tuple[Run, ...]:
+        """The runs of one controller, in trial order (the ``controllers`` family: trials 1..N
+        for every controller, the non-learning ones included)."""
+        return tuple(run for run in self.runs if run.controller == controller)
 
     @property
     def adaptive(self) -> tuple[Run, ...]:

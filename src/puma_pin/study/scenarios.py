@@ -264,7 +264,7 @@ COMPARISON: tuple[Scenario, ...] = tuple(
     case.with_(
         name="controllers",
         variant=case.name,
-        description=f"every controller of chapter 5: {case.description}",
+        description=f"every controller of chapter 5, trials 1-5 each: {case.description}",
         scheme="comparison",
     )
     for case in THESIS_SCENARIOS
