@@ -128,11 +128,12 @@ def discrete_lqr(
     gg = np.einsum("ni,nj->nij", g, g) / r[:, None, None]  # G R^-1 G^T
     h = q.copy()
     for _ in range(iterations):
-        w = np.linalg.inv(eye + gg @ h)  # (I + G H)^-1, 2x2
+        w = _inv2(eye + gg @ h)  # (I + G H)^-1
         aw = a @ w
+        at = np.swapaxes(a, 1, 2)
         a_new = aw @ a
-        gg = gg + aw @ gg @ np.swapaxes(a, 1, 2)
-        h_new = h + np.swapaxes(a, 1, 2) @ h @ w @ a
+        gg = gg + aw @ gg @ at
+        h_new = h + at @ h @ w @ a
         done = np.max(np.abs(h_new - h)) <= 1e-12 * max(1.0, float(np.max(np.abs(h_new))))
         a, h = a_new, 0.5 * (h_new + np.swapaxes(h_new, 1, 2))
         if done:
@@ -140,6 +141,16 @@ def discrete_lqr(
     sg = np.einsum("nij,nj->ni", h, g)
     k = np.einsum("ni,nij->nj", sg, f) / (r + np.einsum("ni,ni->n", g, sg))[:, None]
     return k, h
+
+
+def _inv2(m: FloatArray) -> FloatArray:
+    """Inverses of (n, 2, 2) matrices by the adjugate (cheaper than LAPACK at this size)."""
+    det = m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
+    out = np.empty_like(m)
+    out[:, 0, 0], out[:, 1, 1] = m[:, 1, 1], m[:, 0, 0]
+    out[:, 0, 1], out[:, 1, 0] = -m[:, 0, 1], -m[:, 1, 0]
+    result: FloatArray = out / det[:, None, None]
+    return result
 
 
 class _Perturbation(StatefulController):

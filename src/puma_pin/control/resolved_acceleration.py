@@ -49,7 +49,7 @@ import numpy as np
 from .._checks import FloatArray, check_real
 from ..dynamics.interface import Dynamics
 from ..kinematics.forward import link_transforms
-from ..kinematics.jacobian import jacobian, jacobian_dot
+from ..kinematics.jacobian import jacobians
 from ..model.parameters import AKB86, ArmParameters
 from .base import Gains, Reference, Sensed, StatefulController, check_period
 
@@ -160,14 +160,15 @@ class ResolvedAcceleration(StatefulController):
 
     def command_acceleration(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """``qdd_cmd`` (6,) rad/s^2; records the damping used."""
-        p = self.params
         q, qd = sensed.q, sensed.qd
-        j, j_d = jacobian(q, p), jacobian(ref.q, p)
+        ts, ts_d = link_transforms(q, self.params), link_transforms(ref.q, self.params)
+        j, j_dot = jacobians(ts, qd, ts[-1][:3, 3])
+        j_d, j_d_dot = jacobians(ts_d, ref.qd, ts_d[-1][:3, 3])
         xd_d = j_d @ ref.qd
-        xdd_d = j_d @ ref.qdd + jacobian_dot(ref.q, ref.qd, p) @ ref.qd
-        e = pose_error(link_transforms(ref.q, p)[-1], link_transforms(q, p)[-1])
+        xdd_d = j_d @ ref.qdd + j_d_dot @ ref.qd
+        e = pose_error(ts_d[-1], ts[-1])
         a = xdd_d + self.gains.kv * (xd_d - j @ qd) + self.gains.kp * e
-        rhs = a - jacobian_dot(q, qd, p) @ qd
+        rhs = a - j_dot @ qd
         qdd, lam = damped_solve(j, rhs, self.settings.epsilon, self.settings.lambda_max)
         self.state["lambda"] = np.array([lam])
         return qdd

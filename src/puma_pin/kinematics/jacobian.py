@@ -13,7 +13,14 @@ from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
 from .forward import link_transforms
 
-__all__ = ["Singularities", "jacobian", "jacobian_dot", "manipulability", "singularities"]
+__all__ = [
+    "Singularities",
+    "jacobian",
+    "jacobian_dot",
+    "jacobians",
+    "manipulability",
+    "singularities",
+]
 
 
 def jacobian(
@@ -75,19 +82,30 @@ def jacobian_dot(
     """
     ts = link_transforms(q, params)
     v = check_vector("qd", qd, params.n)
-    p = _point(ts, point)
+    return jacobians(ts, v, _point(ts, point))[1]
+
+
+def jacobians(ts: FloatArray, qd: FloatArray, p: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``(J, J')`` (6, n) each from the link transforms ``ts`` (n, 4, 4) of one configuration,
+    the joint rates ``qd`` (n,) and the point ``p`` (3,) in frame 0, unchecked (what
+    :func:`jacobian` and :func:`jacobian_dot` compute, from one forward-kinematics pass)."""
+    n = len(ts)
     z, o = ts[:, :3, 2], ts[:, :3, 3]
-    w = np.cumsum(z * v[:, None], axis=0)  # w_i, link i's angular velocity
+    arm = p - o
+    j = np.empty((6, n))
+    j[:3] = np.cross(z, arm).T
+    j[3:] = z.T
+    w = np.cumsum(z * qd[:, None], axis=0)  # w_i, link i's angular velocity
     zd = np.cross(w, z)
-    zq = z * v[:, None]  # z_k qd_k
-    od = np.empty_like(o)
-    for i in range(params.n):
+    zq = z * qd[:, None]  # z_k qd_k
+    od = np.zeros_like(o)
+    for i in range(1, n):
         od[i] = np.sum(np.cross(zq[:i], o[i] - o[:i]), axis=0)
-    pd = np.sum(np.cross(zq, p - o), axis=0)
-    out = np.empty((6, params.n))
-    out[:3] = (np.cross(zd, p - o) + np.cross(z, pd - od)).T
-    out[3:] = zd.T
-    return out
+    pd = j[:3] @ qd
+    jd = np.empty((6, n))
+    jd[:3] = (np.cross(zd, arm) + np.cross(z, pd - od)).T
+    jd[3:] = zd.T
+    return j, jd
 
 
 def manipulability(
