@@ -7,7 +7,8 @@ Each joint is treated as a decoupled second-order system with a slowly varying e
 
     alpha x'' + beta x' + x = r,      alpha = M / kp,   beta = (kv + d) / kp,
 
-(``d`` the joint's unknown viscous damping). The model-following error ``e = y - x`` filtered by
+(``d`` the joint's unknown viscous damping; the motor constant ``k_m`` of (5.14) is 1: the
+command is a torque). The model-following error ``e = y - x`` filtered by
 the reference model's own polynomial (the stabilising choice of Dubowsky & DesForges' ``q``s),
 ``eps = a e'' + b e' + e``, equals ``(alpha - a) x'' + (beta - b) x'``: the gradient of
 ``f = eps^2 / 2`` with respect to ``alpha`` and ``beta`` is ``eps x''`` and ``eps x'``

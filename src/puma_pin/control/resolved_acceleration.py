@@ -28,7 +28,8 @@ singular value ``s_min < epsilon``, else 0 (the exact inverse). The command then
 ``|qdd_cmd| <= max(1 / epsilon, 1 / (2 lambda_max)) |a* - J' qd|``, at the price of a
 Cartesian error along the lost direction. Settings fixed once: ``epsilon = 0.05`` and
 ``lambda_max = 0.05`` (the Jacobian's singular values are in m or m/rad: 5 cm of lever arm;
-the thesis path and the study's straight line stay far above it).
+the thesis path's smallest is 0.063, the tests' straight line stays above it too, so both are
+tracked with the exact inverse).
 
 References
 ----------

@@ -20,8 +20,9 @@ regressor, so every entry of theta is of order one). From the estimates, at ever
   the sampled zero near ``z = -1`` is never inverted (the zero-phase-error idea of Tomizuka
   1987); ``y_d(k +- 1)`` from the reference's derivatives, to second order in ``T``.
 
-``tau = g^(q) + u_ff + u_fb``; with an exact, decoupled double-integrator joint the error obeys
-``A_c(q) e = 0``.
+``tau = g^(q) + u_ff + u_fb``; on a joint that is exactly the estimated ARMA model the error
+obeys ``A_c(q) e = B(q) w`` with ``w`` the feedforward's residual (its static-gain and
+second-order approximations), so the poles of the error are those placed.
 
 Settings fixed once by a stated rule (never retuned per scenario):
 

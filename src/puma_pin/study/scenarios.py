@@ -264,7 +264,8 @@ COMPARISON: tuple[Scenario, ...] = tuple(
     case.with_(
         name="controllers",
         variant=case.name,
-        description=f"every controller of chapter 5, trials 1-5 each: {case.description}",
+        description="every controller of chapter 5, trials 1-5 each: "
+        + case.description.split(" (fig.")[0],
         scheme="comparison",
     )
     for case in THESIS_SCENARIOS
