@@ -296,6 +296,16 @@ def test_resolved_acceleration_tracks_the_straight_line(line: object) -> None:
     assert np.all(rac.record == 0.0)  # far from singularities: no damping
 
 
+def test_resolved_acceleration_tracks_the_thesis_path_in_cartesian_space() -> None:
+    """Bound: on the exact model, its flange error along the thesis path is no larger than
+    computed torque's (the joint errors are not the quantity it controls: near the start,
+    J's smallest singular value is 0.063, so 1 mm at the flange is up to 1 deg at a joint)."""
+    rac = simulate(PLANT, ResolvedAcceleration(PLANT, GAINS), thesis_path())
+    ct = simulate(PLANT, ComputedTorque(PLANT, GAINS), thesis_path())
+    err = [np.linalg.norm(_flange(r.q) - _flange(r.q_d), axis=1).max() for r in (rac, ct)]
+    assert err[0] <= err[1]
+
+
 def test_resolved_acceleration_error_obeys_the_chosen_dynamics(line: object) -> None:
     """Started 5 mm off, the flange's position error follows e'' + kv e' + kp e = 0 (kp = 100,
     kv = 20: e(t) = e0 (1 + 10 t) exp(-10 t) from rest), to 2 % of e0 with a 1 ms controller
