@@ -279,7 +279,9 @@ def compared_controllers(s: Scenario) -> dict[str, Controller]:
       states its rule).
     """
     base = build(s.with_(scheme="craig"))
-    model: Dynamics = base.baseline.model  # type: ignore[attr-defined]
+    if not isinstance(base.baseline, ComputedTorque):  # pragma: no cover - build makes one
+        raise TypeError("the scenario's baseline must be computed torque")
+    model: Dynamics = base.baseline.model
     gains, period = Gains.thesis(), s.period
     d = np.diag(model.mass_matrix(np.full(6, 0.1)))
     w = np.sqrt(gains.kp)
