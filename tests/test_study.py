@@ -303,3 +303,15 @@ def test_cli_study_animate_writes_a_page_per_scenario(tmp_path: Path) -> None:
     page = (out / "animations" / pages[0]).read_text(encoding="utf-8")
     assert "computed torque" in page and "adaptive, trial 1" in page
     assert "(animations/half-load--thesis.html)" in (out / "REPORT.md").read_text(encoding="utf-8")
+
+
+def test_the_controllers_family_is_deterministic_but_for_its_timings(tmp_path: Path) -> None:
+    todo = [("controllers", "no-load"), ("controllers", "full-load")]
+    a = run_study(todo, trials=1)
+    b = run_study(todo, ThreadPoolExecutor(2), trials=1)
+    report.write_study(a, tmp_path / "a", with_figures=False)
+    report.write_study(b, tmp_path / "b", with_figures=False)
+    for name in ("results.json", "table.csv", "table.md", "RANKING.md"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    costs = dict(a.results[0].update_us)
+    assert set(costs) == set(COMPARED) and all(us > 0.0 for us in costs.values())
