@@ -124,9 +124,13 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--out", str(exc)) from exc
     if not args.quiet:
         from ..report.study import all_findings
+        from ..study.controllers import chapter5_claims, comparison_results
 
         for f in all_findings(study)["thesis"]:
             print(f"{f.verdict:>15}  {f.key}")
+        if comparison_results(study):
+            for f in chapter5_claims(study):
+                print(f"{f.verdict:>15}  {f.key}")
         total = time.perf_counter() - start
         print(
             f"{len(todo)} scenario runs in {computed:.1f} s, files in {total - computed:.1f} s: "
