@@ -217,20 +217,28 @@ def chapter5_claims(study: StudyResult) -> list[Finding]:
         for r in results
         if len(e := _runs(r, "adaptive")) >= 2 and e[-1] > 1.25 * e[0]
     ]
+    one_trial = all(len(r.of(name)) < 2 for r in results for name in REVIEWED)
+    if not grew and one_trial:
+        verdict = NOT_RUN  # the rule compares the first trial with the last
+    elif grew:
+        verdict = PART if craig_grew else AGREES
+    else:
+        verdict = DISAGREES
     out.append(
         Finding(
             *claims[1],
-            verdict=(AGREES if grew and not craig_grew else PART) if grew else DISAGREES,
+            verdict=verdict,
             measured="reviewed schemes whose max |e| j1-3 grows by more than 25 % from the "
             "first trial to the last, or that diverge: "
             + ("; ".join(grew) if grew else "none")
             + "; Craig's: "
             + (", ".join(craig_grew) if craig_grew else "none"),
-            reason="rule: agrees if some reviewed scheme (MRAC, STR, LPAC, LPAC-PD) diverges or "
-            "degrades over the repeated trials on the coupled, nonlinear arm while Craig's does "
-            "not (in part if Craig's degrades too); disagrees if every reviewed scheme stays "
-            "stable and does not degrade, since the simulation then shows no cost of the "
-            "missing proofs. A missing proof itself cannot be simulated.",
+            reason="rule: agrees if some reviewed scheme (MRAC, STR, LPAC, LPAC-PD) diverges "
+            "or degrades over the repeated trials on the coupled, nonlinear arm while Craig's "
+            "does not (in part if Craig's degrades too); disagrees if every reviewed scheme "
+            "stays stable and does not degrade, since the simulation then shows no cost of the "
+            "missing proofs (not run with a single trial). A missing proof itself cannot be "
+            "simulated.",
         )
     )
 
