@@ -315,3 +315,11 @@ def test_the_controllers_family_is_deterministic_but_for_its_timings(tmp_path: P
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
     costs = dict(a.results[0].update_us)
     assert set(costs) == set(COMPARED) and all(np.isfinite(list(costs.values())))  # measured
+
+
+def test_chapter5_claims_not_run_without_the_family() -> None:
+    from puma_pin.study.controllers import chapter5_claims
+
+    claims = chapter5_claims(run_study([("no-load", "thesis")], trials=1))
+    assert [f.verdict for f in claims] == ["not run"] * 5
+    assert report.controllers_markdown(StudyResult(())) == []
