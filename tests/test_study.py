@@ -134,7 +134,13 @@ def test_the_controllers_family_has_rows_for_every_controller_and_case(
     out, _ = reduced
     rows = [r for r in _rows(out / "table.csv") if r["scenario"] == "controllers"]
     seen = {(r["variant"], r["controller"], r["trial"]) for r in rows}
-    want = {(case, name, str(t)) for case in CASES for name in COMPARED for t in (1, 2)}
+    fixed = {"pd", "pid", "computed-torque"}  # learn nothing: one run, trial 0 (SPEC section 10)
+    want = {
+        (case, name, str(t))
+        for case in CASES
+        for name in COMPARED
+        for t in ((0,) if name in fixed else (1, 2))
+    }
     assert seen == want  # nothing diverged in the reduced run, so nothing is missing
     assert len(rows) == 6 * len(want)
     data = json.loads((out / "results.json").read_text(encoding="utf-8"))
@@ -177,13 +183,14 @@ def test_a_diverging_controller_is_reported_not_dropped(
     monkeypatch.setattr(run_module, "compared_controllers", with_a_bad_pd)
     r = run_scenario("controllers", "no-load", trials=2)
     (div,) = r.diverged
-    assert (div.controller, div.trial, div.joint) == ("pd", 1, 2) and 0.0 < div.t < 0.5
+    # the exploding PD learns nothing, so it runs once, as trial 0
+    assert (div.controller, div.trial, div.joint) == ("pd", 0, 2) and 0.0 < div.t < 0.5
     assert not [run for run in r.runs if run.controller == "pd"]
     ranked = ranking(r)
-    assert ranked[-1].controller == "pd" and ranked[-1].status.startswith("diverged in trial 1")
+    assert ranked[-1].controller == "pd" and ranked[-1].status.startswith("diverged in trial 0")
     report.write_study(StudyResult((r,)), tmp_path, with_figures=False)
     text = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
-    assert f"diverged in trial 1 at t = {div.t:.3f} s (joint 2)" in text
+    assert f"diverged in trial 0 at t = {div.t:.3f} s (joint 2)" in text
     data = json.loads((tmp_path / "results.json").read_text(encoding="utf-8"))
     assert data["scenarios"][0]["diverged"][0]["controller"] == "pd"
 

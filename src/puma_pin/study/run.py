@@ -306,7 +306,10 @@ def _run_comparison(s: Scenario, setup: Setup) -> ScenarioResult:
     for name, controller in compared_controllers(s).items():
         timed = Timed(controller)
         timed.reset()
-        for trial in range(1, s.trials + 1):
+        # a controller that learns nothing from trial to trial (PD, PID, computed torque) runs
+        # once, as trial 0 (SPEC section 10: the non-adaptive run); the others trials 1..N
+        learned = set(controller.snapshot().values) - set(getattr(controller, "transient", ()))
+        for trial in range(1, s.trials + 1) if learned else (0,):
             try:
                 res = simulate(setup.plant, timed, setup.path, setup.settings)
             except SimulationDiverged as exc:
@@ -372,8 +375,8 @@ class ScenarioResult:
         return self.runs[0]
 
     def of(self, controller: str) -> tuple[Run, ...]:
-        """The runs of one controller, in trial order (the ``controllers`` family: trials 1..N
-        for every controller, the non-learning ones included)."""
+        """The runs of one controller, in trial order (the ``controllers`` family: trial 0 for
+        the controllers that learn nothing from trial to trial, trials 1..N for the others)."""
         return tuple(run for run in self.runs if run.controller == controller)
 
     @property
