@@ -273,11 +273,24 @@ def test_a_failure_while_writing_leaves_the_previous_files(
 
 
 def test_findings_not_run_without_their_scenarios() -> None:
-    study = run_study([("no-load", "thesis")], trials=1)
+    study = run_study([("no-load", "thesis")], trials=2)
     verdicts = {f.key: f.verdict for f in check_all(study)}
     assert verdicts["1 convergence"] == "not run" and verdicts["3 loads"] == "not run"
     assert verdicts["2 no load"] in ("agrees", "agrees in part", "disagrees")
     assert verdicts["7 quintic extremes"] == "agrees in part"  # (3 -+ sqrt 3) / 6, not 1/4
+    one = {f.key: f for f in check_all(run_study([("no-load", "thesis")], trials=1))}
+    assert one["2 no load"].verdict == "not run"  # "trial after trial" needs two trials
+    assert one["2 no load"].measured == "needs two adaptive trials"
+
+
+def test_a_reduced_run_says_so(tmp_path: Path) -> None:
+    study = run_study([("no-load", "thesis")], trials=1)
+    report.write_study(study, tmp_path, with_figures=False, command="puma-pin study --trials 1")
+    text = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
+    assert "`puma-pin study --trials 1`: 1 scenario runs; **reduced**" in text
+    assert "No sensitivity variant was run" in text
+    assert "Verdicts no variant changes" not in text
+    assert "    puma-pin study --trials 1" in text  # the Reproduce section quotes the command
 
 
 def test_run_scenario_accepts_a_scenario_and_overrides() -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -93,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     out = writable_destination(args.out, "animation.html")
     try:
         results = [SimulationResult.load(p) for p in args.results]
-    except (OSError, ValueError, KeyError) as exc:
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise UsageError("RESULT", f"not a saved SimulationResult: {exc}") from exc
     print(
         animate(

@@ -278,7 +278,7 @@ def batch_rows(sizes: tuple[int, ...], numpy_up_to: int, repeat: int) -> list[Ro
 def _table(title: str, rows: list[Row], unit: str = "us") -> str:
     scale = {"us": 1e6, "ms": 1e3, "s": 1.0}[unit]
     body = [
-        [what, f"{t * scale:.3f}", ref, f"{tr * scale:.3f}", f"{tr / t:.2f}x"]
+        [what, f"{t * scale:.3f}", ref, f"{tr * scale:.3f}", f"{tr / t:.3g}x"]
         for what, t, ref, tr in rows
     ]
     table = format_table(

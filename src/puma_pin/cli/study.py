@@ -80,6 +80,25 @@ def specs(selected: list[str] | None, sensitivity: bool) -> list[tuple[str, str]
     return [s for s in out if keep is None or s[0] in keep]
 
 
+def _command(args: argparse.Namespace) -> str:
+    """The command line that reproduces this run (for REPORT.md)."""
+    parts = ["puma-pin study", f"--out {args.out}"]
+    parts += [f"--scenario {name}" for name in args.scenario or ()]
+    if args.trials is not None:
+        parts.append(f"--trials {args.trials}")
+    parts += [
+        flag
+        for flag, on in (
+            ("--no-sensitivity", args.no_sensitivity),
+            ("--no-figures", args.no_figures),
+            ("--save-runs", args.save_runs),
+            ("--animate", args.animate),
+        )
+        if on
+    ]
+    return " ".join(parts)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..report.study import write_study
     from ..study.run import run_study
@@ -119,6 +138,7 @@ def run(args: argparse.Namespace) -> int:
             with_figures=not args.no_figures,
             save_runs=args.save_runs,
             animations=args.animate,
+            command=_command(args),
         )
     except OutputError as exc:
         raise UsageError("--out", str(exc)) from exc

@@ -112,7 +112,7 @@ class Adaptation:
         cls, truth: Sequence[float], gamma: Sequence[float] = (2.0, 2.0, 0.2), **kw: Any
     ) -> Adaptation:
         """Im1..Im3 with bounds 10 % below to 15 % above ``truth`` (thesis chapter 6)."""
-        t = np.asarray(truth, dtype=np.float64)
+        t = check_vector("truth", truth, 3)
         return cls(("Im1", "Im2", "Im3"), gamma, 0.9 * t, 1.15 * t, **kw)
 
 

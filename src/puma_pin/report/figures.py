@@ -90,7 +90,12 @@ def convergence_figure(r: ScenarioResult, path: Path) -> Path:
     length = r.adaptive[0].result.t[-1]
     for k, ax in enumerate(axes):
         for run in r.adaptive:
-            ax.plot(run.result.record_t + (run.trial - 1) * length, run.result.record[:, k], "C0")
+            ax.plot(
+                run.result.record_t + (run.trial - 1) * length,
+                run.result.record[:, k],
+                "C0",
+                label="estimate" if run.trial == 1 else None,
+            )
         ax.axhline(r.truth[k], color="k", lw=1, label="truth")
         ax.axhline(r.lower[k], color="0.6", ls=":", lw=1, label="bounds")
         ax.axhline(r.upper[k], color="0.6", ls=":", lw=1)
@@ -121,7 +126,9 @@ def error_figure(r: ScenarioResult, path: Path, joints: Sequence[int] = (0, 1, 2
             )
         ax.set(title=f"joint {j + 1}", xlabel="time (ms)")
     np.atleast_1d(axes)[0].set_ylabel("position error (deg)")
-    np.atleast_1d(axes)[-1].legend(ncol=1)
+    fig.legend(
+        *np.atleast_1d(axes)[0].get_legend_handles_labels(), loc="outside right center", ncol=1
+    )
     fig.suptitle(f"{r.scenario.name} ({r.scenario.variant}): {r.scenario.description}")
     return _save(fig, path)
 
@@ -207,8 +214,11 @@ def excitation_figure(study: StudyResult, path: Path) -> Path:
         axes[1].plot(range(len(err)), err, marker="o", ms=3, label=r.scenario.variant)
         axes[0].semilogy([r.scenario.path_duration], [lam], "o", label=r.scenario.variant)
     axes[0].set(
-        xlabel="path duration (s)", ylabel="smallest eigenvalue of int W'W dt", title="excitation"
+        xlabel="path duration (s)",
+        ylabel="smallest eigenvalue of int W'W dt (rad$^2$/s$^3$)",
+        title="excitation",
     )
+    axes[0].legend()
     axes[1].set(
         xlabel="trial (0: initial)", ylabel="largest |error| of Im1-Im3 (%)", title="estimates"
     )

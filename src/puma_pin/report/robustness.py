@@ -90,8 +90,10 @@ def robustness_figure(result: RobustnessResult, path: str | Path) -> Path:
                 ax.hist(d, bins=bins, alpha=0.6, color=colour, label=label)
             ax.set_title(f"joint {j + 1}: {what}")
             ax.set_xlabel("deg")
+            if j == 0:
+                ax.set_ylabel("arms")
             if j == 0 and row == 0:
-                ax.legend()
+                ax.legend(title="(overlap: both)")
     fig.suptitle(f"{int(ok.sum())} sampled arms, {result.settings.label}")
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -32,9 +32,9 @@ from ..study.controllers import (
     overall_ranking,
     ranking,
 )
-from ..study.findings import CHECKS, MAIN, Finding, check_all, excitation_gramian
+from ..study.findings import CHECKS, MAIN, NOT_RUN, Finding, check_all, excitation_gramian
 from ..study.run import ScenarioResult, StudyResult
-from ..study.scenarios import OPEN_SETTINGS, VARIANTS
+from ..study.scenarios import EXTENSIONS, OPEN_SETTINGS, THESIS_SCENARIOS, VARIANTS
 from . import figures
 
 __all__ = [
@@ -233,11 +233,114 @@ def _findings_table(fs: list[Finding]) -> str:
     )
 
 
+def _run_summary(study: StudyResult, command: str | None) -> list[str]:
+    """What this run was: the command, how many scenario runs, whether it was reduced."""
+    thesis_trials = {(s.name, s.variant): s.trials for s in (*THESIS_SCENARIOS, *EXTENSIONS)}
+    reduced = [
+        r.key
+        for r in study.results
+        if r.key in thesis_trials and r.scenario.trials < thesis_trials[r.key]
+    ]
+    missing = [s.name for s in THESIS_SCENARIOS if study.get(s.name) is None]
+    variants = sorted({r.scenario.variant for r in study.results} & {v.name for v in VARIANTS})
+    lines = [
+        f"This run: `{command or 'puma-pin study'}`: {len(study.results)} scenario runs; "
+        + (
+            f"**reduced**: at most {min(r.scenario.trials for r in study.results)} trial(s) per "
+            "scenario, so verdicts that compare trials are weaker or not run; "
+            if reduced
+            else "the thesis's trials; "
+        )
+        + (f"thesis scenarios left out: {', '.join(missing)}; " if missing else "")
+        + (f"{len(variants)} sensitivity variants." if variants else "no sensitivity variant."),
+        "",
+    ]
+    return lines
+
+
+def _estimates_table(study: StudyResult) -> list[str]:
+    rows = []
+    for s in THESIS_SCENARIOS:
+        r = study.get(s.name)
+        if r is None or not r.parameters:
+            continue
+        est = r.estimates()[-1]
+        cells = []
+        for v, lo, hi in zip(est[:3], r.lower[:3], r.upper[:3], strict=True):
+            flag = (
+                " (lower bound)"
+                if np.isclose(v, lo)
+                else " (upper bound)"
+                if np.isclose(v, hi)
+                else ""
+            )
+            cells.append(f"{v:.4f}{flag}")
+        rows.append([s.name, *cells, ", ".join(f"{t:.3f}" for t in r.truth[:3])])
+    if not rows:
+        return []
+    return [
+        "## Estimates after the last trial",
+        "",
+        "An estimate on a bound stops adapting (the projection of the discrete update).",
+        "",
+        format_table(
+            ["scenario", "Im1^\n[kg m^2]", "Im2^\n[kg m^2]", "Im3^\n[kg m^2]", "truth\n[kg m^2]"],
+            rows,
+            align="lllll",
+            markdown=True,
+        ),
+        "",
+    ]
+
+
+def _sensitivity(findings: dict[str, list[Finding]]) -> list[str]:
+    thesis = findings["thesis"][: len(MAIN)]
+    variants = [v for v in VARIANTS if v.name in findings and v.sensitivity]
+    if not variants:
+        return ["No sensitivity variant was run (`--no-sensitivity`).", ""]
+    rows = [["thesis", "the thesis's settings", *(f.verdict for f in thesis)]]
+    rows += [[v.name, v.description, *(f.verdict for f in findings[v.name])] for v in variants]
+    out = [
+        format_table(
+            ["variant", "what it changes", *(f.key for f in thesis)],
+            rows,
+            align="l" * (2 + len(MAIN)),
+            markdown=True,
+        ),
+        "",
+    ]
+    judged = [f for f in thesis if f.verdict != NOT_RUN]
+    survive = [
+        f.key
+        for f in judged
+        if all(findings[v.name][thesis.index(f)].verdict in (f.verdict, NOT_RUN) for v in variants)
+    ]
+    out += [
+        "Verdicts no variant changes: " + (", ".join(survive) if survive else "none") + ".",
+        "",
+    ]
+    changed = [
+        (v, k, f)
+        for v in variants
+        for k, f in enumerate(findings[v.name])
+        if f.verdict not in (thesis[k].verdict, NOT_RUN) and thesis[k].verdict != NOT_RUN
+    ]
+    if changed:
+        out += ["Where a variant changes a verdict, what it measured:", ""]
+        out += [
+            f"* **{v.name}**, {f.key}: {thesis[k].verdict} -> **{f.verdict}**: {f.measured}."
+            for v, k, f in changed
+        ]
+        out += [""]
+    return out
+
+
 def report_markdown(
     study: StudyResult,
     findings: dict[str, list[Finding]],
     figure_names: Sequence[str],
     animation_names: Sequence[str] = (),
+    command: str | None = None,
 ) -> str:
     """``REPORT.md``: every finding beside the measured numbers, the open settings, the
     sensitivity of the conclusions, the extensions, and the figures."""
@@ -252,6 +355,7 @@ def report_markdown(
         "+10 %, every joint 0.1 -> 1.1 rad in 0.5 s). Verdicts follow the rule stated with "
         "each finding. Errors are in degrees; trial 0 is non-adaptive computed torque.",
         "",
+        *_run_summary(study, command),
         "## Findings",
         "",
         _findings_table(thesis),
@@ -287,27 +391,8 @@ def report_markdown(
         "not cover keep the thesis's settings).",
         "",
     ]
-    variants = [v for v in VARIANTS if v.name in findings]
-    rows = [["thesis", "the thesis's settings", *(f.verdict for f in thesis[: len(MAIN)])]]
-    rows += [[v.name, v.description, *(f.verdict for f in findings[v.name])] for v in variants]
-    out += [
-        format_table(
-            ["variant", "what it changes", *(f.key for f in thesis[: len(MAIN)])],
-            rows,
-            align="l" * (2 + len(MAIN)),
-            markdown=True,
-        ),
-        "",
-    ]
-    survive = [
-        f.key
-        for k, f in enumerate(thesis[: len(MAIN)])
-        if all(findings[v.name][k].verdict == f.verdict for v in variants)
-    ]
-    out += [
-        "Verdicts unchanged by every variant: " + (", ".join(survive) if survive else "none") + ".",
-        "",
-    ]
+    out += _sensitivity(findings)
+    out += _estimates_table(study)
     out += _extensions(study)
     out += controllers_markdown(study)
     out += ["## Figures", ""]
@@ -326,7 +411,7 @@ def report_markdown(
         "",
         "## Reproduce",
         "",
-        "    puma-pin study --out results        # this report, the tables and the figures",
+        f"    {command or 'puma-pin study --out results'}",
         "",
     ]
     return "\n".join(out) + "\n"
@@ -611,7 +696,7 @@ def all_findings(study: StudyResult) -> dict[str, list[Finding]]:
     out = {"thesis": check_all(study, "thesis", CHECKS)}
     ran = {r.scenario.variant for r in study.results}
     for v in VARIANTS:
-        if v.name in ran:
+        if v.name in ran and v.sensitivity:
             out[v.name] = check_all(study, v.name, MAIN)
     return out
 
@@ -656,6 +741,7 @@ def write_study(
     with_figures: bool = True,
     save_runs: bool = False,
     animations: bool = False,
+    command: str | None = None,
 ) -> list[Path]:
     """Write the study's files into ``out``; returns the paths written.
 
@@ -669,6 +755,8 @@ def write_study(
     save_runs : bool
         Also save every trial's :class:`~puma_pin.sim.simulate.SimulationResult` as
         ``runs/<scenario>--<variant>--<controller>-<trial>.npz`` (about 0.1 MB each).
+    command : str, optional
+        The command that made the run, quoted in ``REPORT.md``.
     animations : bool
         Also write ``animations/<scenario>--<variant>.html``, one 3-D page per scenario (needs
         the ``viz`` extra), linked from ``REPORT.md``.
@@ -695,7 +783,7 @@ def write_study(
             "results.json": results_json(study, findings),
             "SUMMARY.md": summary_markdown(study, findings["thesis"]),
             **({"RANKING.md": ranking_markdown(study)} if comparison_results(study) else {}),
-            "REPORT.md": report_markdown(study, findings, names, pages),
+            "REPORT.md": report_markdown(study, findings, names, pages, command),
         }
         for name, text in files.items():
             (staging / name).write_text(text, encoding="utf-8")

@@ -289,6 +289,8 @@ class Variant:
     description: str
     changes: dict[str, Any] = field(default_factory=dict)
     scenarios: tuple[str, ...] = tuple(s.name for s in THESIS_SCENARIOS)
+    sensitivity: bool = True
+    """False for a variant run only to explain a finding (its verdicts are not compared)."""
 
 
 VARIANTS: tuple[Variant, ...] = (
@@ -310,6 +312,13 @@ VARIANTS: tuple[Variant, ...] = (
         {"trial_length": 1.0},
     ),
     Variant("hold-1ms", "the controller updated every 1 ms instead of 5 ms", {"period": 0.001}),
+    Variant(
+        "exact-start",
+        "the adaptive estimates start on the truth (not +10 %): what moves them is the hold",
+        {"initial_bias": 0.0},
+        ("convergence",),
+        sensitivity=False,
+    ),
     Variant(
         "im3-0.90",
         "initial Im3 estimate 0.90 as the thesis prints, not 0.9097 (+10 %)",
@@ -411,7 +420,7 @@ OPEN_SETTINGS: tuple[tuple[str, str, str, str], ...] = (
         "update order",
         "torque of period n from P^(n-1); the same D^ serves the update",
         '"the mass matrix D at sample n uses the P(n-1) values"',
-        "",
+        "- (an implementation choice, not varied)",
     ),
     (
         "controller period",
