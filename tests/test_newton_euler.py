@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from conftest import accelerations, angles, payload_masses, velocities
-from puma_pin import AKB86, PinocchioDynamics
+from puma_pin import AKB86, ArmParameters, PinocchioDynamics
 from puma_pin.dynamics.lagrange_euler import LagrangeEulerDynamics
 from puma_pin.dynamics.opcount import OpCounter
 from puma_pin.dynamics.recursive import NewtonEulerDynamics
@@ -93,3 +93,117 @@ def test_operation_counts_are_stable_and_plausible() -> None:
     assert counts[0] == counts[1]
     assert 0 < counts[0]["nontrivial"] < counts[0]["total"]
     assert counts[0]["trig"] == 12
+
+
+def _generic_arm() -> ArmParameters:
+    """A six-joint arm with nothing special: twists not multiples of 90 degrees, every length,
+    angle offset, centre-of-mass coordinate and product of inertia non-zero and all distinct,
+    gravity 9.7. Data on which any swap of two quantities, or a dropped term, changes the
+    torques (AKB86 has zero products of inertia, Ixx4 = Iyy4, Ixx5 = Iyy5, ...)."""
+    from puma_pin import Link
+
+    rng = np.random.default_rng(2024)
+    links = []
+    for i in range(6):
+        r = np.linalg.qr(rng.normal(size=(3, 3)))[0]  # a rotation (or reflection: fine here)
+        moments = np.array([0.02, 0.03, 0.04]) * (1.0 + 0.3 * i)
+        ic = r @ np.diag(moments) @ r.T
+        links.append(
+            Link(
+                alpha=float(rng.uniform(-2.5, 2.5)),
+                a=float(rng.uniform(-0.3, 0.3)),
+                d=float(rng.uniform(-0.3, 0.3)),
+                theta=float(rng.uniform(-1.0, 1.0)),
+                mass=float(3.0 - 0.4 * i),
+                com=tuple(rng.uniform(-0.1, 0.1, 3)),
+                inertia=(ic[0, 0], ic[1, 1], ic[2, 2], ic[0, 1], ic[0, 2], ic[1, 2]),
+                motor_inertia=0.5 + 0.1 * i,
+            )
+        )
+    return ArmParameters("generic", tuple(links), gravity=9.7)
+
+
+GENERIC = _generic_arm().with_friction(
+    [0.31, 0.47, 0.11, 0.023, 0.017, 0.052], [0.9, 1.7, 0.6, 0.13, 0.21, 0.08]
+)
+
+
+@given(q=angles, qd=velocities, qdd=accelerations, w=velocities)
+@example(q=np.zeros(6), qd=np.zeros(6), qdd=np.zeros(6), w=np.zeros(6))
+def test_generic_arm_agrees_with_pinocchio(
+    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, w: np.ndarray
+) -> None:
+    ref = PinocchioDynamics(GENERIC)
+    tau = ref.inverse_dynamics(q, qd, qdd)
+    for dyn in (
+        NewtonEulerDynamics(GENERIC),
+        NewtonEulerDynamics(GENERIC, mass_matrix="walker_orin_3"),
+        LagrangeEulerDynamics(GENERIC),
+    ):
+        np.testing.assert_allclose(dyn.inverse_dynamics(q, qd, qdd), tau, atol=TOL, rtol=0)
+        np.testing.assert_allclose(dyn.mass_matrix(q), ref.mass_matrix(q), atol=TOL, rtol=0)
+        np.testing.assert_allclose(dyn.gravity(q), ref.gravity(q), atol=TOL, rtol=0)
+        np.testing.assert_allclose(
+            dyn.bias_torques(q, qd), ref.bias_torques(q, qd), atol=TOL, rtol=0
+        )
+        np.testing.assert_allclose(dyn.friction(qd), ref.friction(qd), atol=0, rtol=0)
+        np.testing.assert_allclose(
+            dyn.forward_dynamics(q, qd, tau), ref.forward_dynamics(q, qd, tau), atol=TOL, rtol=0
+        )
+    ne = NewtonEulerDynamics(GENERIC)
+    np.testing.assert_allclose(
+        ne.inverse_dynamics(q, qd, qdd, f_ext=w),
+        ref.inverse_dynamics(q, qd, qdd, f_ext=w),
+        atol=TOL,
+        rtol=0,
+    )
+
+
+@given(q=angles, qd=velocities)
+def test_lagrange_euler_velocity_torques(q: np.ndarray, qd: np.ndarray) -> None:
+    # eq. 4.9b alone: the bias less gravity and friction
+    le, ref = LagrangeEulerDynamics(GENERIC), PinocchioDynamics(GENERIC)
+    want = ref.bias_torques(q, qd) - ref.gravity(q) - ref.friction(qd)
+    np.testing.assert_allclose(le.velocity_torques(q, qd), want, atol=TOL, rtol=0)
+
+
+def test_pseudo_inertia_worked_example() -> None:
+    # m = 2 at c = (0.1, 0.2, 0.3) with I_c = diag(0.01, 0.02, 0.03), by hand:
+    # int x^2 dm = (Iyy + Izz - Ixx)/2 + m x^2 = 0.02 + 0.02 = 0.04; int y^2 = 0.01 + 0.08;
+    # int z^2 = 0 + 0.18; int xy = m x y = 0.04, int xz = 0.06, int yz = 0.12
+    from puma_pin.dynamics.lagrange_euler import pseudo_inertia
+
+    j = pseudo_inertia(2.0, np.array([0.1, 0.2, 0.3]), np.diag([0.01, 0.02, 0.03]))
+    want = [
+        [0.04, 0.04, 0.06, 0.2],
+        [0.04, 0.09, 0.12, 0.4],
+        [0.06, 0.12, 0.18, 0.6],
+        [0.2, 0.4, 0.6, 2.0],
+    ]
+    np.testing.assert_allclose(j, want, atol=1e-15)
+
+
+def test_walker_orin_parallel_axis_general_form() -> None:
+    # _about_origin against the textbook route: inertia about the centre of mass, then Steiner
+    from puma_pin.dynamics.walker_orin import _about_origin
+
+    m, c = 2.0, np.array([0.1, -0.2, 0.3])
+    ic = np.array([[0.05, 0.01, -0.02], [0.01, 0.06, 0.03], [-0.02, 0.03, 0.07]])
+    i_o = ic + m * (c @ c * np.eye(3) - np.outer(c, c))  # about the origin O
+    s = np.array([0.4, 0.5, -0.6])  # about B = O - s: centre of mass at c + s from B
+    want = ic + m * ((c + s) @ (c + s) * np.eye(3) - np.outer(c + s, c + s))
+    got = _about_origin(m, tuple(m * c), tuple(map(tuple, i_o)), tuple(s))
+    np.testing.assert_allclose(np.array(got), want, atol=1e-15)
+
+
+@given(st.integers(1, 6), st.integers(0, 2**32 - 1))
+@example(2, 0)
+def test_cholesky_solve_equals_numpy(n: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(n, n))
+    m = a @ a.T + n * np.eye(n)
+    b = rng.normal(size=n)
+    x = cholesky_solve(m.tolist(), b.tolist())
+    np.testing.assert_allclose(x, np.linalg.solve(m, b), atol=1e-12)
+    with pytest.raises(ValueError, match="positive definite"):
+        cholesky_solve(np.zeros((n, n)).tolist(), b.tolist())  # s = 0 is not > 0
