@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from conftest import accelerations, angles, payload_masses, velocities
-from puma_pin import AKB86, PinocchioDynamics
+from puma_pin import AKB86, ArmParameters, PinocchioDynamics
 from puma_pin.dynamics.explicit import (
     NAMES,
     PAIRS,
@@ -167,3 +170,136 @@ def test_bad_batch_input_names_argument() -> None:
         EXPLICIT.inverse_dynamics_batch(np.zeros((3, 6)), np.zeros((2, 6)), np.zeros((3, 6)))
     with pytest.raises(ValueError, match="q must have shape"):
         EXPLICIT.mass_matrix_batch(np.zeros(6))
+
+
+def _distinct_puma() -> ArmParameters:
+    """The PUMA structure with every free quantity changed and all of them distinct: lengths,
+    masses (m1 > 0), every admissible centre-of-mass coordinate, principal moments different on
+    every axis (AKB86 has Ixx4 = Iyy4 and Ixx5 = Iyy5, so a swap of the two passes on it), and
+    gravity 9.7. Only Ixx6 = Iyy6 and the zero coordinates remain, as the closed form needs."""
+    new = {
+        0: {"mass": 2.1, "com": (0.0, 0.0, 0.05), "inertia": (0.21, 0.17, 0.33, 0, 0, 0)},
+        1: {"d": 0.25, "mass": 16.0, "com": (0.07, 0.009, -0.02),
+            "inertia": (0.14, 0.51, 0.55, 0, 0, 0)},
+        2: {"a": 0.44, "d": -0.09, "mass": 5.1, "com": (0.0, -0.068, 0.017),
+            "inertia": (0.061, 0.027, 0.08, 0, 0, 0), "waiver": ""},
+        3: {"a": -0.022, "d": 0.42, "mass": 0.9, "com": (0.0, 0.0, -0.021),
+            "inertia": (1.9e-3, 1.5e-3, 1.2e-3, 0, 0, 0)},
+        4: {"mass": 0.37, "inertia": (0.35e-3, 0.28e-3, 0.45e-3, 0, 0, 0)},
+        5: {"mass": 0.11, "com": (0.0, 0.0, 0.035),
+            "inertia": (0.16e-3, 0.16e-3, 0.05e-3, 0, 0, 0)},
+    }  # fmt: skip
+    links = [replace(k, **new[i]) for i, k in enumerate(AKB86.links)]
+    return replace(AKB86.with_links(links, "distinct"), gravity=9.7)
+
+
+DISTINCT = _distinct_puma()
+
+
+@given(q=angles, qd=velocities, qdd=accelerations)
+@example(q=np.zeros(6), qd=np.zeros(6), qdd=np.zeros(6))
+def test_distinct_puma_agrees_with_pinocchio(
+    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+) -> None:
+    ex, pn = ExplicitDynamics.from_parameters(DISTINCT), PinocchioDynamics(DISTINCT)
+    np.testing.assert_allclose(
+        ex.inverse_dynamics(q, qd, qdd), pn.inverse_dynamics(q, qd, qdd), atol=TOL, rtol=0
+    )
+    np.testing.assert_allclose(ex.mass_matrix(q), pn.mass_matrix(q), atol=TOL, rtol=0)
+    np.testing.assert_allclose(ex.gravity(q), pn.gravity(q), atol=TOL, rtol=0)
+    tau = pn.inverse_dynamics(q, qd, qdd)
+    np.testing.assert_allclose(ex.forward_dynamics(q, qd, tau), qdd, atol=TOL, rtol=0)
+
+
+def _changed(link: int, **fields: object) -> ArmParameters:
+    links = list(AKB86.links)
+    links[link] = replace(links[link], **fields)  # type: ignore[arg-type]
+    return AKB86.with_links(links, "changed")
+
+
+def _with_product(link: int, slot: int) -> ArmParameters:
+    inertia = list(AKB86.links[link].inertia)
+    inertia[slot] = 1e-5  # small enough to keep the inertia positive definite
+    return _changed(link, inertia=tuple(inertia), waiver="link 1 is a flat disc at the limit")
+
+
+@pytest.mark.parametrize("link", range(6))
+@pytest.mark.parametrize("slot", [3, 4, 5])
+def test_each_product_of_inertia_refused(link: int, slot: int) -> None:
+    with pytest.raises(ValueError, match=rf"assumption: link {link} has no products of inertia"):
+        ExplicitConstants.from_parameters(_with_product(link, slot))
+
+
+@pytest.mark.parametrize(
+    ("link", "com", "what"),
+    [
+        (0, (0.01, 0.0, 0.0), "r1 on axis 1"),
+        (0, (0.0, 0.01, 0.0), "r1 on axis 1"),
+        (2, (0.01, -0.07, 0.014), "rx3 = 0"),
+        (3, (0.01, 0.0, -0.019), "r4 on axis 4"),
+        (3, (0.0, 0.01, -0.019), "r4 on axis 4"),
+        (4, (0.01, 0.0, 0.0), "r5 = 0"),
+        (4, (0.0, 0.01, 0.0), "r5 = 0"),
+        (4, (0.0, 0.0, 0.01), "r5 = 0"),
+        (5, (0.01, 0.0, 0.032), "r6 on axis 6"),
+        (5, (0.0, 0.01, 0.032), "r6 on axis 6"),
+    ],
+)
+def test_each_centre_of_mass_assumption_refused(
+    link: int, com: tuple[float, float, float], what: str
+) -> None:
+    mass = {"mass": 1.0} if link == 0 else {}  # r1 matters only when m1 > 0
+    with pytest.raises(ValueError, match=rf"assumption: {what}$"):
+        ExplicitConstants.from_parameters(_changed(link, com=com, **mass))
+
+
+def test_assumptions_at_their_boundaries() -> None:
+    # m1 = 0: link 1's centre of mass does not enter the model and may be anywhere
+    ExplicitConstants.from_parameters(_changed(0, com=(0.05, 0.02, 0.0)))
+    # link 1 on its axis with mass, r3 / r4 / r6 along their free coordinates: accepted
+    ExplicitConstants.from_parameters(_changed(0, mass=1.0, com=(0.0, 0.0, 0.3)))
+    ExplicitConstants.from_parameters(_changed(2, com=(0.0, 0.1, -0.2)))
+    with pytest.raises(ValueError, match="assumption: Ixx6 = Iyy6"):
+        ExplicitConstants.from_parameters(
+            _changed(5, inertia=(0.15e-3, 0.1501e-3, 0.04e-3, 0, 0, 0))
+        )
+    with pytest.raises(ValueError, match="twist"):  # the kinematic structure comes first
+        ExplicitConstants.from_parameters(_changed(3, alpha=0.0))
+
+
+def test_constants_api() -> None:
+    c = ExplicitConstants.from_parameters(AKB86)
+    assert ExplicitConstants.from_vector(c.vector) == c
+    assert c.as_dict()["I6"] == c["I6"] and list(c.as_dict()) == list(NAMES)
+    assert c.replace(Im1=1.254)["Im1"] == 1.254 and c.replace(Im1=1.254)["I1"] == c["I1"]
+    with pytest.raises(KeyError, match="no constant named 'I24'"):
+        c.replace(I24=1.0)
+    with pytest.raises(KeyError, match=r"^\"no constant named 'x'\"$"):  # no I19 hint here
+        c["x"]
+    with pytest.raises(ValueError, match="vector must have shape"):
+        ExplicitConstants.from_vector(np.zeros(32))
+    with pytest.raises(ValueError, match="values must be finite"):
+        ExplicitConstants((*c.values[:-1], math.inf))
+    for bad in (math.nan, math.inf, -1.0):
+        with pytest.raises(ValueError, match="inertia_bias must be finite and > -1"):
+            c.scaled(bad)
+    assert c.scaled(-0.999)["Im2"] == pytest.approx(0.001 * c["Im2"])
+
+
+def test_backend_parameters_and_with_parameters() -> None:
+    dyn = ExplicitDynamics.from_parameters(AKB86.with_friction([0.1] * 6, [0.2] * 6))
+    theta = dyn.parameters()
+    np.testing.assert_array_equal(theta[:33], ExplicitConstants.from_parameters(AKB86).vector)
+    np.testing.assert_array_equal(theta[33:39], [0.1] * 6)
+    np.testing.assert_array_equal(theta[39:], [0.2] * 6)
+    theta[NAMES.index("Im3")] = 2.0
+    other = dyn.with_parameters(theta)
+    assert other.constants is not None and other.constants["Im3"] == 2.0
+    np.testing.assert_array_equal(other.unchecked.viscous, [0.1] * 6)
+    np.testing.assert_array_equal(other.unchecked.coulomb, [0.2] * 6)
+    with pytest.raises(ValueError, match="constants must be finite"):
+        ExplicitDynamics(np.full((2, 33), np.nan))
+    with pytest.raises(ValueError, match=r"constants must have shape \(33,\)"):
+        ExplicitDynamics(np.zeros(32))
+    with pytest.raises(ValueError, match=r"got \(0, 33\)"):
+        ExplicitDynamics(np.zeros((0, 33)))
