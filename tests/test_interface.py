@@ -21,6 +21,7 @@ from puma_pin import (
     SingularMassMatrix,
 )
 from puma_pin.dynamics.backends import make
+from puma_pin.dynamics.interface import CheckedDynamics, KernelBase
 
 # Viscous and Coulomb coefficients differ from each other and from joint to joint, so a swap of
 # the two, or of two joints, changes every friction torque.
@@ -260,3 +261,185 @@ def test_massless_link_with_a_first_moment_is_refused() -> None:
     theta[dyn.parameter_names.index("MX1")] = 0.1  # link 1 has m = 0 in AKB86
     with pytest.raises(ValueError, match="link 1 has zero mass but a first moment"):
         dyn.with_parameters(theta)
+
+
+# ---- the interface's defaults on a problem with a known solution ------------------------------
+class Pendulum(KernelBase):
+    """One point mass m on a massless rod of length l: M = m l^2 + Im, g = m g0 l cos q.
+
+    It implements only ``inverse_dynamics`` and ``mass_matrix``; everything else is the
+    interface's default, checked here against the closed form.
+    """
+
+    n = 1
+
+    def __init__(self, viscous: float = 0.0, coulomb: float = 0.0) -> None:
+        self.m, self.l, self.g0, self.im = 2.0, 0.5, 9.81, 0.3
+        self._set_friction(np.array([viscous]), np.array([coulomb]))
+
+    def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        m, l_ = self.m, self.l
+        rigid = (m * l_**2 + self.im) * qdd + m * self.g0 * l_ * np.cos(q)
+        out: np.ndarray = rigid + self.friction(qd)
+        return out
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        return np.array([[self.m * self.l**2 + self.im]])
+
+
+class CheckedPendulum(CheckedDynamics):
+    name = "pendulum"
+
+    def __init__(self, viscous: float = 0.0, coulomb: float = 0.0) -> None:
+        self.n = 1
+        self.unchecked = Pendulum(viscous, coulomb)
+
+
+def test_kernel_defaults_on_a_pendulum() -> None:
+    dyn = CheckedPendulum(viscous=0.2, coulomb=0.7)
+    q, qd, tau = np.array([0.4]), np.array([-1.5]), np.array([3.0])
+    hold = 2.0 * 9.81 * 0.5 * np.cos(0.4)
+    friction = 0.2 * -1.5 - 0.7
+    np.testing.assert_allclose(dyn.gravity(q), [hold], rtol=1e-15)
+    np.testing.assert_allclose(dyn.friction(qd), [friction], rtol=1e-15)
+    np.testing.assert_allclose(dyn.bias_torques(q, qd), [hold + friction], rtol=1e-15)
+    np.testing.assert_allclose(
+        dyn.forward_dynamics(q, qd, tau), [(3.0 - hold - friction) / 0.8], rtol=1e-14
+    )
+    qs, qds, taus = np.array([[0.4], [-1.0]]), np.array([[-1.5], [2.0]]), np.array([[3.0], [0.0]])
+    np.testing.assert_array_equal(dyn.gravity_batch(qs), [dyn.gravity(x) for x in qs])
+    np.testing.assert_array_equal(dyn.mass_matrix_batch(qs), [[[0.8]], [[0.8]]])
+    np.testing.assert_array_equal(
+        dyn.bias_torques_batch(qs, qds),
+        [dyn.bias_torques(a, b) for a, b in zip(qs, qds, strict=True)],
+    )
+    np.testing.assert_array_equal(
+        dyn.inverse_dynamics_batch(qs, qds, taus),
+        [dyn.inverse_dynamics(a, b, c) for a, b, c in zip(qs, qds, taus, strict=True)],
+    )
+    np.testing.assert_allclose(
+        dyn.forward_dynamics_batch(qs, qds, dyn.inverse_dynamics_batch(qs, qds, taus)), taus
+    )
+    assert repr(dyn) == "<CheckedPendulum 'pendulum', 1 joints>"
+    assert not CheckedPendulum().unchecked.has_friction
+    assert CheckedPendulum(coulomb=0.1).unchecked.has_friction
+    assert CheckedPendulum(viscous=0.1).unchecked.has_friction
+    np.testing.assert_array_equal(CheckedPendulum().friction([5.0]), [0.0])
+
+
+def test_kinetic_energy_and_coupling_by_hand() -> None:
+    from puma_pin.dynamics.interface import coupling_coefficients, kinetic_energy
+
+    dyn = CheckedPendulum()
+    assert kinetic_energy(dyn, [0.3], [2.0]) == pytest.approx(0.5 * 0.8 * 4.0, rel=1e-15)
+    m = np.array([[4.0, -1.0, 0.5], [-1.0, 9.0, 3.0], [0.5, 3.0, 1.0]])
+    k = coupling_coefficients(m)
+    np.testing.assert_allclose(k[0, 1], 1.0 / 6.0, rtol=1e-15)  # |-1| / sqrt(4 * 9)
+    np.testing.assert_allclose(k[1, 2], 1.0, rtol=1e-15)  # 3 / sqrt(9 * 1)
+    np.testing.assert_allclose(np.diag(k), 1.0, rtol=1e-15)
+    with pytest.raises(ValueError, match=r"^qd must"):
+        kinetic_energy(PLAIN_PIN, np.zeros(6), np.zeros(5))
+
+
+def test_friction_torque_reaches_every_branch() -> None:
+    from puma_pin.dynamics.interface import friction_torque
+
+    v, c = np.array([0.1, 0.2, 0.3]), np.array([1.0, 2.0, 3.0])
+    np.testing.assert_allclose(
+        friction_torque(v, c, np.array([2.0, 0.0, -4.0])), [0.2 + 1.0, 0.0, -1.2 - 3.0]
+    )
+    batch = friction_torque(v, c, np.array([[1.0, -1.0, 0.0], [0.0, 0.0, 2.0]]))
+    np.testing.assert_allclose(batch, [[1.1, -2.2, 0.0], [0.0, 0.0, 3.6]])
+
+
+def test_solve_spd_and_its_error() -> None:
+    from puma_pin.dynamics.interface import solve_spd
+
+    m = np.array([[4.0, 2.0], [2.0, 3.0]])
+    np.testing.assert_allclose(solve_spd(m, np.array([2.0, 1.0])), [0.5, 0.0], atol=1e-15)
+    with pytest.raises(SingularMassMatrix, match=r"^mass matrix is not positive definite"):
+        solve_spd(np.array([[1.0, 2.0], [2.0, 1.0]]), np.zeros(2))
+
+
+def test_non_finite_batch_result_raises() -> None:
+    with pytest.raises(NonFiniteResult, match=r"^forward_dynamics_batch is not finite"):
+        ALL["explicit"].forward_dynamics_batch(
+            np.zeros((2, 6)), np.full((2, 6), 1e160), np.zeros((2, 6))
+        )
+    # a finite result whose sum overflows is returned, not refused
+    from puma_pin.dynamics.interface import _finite
+
+    huge = np.array([1e308, 1e308])
+    assert _finite("x", huge) is huge
+    assert _finite("x", huge[None, :]) is not None
+
+
+PLAIN_PIN = make("pinocchio")
+
+
+@names
+def test_every_method_names_its_bad_argument(name: str) -> None:
+    dyn = ALL[name]
+    z, bad = np.zeros(6), np.zeros(5)
+    calls = {
+        "q": [lambda: dyn.mass_matrix(bad), lambda: dyn.gravity(bad),
+              lambda: dyn.bias_torques(bad, z)],
+        "qd": [lambda: dyn.friction(bad), lambda: dyn.bias_torques(z, bad),
+               lambda: dyn.forward_dynamics(z, bad, z)],
+    }  # fmt: skip
+    for arg, fs in calls.items():
+        for f in fs:
+            with pytest.raises(ValueError, match=rf"^{arg} must"):
+                f()
+    zb, badb = np.zeros((2, 6)), np.zeros((3, 6))
+    with pytest.raises(ValueError, match=r"^qd must"):
+        dyn.bias_torques_batch(zb, badb)
+    with pytest.raises(ValueError, match=r"^tau must"):
+        dyn.forward_dynamics_batch(zb, zb, badb)
+    with pytest.raises(ValueError, match=r"^qdd must"):
+        dyn.inverse_dynamics_batch(zb, zb, badb)
+    with pytest.raises(ValueError, match=r"^q must"):
+        dyn.gravity_batch(np.zeros((2, 5)))
+
+
+@linear
+def test_linear_backends_name_their_bad_arguments(name: str) -> None:
+    dyn = LINEAR[name]
+    z, bad = np.zeros(6), np.zeros(5)
+    for i, arg in enumerate(("q", "qd", "qdd")):
+        args = [z, z, z]
+        args[i] = bad
+        with pytest.raises(ValueError, match=rf"^{arg} must"):
+            dyn.regressor(*args)
+    with pytest.raises(ValueError, match=r"^theta must"):
+        dyn.with_parameters(np.zeros(3))
+
+
+def test_pinocchio_extras_name_their_bad_arguments() -> None:
+    dyn = ALL["pinocchio"]
+    z, bad = np.zeros(6), np.zeros(5)
+    with pytest.raises(ValueError, match=r"^q must"):
+        dyn.coriolis_matrix(bad, z)
+    with pytest.raises(ValueError, match=r"^qd must"):
+        dyn.coriolis_matrix(z, bad)
+    with pytest.raises(ValueError, match=r"^f_ext must"):
+        dyn.inverse_dynamics(z, z, z, f_ext=bad)
+    ne = ALL["newton_euler"]
+    with pytest.raises(ValueError, match=r"^f_ext must"):
+        ne.inverse_dynamics(z, z, z, f_ext=bad)
+    with pytest.raises(ValueError, match=r"^qdd must"):
+        ne.inverse_dynamics(z, z, bad, f_ext=z)
+    with pytest.raises(ValueError, match=r"^qdd must"):
+        dyn.inverse_dynamics(z, z, bad, f_ext=z)
+
+
+@pytest.mark.parametrize("name", ["pinocchio", "newton_euler"])
+def test_zero_wrench_keeps_armature_and_friction(name: str) -> None:
+    # the f_ext path adds the motor inertias and the friction like the plain path
+    dyn = ALL[name]
+    q, qd, qdd = np.full(6, 0.3), np.array([1.0, -2.0, 0.5, -0.1, 3.0, -1.5]), np.arange(6.0)
+    np.testing.assert_allclose(
+        dyn.inverse_dynamics(q, qd, qdd, f_ext=np.zeros(6)),
+        dyn.inverse_dynamics(q, qd, qdd),
+        atol=1e-12,
+    )
