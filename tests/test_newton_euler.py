@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -11,7 +13,7 @@ from hypothesis import strategies as st
 from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, ArmParameters, PinocchioDynamics
 from puma_pin.dynamics.lagrange_euler import LagrangeEulerDynamics
-from puma_pin.dynamics.opcount import OpCounter
+from puma_pin.dynamics.opcount import CountingFloat, OpCounter
 from puma_pin.dynamics.recursive import NewtonEulerDynamics
 from puma_pin.dynamics.walker_orin import cholesky_solve
 
@@ -207,3 +209,47 @@ def test_cholesky_solve_equals_numpy(n: int, seed: int) -> None:
     np.testing.assert_allclose(x, np.linalg.solve(m, b), atol=1e-12)
     with pytest.raises(ValueError, match="positive definite"):
         cholesky_solve(np.zeros((n, n)).tolist(), b.tolist())  # s = 0 is not > 0
+
+
+def test_op_counter_tallies_each_operation_exactly() -> None:
+    # every operator on a worked expression, its value and its tally, trivial ones apart
+    c = OpCounter()
+    x, y = c.wrap(6.0), c.wrap(3.0)
+    assert float(x / y) == 2.0 and float(12.0 / y) == 4.0  # truediv, rtruediv: 2 mul
+    assert float(x - y) == 3.0 and float(10.0 - y) == 7.0  # sub, rsub: 2 add
+    assert float(-x) == -6.0 and isinstance(-x, CountingFloat)  # negation is free
+    assert float(x + y) == 9.0 and float(1.0 + x) == 7.0  # add, radd: 2 add
+    assert float(x * y) == 18.0 and float(2.0 * y) == 6.0  # mul, rmul: 2 mul
+    assert (c.mul, c.add, c.trivial_mul, c.trivial_add) == (4, 4, 0, 0)
+    trivial = [x * 0.0, x * 1.0, x * -1.0, 1.0 * y, x + 0.0, 0.0 - y, x / 1.0]
+    assert [float(t) for t in trivial] == [0.0, 6.0, -6.0, 3.0, 6.0, -3.0, 6.0]
+    assert (c.mul, c.add, c.trivial_mul, c.trivial_add) == (9, 6, 5, 2)
+    assert float(x * 2.0) == 12.0 and (c.mul, c.trivial_mul) == (10, 5)  # 2 is not trivial
+    assert float(x + 1.0) == 7.0 and (c.add, c.trivial_add) == (7, 2)  # + 1 is not trivial
+    r = c.wrap(16.0).sqrt()
+    assert float(r) == 4.0 and r.counter is c and c.sqrt == 1
+    assert float(c.wrap(9.0).sqrt()) == 3.0 and c.sqrt == 2
+    s, co = c.sincos(0.5)
+    assert (float(s), float(co)) == (math.sin(0.5), math.cos(0.5)) and c.trig == 2
+    assert float((s * co).counter.wrap(1.0)) == 1.0
+    assert c.nontrivial == 10 + 8 - 5 - 2
+    assert c.as_dict() == {"mul": 11, "add": 7, "total": 18, "trivial_mul": 5,
+                           "trivial_add": 2, "nontrivial": 11, "trig": 2, "sqrt": 2}  # fmt: skip
+
+
+def test_vec3_primitives_against_numpy() -> None:
+    from puma_pin.dynamics import vec3
+
+    a, b = (1.0, -2.0, 3.0), (0.5, 4.0, -6.0)
+    m = ((1.0, 2.0, 3.0), (4.0, 5.0, 6.5), (7.0, 8.5, 9.0))
+    k = ((0.1, -0.2, 0.3), (1.5, 0.0, -2.0), (2.0, 3.0, 4.0))
+    na, nb, nm, nk = map(np.array, (a, b, m, k))
+    assert vec3.add(a, b) == tuple(na + nb)
+    assert vec3.scale(2.5, a) == tuple(2.5 * na)
+    assert vec3.dot(a, b) == float(na @ nb)
+    assert vec3.cross(a, b) == tuple(np.cross(na, nb))
+    assert vec3.matvec(m, a) == tuple(nm @ na)
+    assert vec3.matvec_t(m, a) == tuple(nm.T @ na)
+    np.testing.assert_array_equal(vec3.transpose(m), nm.T)
+    np.testing.assert_allclose(vec3.matmul(m, k), nm @ nk, rtol=1e-15)
+    np.testing.assert_array_equal(vec3.matadd(m, k), nm + nk)

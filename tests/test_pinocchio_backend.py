@@ -9,7 +9,7 @@ from hypothesis import given
 
 from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, PinocchioDynamics
-from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
+from puma_pin.dynamics.pinocchio_backend import LINK_PARAMETERS, example_robot_urdf
 
 DYN = PinocchioDynamics()
 
@@ -72,3 +72,69 @@ def test_other_urdf_ur5() -> None:
         np.testing.assert_allclose(ur5.regressor(q, qd, qdd) @ ur5.parameters(), tau, atol=1e-9)
     with pytest.raises(ValueError, match="armature"):
         PinocchioDynamics.from_urdf(example_robot_urdf(), armature=np.zeros(5))
+
+
+def test_build_model_bias_scales_inertia_and_divides_gravity() -> None:
+    from puma_pin.dynamics.pinocchio_backend import build_model
+
+    plain, biased = build_model(AKB86), build_model(AKB86, inertia_bias=0.25)
+    for j in range(1, 7):
+        a, b = plain.inertias[j], biased.inertias[j]
+        assert b.mass == pytest.approx(1.25 * a.mass, rel=1e-15)
+        np.testing.assert_allclose(b.lever, a.lever, rtol=1e-15)
+        np.testing.assert_allclose(b.inertia, 1.25 * a.inertia, rtol=1e-15)
+    np.testing.assert_allclose(biased.armature, 1.25 * AKB86.motor_inertias, rtol=1e-15)
+    np.testing.assert_allclose(biased.gravity.linear, [0.0, 0.0, -9.81 / 1.25], rtol=1e-15)
+    np.testing.assert_allclose(plain.gravity.linear, [0.0, 0.0, -9.81], rtol=1e-15)
+    np.testing.assert_array_equal(biased.gravity.angular, np.zeros(3))
+    with pytest.raises(ValueError, match=r"inertia_bias must be > -1, got -1\.5"):
+        build_model(AKB86, inertia_bias=-1.5)
+    assert PinocchioDynamics(AKB86, inertia_bias=0.25).inertia_bias == 0.25
+
+
+def test_parameters_are_pinocchios_dynamic_parameters_then_im_and_friction() -> None:
+    params = AKB86.with_friction([0.1, 0.2, 0.3, 0.4, 0.5, 0.6], [1, 2, 3, 4, 5, 6])
+    dyn = PinocchioDynamics(params)
+    theta = dict(zip(dyn.parameter_names, dyn.parameters(), strict=True))
+    link2 = AKB86.links[1]
+    assert theta["m2"] == link2.mass
+    assert theta["MX2"] == pytest.approx(link2.mass * link2.com[0], rel=1e-15)
+    assert theta["MZ2"] == pytest.approx(link2.mass * link2.com[2], rel=1e-15)
+    assert dyn.parameter_names[:10] == tuple(f"{p}1" for p in LINK_PARAMETERS)
+    assert [theta[f"Im{i}"] for i in range(1, 7)] == AKB86.motor_inertias.tolist()
+    assert [theta[f"viscous{i}"] for i in range(1, 7)] == [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    assert [theta[f"coulomb{i}"] for i in range(1, 7)] == [1, 2, 3, 4, 5, 6]
+
+
+def test_with_parameters_builds_a_new_model() -> None:
+    dyn = PinocchioDynamics(AKB86.with_thesis_friction())
+    theta = dyn.parameters()
+    theta[dyn.parameter_names.index("m3")] *= 1.5
+    theta[dyn.parameter_names.index("coulomb2")] = 0.9
+    other = dyn.with_parameters(theta)
+    assert other.params is None and dyn.params is not None
+    assert other.model.inertias[3].mass == pytest.approx(1.5 * AKB86.links[2].mass)
+    assert other.unchecked.coulomb[1] == 0.9 and dyn.unchecked.coulomb[1] != 0.9
+    # a massless link keeps its inertia about the joint origin (link 1 of AKB86: m1 = 0)
+    np.testing.assert_allclose(other.model.inertias[1].inertia, dyn.model.inertias[1].inertia)
+    assert other.model.inertias[1].mass == 0.0
+
+
+def test_from_urdf_carries_armature_and_both_friction_kinds() -> None:
+    ur5 = PinocchioDynamics.from_urdf(
+        example_robot_urdf(), armature=np.full(6, 0.1), viscous=np.full(6, 0.2),
+        coulomb=np.full(6, 0.5),
+    )  # fmt: skip
+    np.testing.assert_array_equal(ur5.model.armature, np.full(6, 0.1))
+    np.testing.assert_allclose(ur5.friction(np.full(6, 2.0)), np.full(6, 0.2 * 2.0 + 0.5))
+    bare = PinocchioDynamics.from_urdf(example_robot_urdf())
+    np.testing.assert_array_equal(bare.friction(np.ones(6)), np.zeros(6))
+    with pytest.raises(FileNotFoundError, match=r"has no file 'nope\.urdf'"):
+        example_robot_urdf("nope.urdf")
+
+
+def test_models_with_nq_other_than_nv_refused() -> None:
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelRUBX(), pin.SE3.Identity(), "continuous")  # nq 2, nv 1
+    with pytest.raises(ValueError, match=r"nq == nv .* got nq = 2, nv = 1"):
+        PinocchioDynamics(model)
