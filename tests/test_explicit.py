@@ -303,3 +303,10 @@ def test_backend_parameters_and_with_parameters() -> None:
         ExplicitDynamics(np.zeros(32))
     with pytest.raises(ValueError, match=r"got \(0, 33\)"):
         ExplicitDynamics(np.zeros((0, 33)))
+
+
+def test_matrices_names_its_bad_argument() -> None:
+    with pytest.raises(ValueError, match=r"^q must have shape \(6,\)"):
+        EXPLICIT.matrices(np.zeros(5))
+    with pytest.raises(ValueError, match=r"^vector must have shape \(33,\)"):
+        ExplicitConstants.from_vector(np.zeros(34))

@@ -253,3 +253,11 @@ def test_vec3_primitives_against_numpy() -> None:
     np.testing.assert_array_equal(vec3.transpose(m), nm.T)
     np.testing.assert_allclose(vec3.matmul(m, k), nm @ nk, rtol=1e-15)
     np.testing.assert_array_equal(vec3.matadd(m, k), nm + nk)
+
+
+def test_velocity_torques_names_its_bad_arguments() -> None:
+    le = LagrangeEulerDynamics(AKB86)
+    with pytest.raises(ValueError, match=r"^q must have shape \(6,\)"):
+        le.velocity_torques(np.zeros(5), np.zeros(6))
+    with pytest.raises(ValueError, match=r"^qd must have shape \(6,\)"):
+        le.velocity_torques(np.zeros(6), np.zeros(7))

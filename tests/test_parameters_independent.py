@@ -276,22 +276,29 @@ def _arm(**changes: dict[str, float]) -> ArmParameters:
 def test_geometry_each_twist_and_offset_checked(joint: int) -> None:
     with pytest.raises(ValueError, match=rf"joint {joint} must have twist"):
         check_puma_geometry(_arm(**{f"l{joint}": {"alpha": AKB86.links[joint].alpha + 1e-9}}))
-    with pytest.raises(ValueError, match=rf"joint {joint} must have twist .* and no offset"):
+    with pytest.raises(
+        ValueError,
+        match=rf"^params: joint {joint} must have twist [-+]\d\.\d{{4}} rad and no offset$",
+    ):
         check_puma_geometry(_arm(**{f"l{joint}": {"theta": 1e-9}}))
     # within the tolerance of 1e-12 rad the twist is accepted (round-off of pi / 2)
     check_puma_geometry(_arm(**{f"l{joint}": {"alpha": AKB86.links[joint].alpha + 1e-13}}))
 
 
+_NEEDS_A0 = r"^params: the PUMA closed forms need a0 = d1 = a1 = 0$"
+_NEEDS_WRIST = r"^params: the PUMA closed forms need a spherical wrist \(a4 = d5 = a5 = d6 = 0\)$"
+
+
 @pytest.mark.parametrize(
     ("link", "field", "message"),
     [
-        (0, "a", "a0 = d1 = a1 = 0"),
-        (0, "d", "a0 = d1 = a1 = 0"),
-        (1, "a", "a0 = d1 = a1 = 0"),
-        (4, "a", "spherical wrist"),
-        (4, "d", "spherical wrist"),
-        (5, "a", "spherical wrist"),
-        (5, "d", "spherical wrist"),
+        (0, "a", _NEEDS_A0),
+        (0, "d", _NEEDS_A0),
+        (1, "a", _NEEDS_A0),
+        (4, "a", _NEEDS_WRIST),
+        (4, "d", _NEEDS_WRIST),
+        (5, "a", _NEEDS_WRIST),
+        (5, "d", _NEEDS_WRIST),
     ],
 )
 def test_geometry_each_length_checked(link: int, field: str, message: str) -> None:
@@ -306,3 +313,9 @@ def test_geometry_free_lengths_and_joint_count() -> None:
         check_puma_geometry(AKB86.with_links(AKB86.links[:5], "five"))
     with pytest.raises(ValueError, match=r"six joints .* got 7"):
         check_puma_geometry(AKB86.with_links((*AKB86.links, AKB86.links[5]), "seven"))
+
+
+def test_dh_origin_has_no_negative_zeros() -> None:
+    # the origins feed printed tables and the URDF: -0.0 would print as "-0"
+    assert repr(dh_origin(1.0, 0.0, 0.0, 0.5)) == "(0.0, 0.0, 0.5)"  # -sa d = -0.0
+    assert repr(dh_origin(0.0, 1.0, 0.0, -0.5)) == "(0.0, 0.5, 0.0)"  # ca d = -0.0
