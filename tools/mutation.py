@@ -2,6 +2,7 @@
 
     python tools/mutation.py run [--workers 2] [--fresh]   # a sampled run, in mutants/
     python tools/mutation.py report [--markdown]          # killed / survived / equivalent
+    python tools/mutation.py check                        # a planted mutant is caught
 
 ``run`` lets mutmut generate every mutant of the modules ``[tool.mutmut] only_mutate`` names
 (pyproject.toml), about 4,500, then runs a deterministic sample of them that fits the time
@@ -12,10 +13,17 @@ Pinocchio). mutmut runs each mutant against the tests that execute the mutated f
 the CI Hypothesis profile (derandomised), so a result is reproducible. Mutants that already have
 a result are not run again unless named by ``--rerun survived`` (after adding tests).
 
-``report`` reads mutmut's result files under ``mutants/`` and the reviewed equivalent mutants of
-``tools/mutation_equivalent.toml`` (mutant name -> one-line reason) and prints per module the
-killed, survived (including "no tests") and equivalent counts and the score over the
-non-equivalent mutants.
+``check`` proves the set-up tests the mutated copy, not an installed checkout: with
+``mutants/src`` first on the path, a planted mutant (``PLANTED``: the Coulomb term of
+``friction_torque`` subtracted instead of added) must fail its test file, and the same file must
+pass with no mutant active.
+
+``report`` reads mutmut's result files under ``mutants/`` and the reviewed survivors of
+``tools/mutation_equivalent.toml``: its ``[equivalent]`` table (mutant name -> one-line reason:
+no test can tell the mutant from the original) and its ``[untestable]`` table (code that runs
+when the module is imported, before mutmut switches a mutant on). It prints per module the
+killed, survived (including "no tests"), equivalent and untestable counts and the score over the
+mutants that are neither.
 """
 
 from __future__ import annotations
@@ -36,6 +44,9 @@ ROOT = Path(__file__).resolve().parents[1]
 MUTANTS = ROOT / "mutants"
 EQUIVALENT = ROOT / "tools" / "mutation_equivalent.toml"
 BOOTSTRAP = "puma_pin.dynamics.vec3.x_add__mutmut_1"  # a cheap mutant: its run generates all
+
+PLANTED = ("puma_pin.dynamics.interface.x_friction_torque__mutmut_2", "tests/test_interface.py")
+"""A mutant and a test file that must catch it (``mutmut show`` prints the change)."""
 
 SAMPLED = {
     "puma_pin.dynamics.explicit.x__mass_entries",
@@ -98,27 +109,51 @@ def run(workers: int, fresh: bool, rerun: str | None) -> None:
     )
 
 
+def check() -> None:
+    name, test = PLANTED
+    env = {**os.environ, "CI": "true", "PYTHONPATH": str(MUTANTS / "src")}
+    code = "import puma_pin; print(puma_pin.__file__)"
+    where = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout.strip()
+    if not where.startswith(str(MUTANTS)):
+        sys.exit(f"the tests would import {where}, not the mutated copy in {MUTANTS}")
+    pytest = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", test]
+    clean = subprocess.run(pytest, cwd=MUTANTS, env=env, capture_output=True)
+    planted = subprocess.run(
+        pytest, cwd=MUTANTS, env={**env, "MUTANT_UNDER_TEST": name}, capture_output=True
+    )
+    print(f"imports {where}; clean run exit {clean.returncode}, {name}: exit {planted.returncode}")
+    if clean.returncode != 0 or planted.returncode == 0:
+        sys.exit("the planted mutant was not caught (or the clean tests fail): set-up broken")
+
+
 def report(markdown: bool) -> None:
     results = _results()
-    equivalent = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
-    stale = sorted(set(equivalent) - set(results))
+    reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
+    equivalent, untestable = reviewed.get("equivalent", {}), reviewed.get("untestable", {})
+    stale = sorted((set(equivalent) | set(untestable)) - set(results))
     if stale:
         sys.exit(f"equivalent mutants that no longer exist (review the list): {stale}")
     rows: dict[str, Counter[str]] = {}
     for name in selected(sorted(results)):
         code = results[name]
         c = rows.setdefault(module_of(name), Counter())
-        if name in equivalent:
-            c["equivalent"] += 1
-        elif code in KILLED:
+        if code in KILLED:
             c["killed"] += 1
+            if name in equivalent or name in untestable:
+                print(f"warning: {name} is listed as equivalent or untestable but was killed")
+        elif name in equivalent:
+            c["equivalent"] += 1
+        elif name in untestable:
+            c["untestable"] += 1
         elif code in SURVIVED:
             c["survived"] += 1
         else:
             c["not run" if code is None else "other"] += 1
     total: Counter[str] = Counter()
     lines = []
-    head = ("module", "killed", "survived", "equivalent", "not run", "score")
+    head = ("module", "killed", "survived", "equivalent", "untestable", "not run", "score")
     for module, c in sorted(rows.items()):
         total.update(c)
         lines.append((module, *_cells(c)))
@@ -137,7 +172,7 @@ def _cells(c: Counter[str]) -> tuple[str, ...]:
     scored = c["killed"] + c["survived"] + c["other"]
     score = f"{100.0 * c['killed'] / scored:.1f} %" if scored else "-"
     return (str(c["killed"]), str(c["survived"] + c["other"]), str(c["equivalent"]),
-            str(c["not run"]), score)  # fmt: skip
+            str(c["untestable"]), str(c["not run"]), score)  # fmt: skip
 
 
 def main() -> None:
@@ -147,11 +182,14 @@ def main() -> None:
     r.add_argument("--workers", type=int, default=2)
     r.add_argument("--fresh", action="store_true", help="delete mutants/ first")
     r.add_argument("--rerun", choices=["survived"], help="run the survivors again")
+    sub.add_parser("check")
     p = sub.add_parser("report")
     p.add_argument("--markdown", action="store_true")
     args = parser.parse_args()
     if args.command == "run":
         run(args.workers, args.fresh, args.rerun)
+    elif args.command == "check":
+        check()
     else:
         report(args.markdown)
 
