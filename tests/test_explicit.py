@@ -310,3 +310,13 @@ def test_matrices_names_its_bad_argument() -> None:
         EXPLICIT.matrices(np.zeros(5))
     with pytest.raises(ValueError, match=r"^vector must have shape \(33,\)"):
         ExplicitConstants.from_vector(np.zeros(34))
+
+
+def test_per_arm_table_is_stored_as_floats() -> None:
+    table = np.ones((2, 33), dtype=int)
+    dyn = ExplicitDynamics(table)
+    assert dyn.constants_table.dtype == np.float64 and dyn.arms == 2
+    with pytest.raises(
+        ValueError, match=r"coulomb must have shape \(6,\) or \(2, 6\), got \(2, 6, 1\)$"
+    ):
+        ExplicitDynamics(table, coulomb=np.zeros((2, 6, 1)))

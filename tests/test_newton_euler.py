@@ -261,3 +261,30 @@ def test_velocity_torques_names_its_bad_arguments() -> None:
         le.velocity_torques(np.zeros(5), np.zeros(6))
     with pytest.raises(ValueError, match=r"^qd must have shape \(6,\)"):
         le.velocity_torques(np.zeros(6), np.zeros(7))
+
+
+def test_chain_snaps_twists_to_exact_values() -> None:
+    # cos(pi/2) = 6e-17 is snapped to 0: the recursion then skips those products (counted as
+    # trivial), and the results carry no round-off from the twists
+    from puma_pin.dynamics.newton_euler import _snap, build_chain
+
+    chain = build_chain(AKB86)
+    assert [(k.ca, k.sa) for k in chain] == [(1.0, 0.0), (0.0, -1.0), (1.0, 0.0), (0.0, 1.0),
+                                             (0.0, -1.0), (0.0, 1.0)]  # fmt: skip
+    assert (_snap(5e-16), _snap(1.0 - 1e-16), _snap(-1.0 + 1e-16)) == (0.0, 1.0, -1.0)
+    assert _snap(1e-14) == 1e-14 and _snap(0.5) == 0.5
+
+
+def test_cholesky_solve_counts_its_square_roots() -> None:
+    c = OpCounter()
+    m = [[c.wrap(4.0), c.wrap(2.0)], [c.wrap(2.0), c.wrap(3.0)]]
+    x = cholesky_solve(m, [c.wrap(2.0), c.wrap(1.0)])
+    assert [float(v) for v in x] == [0.5, 0.0] and c.sqrt == 2
+    assert all(isinstance(v, CountingFloat) for v in x)
+
+
+def test_backends_refuse_a_non_parameter_set() -> None:
+    for cls in (NewtonEulerDynamics, LagrangeEulerDynamics):
+        with pytest.raises(TypeError, match=r"^params must be an ArmParameters, got str$"):
+            cls("AKB86")  # type: ignore[arg-type]
+        assert cls(GENERIC).params is GENERIC

@@ -319,3 +319,26 @@ def test_dh_origin_has_no_negative_zeros() -> None:
     # the origins feed printed tables and the URDF: -0.0 would print as "-0"
     assert repr(dh_origin(1.0, 0.0, 0.0, 0.5)) == "(0.0, 0.0, 0.5)"  # -sa d = -0.0
     assert repr(dh_origin(0.0, 1.0, 0.0, -0.5)) == "(0.0, 0.5, 0.0)"  # ca d = -0.0
+
+
+def test_link_stores_tuples_of_floats_whatever_it_is_given() -> None:
+    # com and inertia as a list and an integer array: stored as tuples of floats, so that the
+    # closed form's structural checks (com[:2] == (0.0, 0.0)) and hashing work on them
+    link = Link(alpha=0.0, a=0.0, d=0.0, mass=1.0, com=[0, 0, 1],
+                inertia=np.array([2, 3, 4, 0, 0, 0]))  # type: ignore[arg-type]  # fmt: skip
+    assert link.com == (0.0, 0.0, 1.0) and type(link.com) is tuple
+    assert link.inertia == (2.0, 3.0, 4.0, 0.0, 0.0, 0.0) and type(link.inertia) is tuple
+    assert all(type(v) is float for v in (*link.com, *link.inertia))
+    assert hash(link) == hash(replace(link))
+    assert inertia_matrix((1, 2, 3, 0, 0, 0)).dtype == np.float64
+
+
+def test_structure_messages_in_full() -> None:
+    link = AKB86.links[0]
+    with pytest.raises(ValueError, match=r"^ArmParameters\.links must be a tuple of Link objects$"):
+        ArmParameters("list", [link])  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^ArmParameters\.links must hold at least one link$"):
+        ArmParameters("empty", ())
+    with pytest.raises(ValueError, match=r"Set Link\.waiver to a reason if the measured data "
+                       r"really are so\.$"):  # fmt: skip
+        replace(AKB86.links[3], inertia=(0.1, 0.1, 1.0, 0.0, 0.0, 0.0))

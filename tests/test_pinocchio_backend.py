@@ -138,3 +138,17 @@ def test_models_with_nq_other_than_nv_refused() -> None:
     model.addJoint(0, pin.JointModelRUBX(), pin.SE3.Identity(), "continuous")  # nq 2, nv 1
     with pytest.raises(ValueError, match=r"nq == nv .* got nq = 2, nv = 1"):
         PinocchioDynamics(model)
+
+
+def test_model_source_messages() -> None:
+    model = PinocchioDynamics().model
+    with pytest.raises(ValueError, match=r"^viscous must have shape \(6,\)"):
+        PinocchioDynamics(model, viscous=np.zeros(5))
+    with pytest.raises(ValueError, match=r"^coulomb must have shape \(6,\)"):
+        PinocchioDynamics(model, coulomb=np.zeros(5))
+    with pytest.raises(TypeError, match=r"pinocchio\.Model, got str$"):
+        PinocchioDynamics("AKB86")  # type: ignore[arg-type]
+    continuous = pin.Model()
+    continuous.addJoint(0, pin.JointModelRUBX(), pin.SE3.Identity(), "continuous")
+    with pytest.raises(ValueError, match=r"^source: only models with nq == nv \(revolute or "):
+        PinocchioDynamics(continuous)

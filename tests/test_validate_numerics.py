@@ -214,3 +214,10 @@ def test_random_states_ranges_and_seed() -> None:
     np.testing.assert_array_equal(again[0], q)
     assert not np.array_equal(random_states(6, 2000, 5)[0], q)
     assert not np.array_equal(qd, qdd / 10.0 * 3.0)  # three independent draws
+
+
+def test_documented_defaults() -> None:
+    import inspect
+
+    defaults = {k: p.default for k, p in inspect.signature(validate).parameters.items()}
+    assert defaults["samples"] == 100 and defaults["seed"] == 0 and defaults["params"] is AKB86
