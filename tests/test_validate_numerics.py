@@ -221,3 +221,5 @@ def test_documented_defaults() -> None:
 
     defaults = {k: p.default for k, p in inspect.signature(validate).parameters.items()}
     assert defaults["samples"] == 100 and defaults["seed"] == 0 and defaults["params"] is AKB86
+    report = validate(backends=[])  # the reference alone: cheap even at the default size
+    assert (report.samples, report.seed, report.params) == (100, 0, AKB86.name)

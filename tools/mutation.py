@@ -68,13 +68,15 @@ def _results() -> dict[str, int | None]:
     return out
 
 
-def selected(names: list[str]) -> list[str]:
-    """The mutants a run checks: one in ``EVERY`` per function, one in ``2 EVERY`` if SAMPLED."""
+def selected(names: list[str], residue: int = 1) -> list[str]:
+    """The mutants a run checks: those numbered ``residue`` modulo ``EVERY`` in each function
+    (modulo ``2 EVERY`` in the SAMPLED ones). Residue 1 is the sample of record; another residue
+    is a disjoint hold-out sample, a check that tests written against the first generalise."""
     out = []
     for name in names:
         m = _NAME.match(name)
         every = 2 * EVERY if m is not None and m["func"] in SAMPLED else EVERY
-        if m is None or int(m["num"]) % every == 1:
+        if m is None or int(m["num"]) % every == residue:
             out.append(name)
     return out
 
@@ -84,7 +86,7 @@ def module_of(name: str) -> str:
     return name.split(".x", 1)[0] if ".x" in name else name.rsplit(".", 1)[0]
 
 
-def run(workers: int, fresh: bool, rerun: str | None) -> None:
+def run(workers: int, fresh: bool, rerun: str | None, residue: int) -> None:
     env = {**os.environ, "CI": "true"}  # the CI Hypothesis profile: derandomised
     if fresh and MUTANTS.exists():
         shutil.rmtree(MUTANTS)
@@ -98,7 +100,7 @@ def run(workers: int, fresh: bool, rerun: str | None) -> None:
     results = _results()
     names = [
         n
-        for n in selected(sorted(results))
+        for n in selected(sorted(results), residue)
         if results[n] is None or (rerun == "survived" and results[n] in SURVIVED)
     ]
     if not names:
@@ -128,7 +130,7 @@ def check() -> None:
         sys.exit("the planted mutant was not caught (or the clean tests fail): set-up broken")
 
 
-def report(markdown: bool) -> None:
+def report(markdown: bool, residue: int) -> None:
     results = _results()
     reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
     equivalent, untestable = reviewed.get("equivalent", {}), reviewed.get("untestable", {})
@@ -136,7 +138,7 @@ def report(markdown: bool) -> None:
     if stale:
         sys.exit(f"equivalent mutants that no longer exist (review the list): {stale}")
     rows: dict[str, Counter[str]] = {}
-    for name in selected(sorted(results)):
+    for name in selected(sorted(results), residue):
         code = results[name]
         c = rows.setdefault(module_of(name), Counter())
         if code in KILLED:
@@ -182,16 +184,18 @@ def main() -> None:
     r.add_argument("--workers", type=int, default=2)
     r.add_argument("--fresh", action="store_true", help="delete mutants/ first")
     r.add_argument("--rerun", choices=["survived"], help="run the survivors again")
+    r.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
     sub.add_parser("check")
     p = sub.add_parser("report")
     p.add_argument("--markdown", action="store_true")
+    p.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
     args = parser.parse_args()
     if args.command == "run":
-        run(args.workers, args.fresh, args.rerun)
+        run(args.workers, args.fresh, args.rerun, args.residue)
     elif args.command == "check":
         check()
     else:
-        report(args.markdown)
+        report(args.markdown, args.residue)
 
 
 if __name__ == "__main__":
