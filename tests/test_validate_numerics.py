@@ -79,32 +79,37 @@ OFFSET = 1e-6
 
 
 class Planted:
-    """The reference backend with ``OFFSET`` added to one quantity's first entry."""
+    """The reference backend with an error ``OFFSET (1 + |q1|)`` added to one quantity's first
+    entry: it differs from state to state, so the report must hold the largest, not the last."""
 
     def __init__(self, params: Any, which: str) -> None:
         self._ref = PinocchioDynamics(params)
         self.n, self.name, self.which = 6, f"planted_{which}", which
 
-    def _bump(self, key: str, x: np.ndarray) -> np.ndarray:
+    def _bump(self, key: str, q: Any, x: np.ndarray) -> np.ndarray:
         x = np.array(x, dtype=float)
         if key == self.which:
-            x.flat[0] += OFFSET
+            x.flat[0] += planted_error(q)
         return x
 
     def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
-        return self._bump("torque", self._ref.inverse_dynamics(q, qd, qdd))
+        return self._bump("torque", q, self._ref.inverse_dynamics(q, qd, qdd))
 
     def mass_matrix(self, q: Any) -> np.ndarray:
-        return self._bump("mass_matrix", self._ref.mass_matrix(q))
+        return self._bump("mass_matrix", q, self._ref.mass_matrix(q))
 
     def gravity(self, q: Any) -> np.ndarray:
-        return self._bump("gravity", self._ref.gravity(q))
+        return self._bump("gravity", q, self._ref.gravity(q))
 
     def bias_torques(self, q: Any, qd: Any) -> np.ndarray:
-        return self._bump("bias", self._ref.bias_torques(q, qd))
+        return self._bump("bias", q, self._ref.bias_torques(q, qd))
 
     def forward_dynamics(self, q: Any, qd: Any, tau: Any) -> np.ndarray:
-        return self._bump("forward_dynamics", self._ref.forward_dynamics(q, qd, tau))
+        return self._bump("forward_dynamics", q, self._ref.forward_dynamics(q, qd, tau))
+
+
+def planted_error(q: Any) -> float:
+    return OFFSET * (1.0 + abs(float(q[0])))
 
 
 @pytest.fixture
@@ -122,14 +127,18 @@ def planted(monkeypatch: pytest.MonkeyPatch) -> list[str]:
 
 
 def test_each_quantity_measured_on_its_own(planted: list[str]) -> None:
-    report = validate(samples=3, seed=5, backends=planted)
+    samples, seed = 6, 5
+    report = validate(samples=samples, seed=seed, backends=planted)
+    qs, _, _ = random_states(6, samples, seed)
+    errors = [planted_error(q) for q in qs]
+    assert errors[-1] < max(errors)  # the largest error is not the last one
     assert not report.passed
     assert [b.name for b in report.backends] == ["pinocchio", *planted]
     for entry, key in zip(report.backends[1:], QUANTITIES, strict=True):
         assert set(entry.max_abs) == set(QUANTITIES) == set(entry.max_rel)
         for other, err in entry.max_abs.items():
             if other == key:
-                assert err == pytest.approx(OFFSET, rel=1e-6)
+                assert err == pytest.approx(max(errors), rel=1e-6)
             else:
                 assert err == 0.0, (entry.name, other)
     assert sorted(report.failures()) == sorted(
@@ -142,7 +151,7 @@ def test_relative_error_is_against_the_largest_reference_entry(planted: list[str
     report = validate(samples=samples, seed=seed, backends=["planted_gravity"])
     ref = PinocchioDynamics()
     qs, _, _ = random_states(6, samples, seed)
-    want = max(OFFSET / np.max(np.abs(ref.gravity(q))) for q in qs)
+    want = max(planted_error(q) / np.max(np.abs(ref.gravity(q))) for q in qs)
     assert report.backends[1].max_rel["gravity"] == pytest.approx(want, rel=1e-6)
     assert report.backends[1].max_rel["torque"] == 0.0
 
