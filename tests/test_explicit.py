@@ -320,3 +320,16 @@ def test_per_arm_table_is_stored_as_floats() -> None:
         ValueError, match=r"coulomb must have shape \(6,\) or \(2, 6\), got \(2, 6, 1\)$"
     ):
         ExplicitDynamics(table, coulomb=np.zeros((2, 6, 1)))
+
+
+def test_messages_and_stored_values_of_the_constants() -> None:
+    with pytest.raises(KeyError, match=r"the model has no I19: see puma_pin\.dynamics\.explicit"):
+        ExplicitConstants.from_parameters(AKB86)["I19"]
+    ints = ExplicitConstants(tuple(range(33)))  # stored as floats, whatever they were given as
+    assert ints.values == tuple(float(i) for i in range(33))
+    assert all(type(v) is float for v in ints.values)
+    with pytest.raises(ValueError, match=r"^constants must be finite$"):
+        ExplicitDynamics(np.full((2, 33), np.nan))
+    arms = ExplicitDynamics(np.ones((3, 33)))
+    with pytest.raises(ValueError, match=r"use the \*_batch methods with one row per arm$"):
+        arms.mass_matrix(np.zeros(6))

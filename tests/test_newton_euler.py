@@ -288,3 +288,16 @@ def test_backends_refuse_a_non_parameter_set() -> None:
         with pytest.raises(TypeError, match=r"^params must be an ArmParameters, got str$"):
             cls("AKB86")  # type: ignore[arg-type]
         assert cls(GENERIC).params is GENERIC
+
+
+def test_offsets_of_exactly_one_radian() -> None:
+    # the offset branch at round values (the generic arm's offsets are not round)
+    from dataclasses import replace
+
+    params = AKB86.with_links([replace(k, theta=1.0) for k in AKB86.links], "offset 1 rad")
+    q = np.array([0.1, -0.4, 0.7, 0.2, -0.3, 0.5])
+    ref = PinocchioDynamics(params)
+    for method in ("walker_orin_1", "walker_orin_3"):
+        dyn = NewtonEulerDynamics(params, mass_matrix=method)
+        np.testing.assert_allclose(dyn.gravity(q), ref.gravity(q), atol=TOL)
+        np.testing.assert_allclose(dyn.mass_matrix(q), ref.mass_matrix(q), atol=TOL)

@@ -239,7 +239,7 @@ def test_inertia_checks_at_their_boundaries() -> None:
     replace(link, inertia=(1.0, 1.0, 2.0, 1.0, 0.0, 0.0))  # a rod: eigenvalues 0, 2, 2
     # the triangle inequality: equality (a flat disc) passes, a violation needs the waiver
     replace(link, inertia=(0.2, 0.3, 0.5, 0.0, 0.0, 0.0))
-    with pytest.raises(ValueError, match="triangle inequality"):
+    with pytest.raises(ValueError, match=r"^Link\.inertia violates the triangle inequality \(I1"):
         replace(link, inertia=(0.2, 0.3, 0.5 + 1e-9, 0.0, 0.0, 0.0))
     waived = replace(link, inertia=(0.2, 0.3, 0.6, 0.0, 0.0, 0.0), waiver="measured so")
     assert waived.inertia[2] == 0.6

@@ -152,3 +152,15 @@ def test_model_source_messages() -> None:
     continuous.addJoint(0, pin.JointModelRUBX(), pin.SE3.Identity(), "continuous")
     with pytest.raises(ValueError, match=r"^source: only models with nq == nv \(revolute or "):
         PinocchioDynamics(continuous)
+
+
+def test_build_model_and_with_parameters_messages() -> None:
+    from puma_pin.dynamics.pinocchio_backend import build_model
+
+    with pytest.raises(TypeError, match=r"^inertia_bias must be a real number, got 'x'$"):
+        build_model(AKB86, inertia_bias="x")  # type: ignore[arg-type]
+    dyn = PinocchioDynamics()
+    theta = dyn.parameters()
+    theta[dyn.parameter_names.index("MY1")] = 0.2
+    with pytest.raises(ValueError, match=r"link 1 has zero mass but a first moment \[0\.0, 0\.2, "):
+        dyn.with_parameters(theta)

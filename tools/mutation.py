@@ -61,9 +61,9 @@ SURVIVED = {0, 5, 33}  # every selected test passed, or no test executes the fun
 _NAME = re.compile(r"^(?P<func>.+)__mutmut_(?P<num>\d+)$")
 
 
-def _results() -> dict[str, int | None]:
+def _results(where: Path = MUTANTS) -> dict[str, int | None]:
     out: dict[str, int | None] = {}
-    for meta in sorted(MUTANTS.glob("src/**/*.py.meta")):
+    for meta in sorted(where.glob("src/**/*.py.meta")):
         out.update(json.loads(meta.read_text())["exit_code_by_key"])
     return out
 
@@ -130,8 +130,8 @@ def check() -> None:
         sys.exit("the planted mutant was not caught (or the clean tests fail): set-up broken")
 
 
-def report(markdown: bool, residue: int) -> None:
-    results = _results()
+def report(markdown: bool, residue: int, where: Path) -> None:
+    results = _results(where)
     reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
     equivalent, untestable = reviewed.get("equivalent", {}), reviewed.get("untestable", {})
     stale = sorted((set(equivalent) | set(untestable)) - set(results))
@@ -189,13 +189,14 @@ def main() -> None:
     p = sub.add_parser("report")
     p.add_argument("--markdown", action="store_true")
     p.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
+    p.add_argument("--results", type=Path, default=MUTANTS, help="a kept copy of mutants/")
     args = parser.parse_args()
     if args.command == "run":
         run(args.workers, args.fresh, args.rerun, args.residue)
     elif args.command == "check":
         check()
     else:
-        report(args.markdown, args.residue)
+        report(args.markdown, args.residue, args.results)
 
 
 if __name__ == "__main__":
