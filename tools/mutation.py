@@ -3,6 +3,7 @@
     python tools/mutation.py run [--workers 2] [--fresh]   # a sampled run, in mutants/
     python tools/mutation.py report [--markdown]          # killed / survived / equivalent
     python tools/mutation.py check                        # a planted mutant is caught
+    python tools/mutation.py equivalents                  # the reviewed list, as Markdown
 
 ``run`` lets mutmut generate every mutant of the modules ``[tool.mutmut] only_mutate`` names
 (pyproject.toml), about 4,500, then runs a deterministic sample of them that fits the time
@@ -170,6 +171,15 @@ def report(markdown: bool, residue: int, where: Path) -> None:
             print(f"{row[0]:<40}" + "".join(f"{x:>12}" for x in row[1:]))
 
 
+def equivalents() -> None:
+    """The reviewed survivors as a Markdown list, for docs/mutation.md."""
+    reviewed = tomllib.loads(EQUIVALENT.read_text())
+    for table in ("equivalent", "untestable"):
+        print(f"\n{table.capitalize()}:\n")
+        for name, reason in reviewed.get(table, {}).items():
+            print(f"* `{name.removeprefix('puma_pin.')}`: {reason}")
+
+
 def _cells(c: Counter[str]) -> tuple[str, ...]:
     scored = c["killed"] + c["survived"] + c["other"]
     score = f"{100.0 * c['killed'] / scored:.1f} %" if scored else "-"
@@ -186,6 +196,7 @@ def main() -> None:
     r.add_argument("--rerun", choices=["survived"], help="run the survivors again")
     r.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
     sub.add_parser("check")
+    sub.add_parser("equivalents")
     p = sub.add_parser("report")
     p.add_argument("--markdown", action="store_true")
     p.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
@@ -195,6 +206,8 @@ def main() -> None:
         run(args.workers, args.fresh, args.rerun, args.residue)
     elif args.command == "check":
         check()
+    elif args.command == "equivalents":
+        equivalents()
     else:
         report(args.markdown, args.residue, args.results)
 
