@@ -1,0 +1,216 @@
+"""Mutation testing of the numerics with mutmut 3 (docs/mutation.md); not part of CI.
+
+    python tools/mutation.py run [--workers 2] [--fresh]   # a sampled run, in mutants/
+    python tools/mutation.py report [--markdown]          # killed / survived / equivalent
+    python tools/mutation.py check                        # a planted mutant is caught
+    python tools/mutation.py equivalents                  # the reviewed list, as Markdown
+
+``run`` lets mutmut generate every mutant of the modules ``[tool.mutmut] only_mutate`` names
+(pyproject.toml), about 4,500, then runs a deterministic sample of them that fits the time
+budget (about half an hour on two workers): the mutants numbered 1, 5, 9, ... of every function
+(one in ``EVERY``), and one in ``2 * EVERY`` of the three functions holding the explicit model's
+closed-form entries (850 one-term formula changes, caught or not by the same comparison with
+Pinocchio). mutmut runs each mutant against the tests that execute the mutated function, with
+the CI Hypothesis profile (derandomised), so a result is reproducible. Mutants that already have
+a result are not run again unless named by ``--rerun survived`` (after adding tests).
+
+``check`` proves the set-up tests the mutated copy, not an installed checkout: with
+``mutants/src`` first on the path, a planted mutant (``PLANTED``: the Coulomb term of
+``friction_torque`` subtracted instead of added) must fail its test file, and the same file must
+pass with no mutant active.
+
+``report`` reads mutmut's result files under ``mutants/`` and the reviewed survivors of
+``tools/mutation_equivalent.toml``: its ``[equivalent]`` table (mutant name -> one-line reason:
+no test can tell the mutant from the original) and its ``[untestable]`` table (code that runs
+when the module is imported, before mutmut switches a mutant on). It prints per module the
+killed, survived (including "no tests"), equivalent and untestable counts and the score over the
+mutants that are neither.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+import tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+MUTANTS = ROOT / "mutants"
+EQUIVALENT = ROOT / "tools" / "mutation_equivalent.toml"
+BOOTSTRAP = "puma_pin.dynamics.vec3.x_add__mutmut_1"  # a cheap mutant: its run generates all
+
+PLANTED = ("puma_pin.dynamics.interface.x_friction_torque__mutmut_2", "tests/test_interface.py")
+"""A mutant and a test file that must catch it (``mutmut show`` prints the change)."""
+
+SAMPLED = {
+    "puma_pin.dynamics.explicit.x__mass_entries",
+    "puma_pin.dynamics.explicit.x__velocity_entries",
+    "puma_pin.dynamics.explicit.x__gravity_entries",
+}
+"""Functions whose mutants are sampled more thinly (one in ``2 * EVERY``)."""
+EVERY = 4
+
+KILLED = {1, 3, 36, 24, -24, 152, 255}  # a failing test, a pytest error, a timeout (SIGXCPU)
+SURVIVED = {0, 5, 33}  # every selected test passed, or no test executes the function
+_NAME = re.compile(r"^(?P<func>.+)__mutmut_(?P<num>\d+)$")
+
+
+def _results(where: Path = MUTANTS) -> dict[str, int | None]:
+    out: dict[str, int | None] = {}
+    for meta in sorted(where.glob("src/**/*.py.meta")):
+        out.update(json.loads(meta.read_text())["exit_code_by_key"])
+    return out
+
+
+def selected(names: list[str], residue: int = 1) -> list[str]:
+    """The mutants a run checks: those numbered ``residue`` modulo ``EVERY`` in each function
+    (modulo ``2 EVERY`` in the SAMPLED ones). Residue 1 is the sample of record; another residue
+    is a disjoint hold-out sample, a check that tests written against the first generalise."""
+    out = []
+    for name in names:
+        m = _NAME.match(name)
+        every = 2 * EVERY if m is not None and m["func"] in SAMPLED else EVERY
+        if m is None or int(m["num"]) % every == residue:
+            out.append(name)
+    return out
+
+
+def module_of(name: str) -> str:
+    """``puma_pin.dynamics.explicit.x_f__mutmut_3`` -> ``puma_pin.dynamics.explicit``."""
+    return name.split(".x", 1)[0] if ".x" in name else name.rsplit(".", 1)[0]
+
+
+def run(workers: int, fresh: bool, rerun: str | None, residue: int) -> None:
+    env = {**os.environ, "CI": "true"}  # the CI Hypothesis profile: derandomised
+    if fresh and MUTANTS.exists():
+        shutil.rmtree(MUTANTS)
+    if not _results():
+        subprocess.run(
+            ["mutmut", "run", "--max-children", str(workers), BOOTSTRAP],
+            cwd=ROOT,
+            env=env,
+            check=True,
+        )
+    results = _results()
+    names = [
+        n
+        for n in selected(sorted(results), residue)
+        if results[n] is None or (rerun == "survived" and results[n] in SURVIVED)
+    ]
+    if not names:
+        print("every selected mutant has a result; see `python tools/mutation.py report`")
+        return
+    subprocess.run(
+        ["mutmut", "run", "--max-children", str(workers), *names], cwd=ROOT, env=env, check=True
+    )
+
+
+def check() -> None:
+    name, test = PLANTED
+    env = {**os.environ, "CI": "true", "PYTHONPATH": str(MUTANTS / "src")}
+    code = "import puma_pin; print(puma_pin.__file__)"
+    where = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout.strip()
+    if not where.startswith(str(MUTANTS)):
+        sys.exit(f"the tests would import {where}, not the mutated copy in {MUTANTS}")
+    pytest = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", test]
+    clean = subprocess.run(pytest, cwd=MUTANTS, env=env, capture_output=True)
+    planted = subprocess.run(
+        pytest, cwd=MUTANTS, env={**env, "MUTANT_UNDER_TEST": name}, capture_output=True
+    )
+    print(f"imports {where}; clean run exit {clean.returncode}, {name}: exit {planted.returncode}")
+    if clean.returncode != 0 or planted.returncode == 0:
+        sys.exit("the planted mutant was not caught (or the clean tests fail): set-up broken")
+
+
+def report(markdown: bool, residue: int, where: Path) -> None:
+    results = _results(where)
+    reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
+    equivalent, untestable = reviewed.get("equivalent", {}), reviewed.get("untestable", {})
+    stale = sorted((set(equivalent) | set(untestable)) - set(results))
+    if stale:
+        sys.exit(f"equivalent mutants that no longer exist (review the list): {stale}")
+    rows: dict[str, Counter[str]] = {}
+    for name in selected(sorted(results), residue):
+        code = results[name]
+        c = rows.setdefault(module_of(name), Counter())
+        if code in KILLED:
+            c["killed"] += 1
+            if name in equivalent or name in untestable:
+                print(f"warning: {name} is listed as equivalent or untestable but was killed")
+        elif name in equivalent:
+            c["equivalent"] += 1
+        elif name in untestable:
+            c["untestable"] += 1
+        elif code in SURVIVED:
+            c["survived"] += 1
+        else:
+            c["not run" if code is None else "other"] += 1
+    total: Counter[str] = Counter()
+    lines = []
+    head = ("module", "killed", "survived", "equivalent", "untestable", "not run", "score")
+    for module, c in sorted(rows.items()):
+        total.update(c)
+        lines.append((module, *_cells(c)))
+    lines.append(("**all**" if markdown else "all", *_cells(total)))
+    if markdown:
+        print("| " + " | ".join(head) + " |")
+        print("|" + "---|" * len(head))
+        for row in lines:
+            print("| " + " | ".join(row) + " |")
+    else:
+        for row in [head, *lines]:
+            print(f"{row[0]:<40}" + "".join(f"{x:>12}" for x in row[1:]))
+
+
+def equivalents() -> None:
+    """The reviewed survivors as a Markdown list, for docs/mutation.md."""
+    reviewed = tomllib.loads(EQUIVALENT.read_text())
+    for table in ("equivalent", "untestable"):
+        print(f"\n{table.capitalize()}:\n")
+        for name, reason in reviewed.get(table, {}).items():
+            print(f"* `{name.removeprefix('puma_pin.')}`: {reason}")
+
+
+def _cells(c: Counter[str]) -> tuple[str, ...]:
+    scored = c["killed"] + c["survived"] + c["other"]
+    score = f"{100.0 * c['killed'] / scored:.1f} %" if scored else "-"
+    return (str(c["killed"]), str(c["survived"] + c["other"]), str(c["equivalent"]),
+            str(c["untestable"]), str(c["not run"]), score)  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--workers", type=int, default=2)
+    r.add_argument("--fresh", action="store_true", help="delete mutants/ first")
+    r.add_argument("--rerun", choices=["survived"], help="run the survivors again")
+    r.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
+    sub.add_parser("check")
+    sub.add_parser("equivalents")
+    p = sub.add_parser("report")
+    p.add_argument("--markdown", action="store_true")
+    p.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
+    p.add_argument("--results", type=Path, default=MUTANTS, help="a kept copy of mutants/")
+    args = parser.parse_args()
+    if args.command == "run":
+        run(args.workers, args.fresh, args.rerun, args.residue)
+    elif args.command == "check":
+        check()
+    elif args.command == "equivalents":
+        equivalents()
+    else:
+        report(args.markdown, args.residue, args.results)
+
+
+if __name__ == "__main__":
+    main()
