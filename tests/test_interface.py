@@ -241,6 +241,7 @@ def test_non_positive_definite_model_raises() -> None:
         broken.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(6))
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered")  # the sum of 1e308s, on purpose
 def test_fast_path_and_slow_path_agree_on_what_is_finite() -> None:
     from puma_pin._checks import check_batch, check_vector
 
