@@ -31,7 +31,7 @@ J. J. Craig, *Adaptive Control of Mechanical Manipulators*, Addison-Wesley, 1988
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -45,6 +45,7 @@ __all__ = [
     "Reference",
     "Sensed",
     "StatefulController",
+    "check_model_gains",
     "check_period",
     "positive_vector",
 ]
@@ -226,6 +227,14 @@ class StatefulController:
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}, period {self.period:g} s>"
+
+
+def check_model_gains(model: Any, gains: Gains) -> None:
+    """Refuse gains that are not :class:`Gains` and a model of another joint count, by name."""
+    if not isinstance(gains, Gains):
+        raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
+    if model is not None and model.n != gains.n:
+        raise ValueError(f"model has {model.n} joints, gains {gains.n}")
 
 
 def check_period(period: float) -> float:

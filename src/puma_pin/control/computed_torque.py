@@ -33,7 +33,7 @@ import numpy as np
 
 from .._checks import FloatArray
 from ..dynamics.interface import Dynamics
-from .base import Gains, Reference, Sensed, StatefulController, check_period
+from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
 
 __all__ = ["COMMANDS", "MASS_FORMS", "ComputedTorque", "ModelTerms"]
 
@@ -125,10 +125,7 @@ class ComputedTorque(StatefulController):
         terms: ModelTerms | None = None,
         period: float = 0.005,
     ) -> None:
-        if not isinstance(gains, Gains):
-            raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
-        if model.n != gains.n:
-            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
+        check_model_gains(model, gains)
         if command not in COMMANDS:
             raise ValueError(f"command must be one of {COMMANDS}, got {command!r}")
         if command == "pid" and not np.any(gains.ki):

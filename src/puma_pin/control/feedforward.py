@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from .._checks import FloatArray
 from ..dynamics.interface import Dynamics
-from .base import Gains, Reference, Sensed, StatefulController, check_period
+from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
 
 __all__ = ["Feedforward"]
 
@@ -35,10 +35,7 @@ class Feedforward(StatefulController):
     name = "feedforward"
 
     def __init__(self, model: Dynamics, gains: Gains, period: float = 0.005) -> None:
-        if not isinstance(gains, Gains):
-            raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
-        if model.n != gains.n:
-            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
+        check_model_gains(model, gains)
         self.gains, self.n, self.period = gains, gains.n, check_period(period)
         self._model = model.unchecked
         self._init_state({})

@@ -52,7 +52,7 @@ import numpy as np
 from .._checks import FloatArray, check_real, check_vector
 from ..dynamics.interface import Dynamics
 from ._joint import Q_NOMINAL, effective_inertia
-from .base import Gains, Reference, Sensed, StatefulController, check_period
+from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
 
 __all__ = ["MRAC", "MRACSettings"]
 
@@ -118,10 +118,7 @@ class MRAC(StatefulController):
         settings: MRACSettings | None = None,
         period: float = 0.005,
     ) -> None:
-        if not isinstance(gains, Gains):
-            raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
-        if model.n != gains.n:
-            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
+        check_model_gains(model, gains)
         s = MRACSettings() if settings is None else settings
         if not isinstance(s, MRACSettings):
             raise TypeError(f"settings must be MRACSettings, got {type(s).__name__}")

@@ -60,7 +60,7 @@ import numpy as np
 from .._checks import FloatArray, check_vector
 from ..dynamics.interface import Dynamics
 from ._joint import Q_NOMINAL, effective_inertia
-from .base import Gains, Reference, Sensed, StatefulController, check_period
+from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
 from .rls import RLSSettings, rls_update
 
 __all__ = ["GuoAngeles", "LeeChung", "PerturbationSettings", "discrete_lqr"]
@@ -163,10 +163,7 @@ class _Perturbation(StatefulController):
         settings: PerturbationSettings | None,
         period: float,
     ) -> None:
-        if not isinstance(gains, Gains):
-            raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
-        if model.n != gains.n:
-            raise ValueError(f"model has {model.n} joints, gains {gains.n}")
+        check_model_gains(model, gains)
         s = PerturbationSettings() if settings is None else settings
         if not isinstance(s, PerturbationSettings):
             raise TypeError(f"settings must be PerturbationSettings, got {type(s).__name__}")
