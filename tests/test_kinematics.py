@@ -269,3 +269,14 @@ def test_jacobian_refuses_a_bad_point() -> None:
         jacobian(np.zeros(6), point="elbow")
     with pytest.raises(ValueError, match="point must be finite"):
         jacobian(np.zeros(6), point=(0.0, math.nan, 0.0))
+
+
+def test_a_parameter_set_that_is_not_one_is_refused_by_name() -> None:
+    from puma_pin.model.dh import check_puma_geometry
+
+    with pytest.raises(TypeError, match="params must be an ArmParameters, got str"):
+        link_transforms(np.zeros(6), "AKB86")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="params must be an ArmParameters, got str"):
+        check_puma_geometry("AKB86")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="params must be an ArmParameters"):
+        inverse_kinematics(tool_pose(np.zeros(6)), "AKB86")  # type: ignore[arg-type]

@@ -28,6 +28,8 @@ def link_transforms(q: ArrayLike, params: ArmParameters = AKB86) -> FloatArray:
     >>> np.round(t[3][:3, 3], 4).tolist()  # the wrist centre at the zero pose
     [0.4115, 0.1501, 0.4331]
     """
+    if not isinstance(params, ArmParameters):
+        raise TypeError(f"params must be an ArmParameters, got {type(params).__name__}")
     q = check_vector("q", q, params.n)
     out = np.empty((params.n, 4, 4))
     t = np.eye(4)

@@ -66,6 +66,8 @@ def check_puma_geometry(params: ArmParameters) -> None:
     (``a4 = d5 = a5 = d6 = 0``); no angle offsets. The closed forms (inverse kinematics, the
     explicit model) hold only for it; lengths ``d2, a2, d3, a3, d4`` are free.
     """
+    if not isinstance(params, ArmParameters):
+        raise TypeError(f"params must be an ArmParameters, got {type(params).__name__}")
     if params.n != 6:
         raise ValueError(f"params must have six joints for the PUMA closed forms, got {params.n}")
     links = params.links
