@@ -87,7 +87,9 @@ def module_of(name: str) -> str:
     return name.split(".x", 1)[0] if ".x" in name else name.rsplit(".", 1)[0]
 
 
-def run(workers: int, fresh: bool, rerun: str | None, residue: int) -> None:
+def run(
+    workers: int, fresh: bool, rerun: str | None, residue: int, only: list[str] | None = None
+) -> None:
     env = {**os.environ, "CI": "true"}  # the CI Hypothesis profile: derandomised
     if fresh and MUTANTS.exists():
         shutil.rmtree(MUTANTS)
@@ -102,7 +104,8 @@ def run(workers: int, fresh: bool, rerun: str | None, residue: int) -> None:
     names = [
         n
         for n in selected(sorted(results), residue)
-        if results[n] is None or (rerun == "survived" and results[n] in SURVIVED)
+        if (results[n] is None or (rerun == "survived" and results[n] in SURVIVED))
+        and (not only or any(module_of(n).startswith("puma_pin." + m) for m in only))
     ]
     if not names:
         print("every selected mutant has a result; see `python tools/mutation.py report`")
@@ -195,6 +198,7 @@ def main() -> None:
     r.add_argument("--fresh", action="store_true", help="delete mutants/ first")
     r.add_argument("--rerun", choices=["survived"], help="run the survivors again")
     r.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
+    r.add_argument("--only", nargs="+", help="module prefixes, e.g. control sim model.urdf")
     sub.add_parser("check")
     sub.add_parser("equivalents")
     p = sub.add_parser("report")
@@ -203,7 +207,7 @@ def main() -> None:
     p.add_argument("--results", type=Path, default=MUTANTS, help="a kept copy of mutants/")
     args = parser.parse_args()
     if args.command == "run":
-        run(args.workers, args.fresh, args.rerun, args.residue)
+        run(args.workers, args.fresh, args.rerun, args.residue, args.only)
     elif args.command == "check":
         check()
     elif args.command == "equivalents":
