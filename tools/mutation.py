@@ -90,7 +90,9 @@ def module_of(name: str) -> str:
 def run(
     workers: int, fresh: bool, rerun: str | None, residue: int, only: list[str] | None = None
 ) -> None:
-    env = {**os.environ, "CI": "true"}  # the CI Hypothesis profile: derandomised
+    # CI: the CI Hypothesis profile (derandomised). PUMA_PIN_COMPILED=0: numba cannot compile
+    # mutmut's trampolines around the explicit model's formula functions (the NumPy path runs).
+    env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0"}
     if fresh and MUTANTS.exists():
         shutil.rmtree(MUTANTS)
     if not _results():
