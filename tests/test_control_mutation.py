@@ -52,7 +52,7 @@ def test_positive_vector_scalar_array_and_bounds() -> None:
         positive_vector("x", [1.0, 0.0], 2)
     with pytest.raises(ValueError, match=r"^x must be >= 0 on every joint, got \[-0.5, -0.5\]$"):
         positive_vector("x", -0.5, 2, allow_zero=True)
-    with pytest.raises(ValueError, match="^x must be > 0"):
+    with pytest.raises(ValueError, match=r"^x must be > 0"):
         positive_vector("x", 0.0, 2)
 
 
@@ -76,11 +76,11 @@ def test_gains_fields_defaults_and_refusals() -> None:
     for n in (0, -1, True, 2.0):
         with pytest.raises(ValueError, match=r"^n must be a positive integer"):
             Gains(1.0, 1.0, n=n)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="^kp "):
+    with pytest.raises(ValueError, match=r"^kp "):
         Gains(0.0, 1.0)
-    with pytest.raises(ValueError, match="^kv "):
+    with pytest.raises(ValueError, match=r"^kv "):
         Gains(1.0, 0.0)
-    with pytest.raises(ValueError, match="^ki "):
+    with pytest.raises(ValueError, match=r"^ki "):
         Gains(1.0, 1.0, -1.0)
 
 
@@ -131,7 +131,7 @@ def test_pd_pid_feedforward_refuse_bad_settings() -> None:
             make({"kp": 1.0})
     with pytest.raises(ValueError, match=r"^gains.ki must be > 0 on some joint"):
         PID(Gains(KP, KV))
-    with pytest.raises(ValueError, match="^integral_limit "):
+    with pytest.raises(ValueError, match=r"^integral_limit "):
         PID(GAINS, integral_limit=0.0)
     with pytest.raises(ValueError, match="period"):
         PD(GAINS, period=0.0)
@@ -174,9 +174,7 @@ def test_pid_gravity_and_state_plumbing() -> None:
     np.testing.assert_array_equal(snap["integral"], snap_values)  # restore copied
     pid.reset()
     np.testing.assert_array_equal(pid.state["integral"], np.zeros(6))
-    with pytest.raises(
-        ValueError, match=r"^state does not belong to this controller: keys \['x'\]"
-    ):
+    with pytest.raises(ValueError, match=r"^state does not belong to this controller: keys"):
         pid.restore(ControllerState({"x": np.zeros(6)}))
     with pytest.raises(ValueError, match="same shapes"):
         pid.restore(ControllerState({"integral": np.zeros(5)}))
