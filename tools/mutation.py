@@ -95,6 +95,11 @@ def run(
     env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0"}
     if fresh and MUTANTS.exists():
         shutil.rmtree(MUTANTS)
+    MUTANTS.mkdir(exist_ok=True)
+    if not (MUTANTS / "models").is_symlink():  # as in the checkout: models -> src/puma_pin/models
+        if (MUTANTS / "models").exists():
+            shutil.rmtree(MUTANTS / "models")
+        (MUTANTS / "models").symlink_to(Path("src") / "puma_pin" / "models")
     if not _results():
         subprocess.run(
             ["mutmut", "run", "--max-children", str(workers), BOOTSTRAP],
