@@ -186,3 +186,92 @@ def test_feedforward_is_inverse_dynamics_on_the_reference_plus_pd() -> None:
     expected = MODEL.inverse_dynamics(REF.q, REF.qd, REF.qdd) + KP * E + KV * ED
     np.testing.assert_allclose(tau, expected, rtol=1e-13)
     assert ff.period == 0.005 and ff.n == 6
+
+
+# -- computed torque: each command form and each reduced-model term on its own
+
+VISC = np.array([0.3, 0.4, 0.1, 0.02, 0.01, 0.05])
+COUL = np.array([0.9, 1.7, 0.6, 0.13, 0.21, 0.08])
+
+
+def _parts(q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Mass matrix, Coriolis, gravity and friction of MODEL from Pinocchio's RNEA directly."""
+    import pinocchio as pin
+
+    from puma_pin.dynamics.pinocchio_backend import build_model
+
+    model = build_model(AKB86)
+    data = model.createData()
+    zero = np.zeros(6)
+    g = pin.rnea(model, data, q, zero, zero).copy()
+    c = pin.rnea(model, data, q, qd, zero).copy() - g
+    m = pin.crba(model, data, q).copy()
+    m = np.triu(m) + np.triu(m, 1).T
+    return m, c, g, VISC * qd + COUL * np.sign(qd)
+
+
+@pytest.mark.parametrize("command", ["pd", "position", "velocity", "pid"])
+def test_computed_torque_command_forms(command: str) -> None:
+    from puma_pin import ComputedTorque
+
+    ct = ComputedTorque(MODEL, GAINS, command=command, period=0.01)
+    expected = {
+        "pd": REF.qdd + KP * E + KV * ED,
+        "position": KP * E - KV * SENSED.qd,
+        "velocity": KP * E + KV * ED,
+        "pid": REF.qdd + KP * E + KV * ED + KI * E * 0.01,
+    }[command]
+    for k in (1, 2):
+        if command == "pid" and k == 2:
+            expected = expected + KI * E * 0.01  # the integral grows by e * period each update
+        np.testing.assert_allclose(ct.command_acceleration(SENSED, REF), expected, rtol=1e-14)
+
+
+@pytest.mark.parametrize("mass", ["full", "diagonal", "block"])
+@pytest.mark.parametrize("dropped", [None, "coriolis", "gravity", "friction"])
+def test_computed_torque_reduced_models(mass: str, dropped: str | None) -> None:
+    from puma_pin import ComputedTorque, ModelTerms
+
+    flags = {"coriolis": True, "gravity": True, "friction": True}
+    if dropped:
+        flags[dropped] = False
+    terms = ModelTerms(mass=mass, **flags)
+    assert terms.is_full == (mass == "full" and dropped is None)
+    ct = ComputedTorque(MODEL, GAINS, terms=terms)
+    m, c, g, f = _parts(SENSED.q, SENSED.qd)
+    if mass == "diagonal":
+        m = np.diag(np.diag(m))
+    elif mass == "block":
+        m = m.copy()
+        m[:3, 3:] = 0.0
+        m[3:, :3] = 0.0
+    qdd = REF.qdd + KP * E + KV * ED
+    expected = m @ qdd + sum(
+        x for name, x in (("coriolis", c), ("gravity", g), ("friction", f)) if flags[name]
+    )
+    np.testing.assert_allclose(ct.update(0.0, SENSED, REF), expected, rtol=1e-10, atol=1e-10)
+
+
+def test_computed_torque_refusals() -> None:
+    from puma_pin import ComputedTorque, ModelTerms
+
+    with pytest.raises(ValueError, match=r"^command must be one of \('pd', "):
+        ComputedTorque(MODEL, GAINS, command="pi")
+    with pytest.raises(ValueError, match=r"^command 'pid' needs gains.ki > 0"):
+        ComputedTorque(MODEL, Gains(KP, KV), command="pid")
+    with pytest.raises(TypeError, match=r"^terms must be ModelTerms, got str$"):
+        ComputedTorque(MODEL, GAINS, terms="full")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^model has 6 joints, gains 2$"):
+        ComputedTorque(MODEL, Gains(1.0, 1.0, n=2))
+    with pytest.raises(TypeError, match=r"^gains must be Gains"):
+        ComputedTorque(MODEL, None)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^ModelTerms.mass must be one of"):
+        ModelTerms(mass="tridiagonal")
+    for field in ("coriolis", "gravity", "friction"):
+        with pytest.raises(TypeError, match=rf"^ModelTerms.{field} must be a bool, got 1$"):
+            ModelTerms(**{field: 1})  # type: ignore[arg-type]
+    ct = ComputedTorque(MODEL, GAINS, command="pid")
+    ct.update(0.0, SENSED, REF)
+    ct.begin_trial()
+    np.testing.assert_array_equal(ct.state["integral"], np.zeros(6))
+    assert ct.period == 0.005 and ct.command == "pid" and ct.terms == ModelTerms()
