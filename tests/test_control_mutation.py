@@ -95,6 +95,8 @@ def test_gains_equality_and_hash_field_by_field() -> None:
     ):
         assert other != GAINS
     assert Gains(1.0, 1.0, n=5) != Gains(1.0, 1.0, n=4)
+    # usable as keys: distinct gains hash apart (a constant hash would put them in one bucket)
+    assert len({hash(Gains(k, 1.0)) for k in (1.0, 2.0, 3.0)}) == 3
     assert GAINS != "gains"
 
 
@@ -129,7 +131,7 @@ def test_pd_pid_feedforward_refuse_bad_settings() -> None:
     for make in (lambda g: PD(g), lambda g: Feedforward(MODEL, g), lambda g: PID(g)):
         with pytest.raises(TypeError, match=r"^gains must be Gains, got dict$"):
             make({"kp": 1.0})
-    with pytest.raises(ValueError, match=r"^gains.ki must be > 0 on some joint"):
+    with pytest.raises(ValueError, match=r"^gains.ki must be > 0 on some joint for a PID \(use PD"):
         PID(Gains(KP, KV))
     with pytest.raises(ValueError, match=r"^integral_limit "):
         PID(GAINS, integral_limit=0.0)

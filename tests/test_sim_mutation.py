@@ -254,3 +254,75 @@ def test_metrics_on_distinct_errors() -> None:
     out = final_error(res)
     out[0] = 99.0
     assert res.e[-1, 0] != 99.0  # a copy
+
+
+def test_diverged_names_the_offending_joint() -> None:
+    from puma_pin.sim.simulate import _diverged
+
+    q, qd = np.full(6, 0.5), np.full(6, 0.1)
+    bad_q = q.copy()
+    bad_q[2] = np.nan
+    with pytest.raises(SimulationDiverged, match=r"joint 3's state is not finite$") as info:
+        _diverged(0.25, bad_q, qd, 10.0)
+    assert info.value.joint == 2 and info.value.t == 0.25
+    bad_qd = qd.copy()
+    bad_qd[4] = np.inf  # only the velocity is bad
+    with pytest.raises(SimulationDiverged, match=r"joint 5's state is not finite$"):
+        _diverged(0.5, q, bad_qd, 10.0)
+    at = q.copy()
+    at[1] = 10.0  # exactly at the bound: outside (|q| < bound is inside)
+    with pytest.raises(SimulationDiverged, match=r"joint 2's state left \|q\|, \|qd\| < 10 "):
+        _diverged(0.5, at, qd, 10.0)
+    fast = np.array([0.1, 0.2, 3.0, 0.4, 0.5, 0.6])  # each inside, the norm not: fastest joint
+    with pytest.raises(SimulationDiverged, match=r"joint 3's state left") as info:
+        _diverged(0.5, q, fast, 3.5)
+    assert info.value.joint == 2
+
+
+def test_run_trials_passes_settings_and_accepts_one() -> None:
+    out = run_trials(
+        1, PLANT, Recorder(np.zeros(6)), thesis_path(), SimulationSettings(duration=0.01)
+    )
+    assert len(out) == 1 and out[0].t.shape == (11,)
+
+
+def test_progress_every_update_of_a_short_run() -> None:
+    seen: list[float] = []
+    ctrl = Recorder(np.zeros(6))
+    ctrl.period = 0.005
+    simulate(PLANT, ctrl, thesis_path(), SimulationSettings(duration=0.05), progress=seen.append)
+    np.testing.assert_allclose(seen, [*np.arange(10) / 10, 1.0])
+
+
+def test_differenced_velocity_without_quantisation() -> None:
+    seen = []
+
+    class Spy(Recorder):
+        def update(self, t, sensed, ref):  # type: ignore[no-untyped-def]
+            seen.append(sensed)
+            return super().update(t, sensed, ref)
+
+    sensing = Sensing(encoder_resolution=0.0, velocity="differenced")
+    res = simulate(
+        PLANT,
+        Spy(np.full(6, 2.0)),
+        thesis_path(),
+        SimulationSettings(duration=0.01, sensing=sensing),
+    )
+    for i, s in enumerate(seen):
+        np.testing.assert_array_equal(s.q, res.q[2 * i])  # exact positions
+    np.testing.assert_allclose(seen[2].qd, (res.q[4] - res.q[2]) / 0.002, rtol=1e-12)
+
+
+def test_simulate_refusal_messages() -> None:
+    from puma_pin import Quintic
+
+    three = Quintic.between(np.zeros(3), np.ones(3), 0.1)
+    with pytest.raises(ValueError, match=r"^path has 3 joints, the plant 6$"):
+        simulate(PLANT, Recorder(np.zeros(6)), three)
+    with pytest.raises(ValueError, match=r"^qd0 must have shape"):
+        simulate(PLANT, Recorder(np.zeros(6)), thesis_path(), qd0=np.zeros(4))
+    with pytest.raises(TypeError, match=r"^controller must implement Controller, got object$"):
+        simulate(PLANT, object(), thesis_path())  # type: ignore[arg-type]
+    s = SimulationSettings(torque_limit=(5, 6, 7, 8, 9, 10))  # type: ignore[arg-type]
+    assert all(isinstance(x, float) for x in s.torque_limit)  # type: ignore[union-attr]

@@ -145,3 +145,8 @@ def test_xml_comment_and_name_checks() -> None:
     for bad in ("9a", "a b", "-a", "a/b"):
         with pytest.raises(ValueError, match=r"^n must be a plain name .*got '"):
             check_xml_name("n", bad)
+
+
+def test_urdf_string_refuses_other_parameter_types() -> None:
+    with pytest.raises(TypeError, match=r"^params must be an ArmParameters, got dict$"):
+        urdf_string({})  # type: ignore[arg-type]
