@@ -326,3 +326,19 @@ def test_simulate_refusal_messages() -> None:
         simulate(PLANT, object(), thesis_path())  # type: ignore[arg-type]
     s = SimulationSettings(torque_limit=(5, 6, 7, 8, 9, 10))  # type: ignore[arg-type]
     assert all(isinstance(x, float) for x in s.torque_limit)  # type: ignore[union-attr]
+
+
+def test_a_failing_plant_is_reported_with_time_and_fastest_joint() -> None:
+    from dataclasses import replace
+
+    from puma_pin import LagrangeEulerDynamics
+
+    # link 6 massless with no motor inertia: a singular mass matrix, which this backend refuses
+    last = replace(AKB86.links[5], mass=0.0, inertia=(0.0,) * 6, motor_inertia=0.0)
+    plant = LagrangeEulerDynamics(AKB86.with_links([*AKB86.links[:5], last], "massless 6"))
+    qd0 = np.array([0.1, -0.2, 0.3, -0.9, 0.1, 0.5])  # joint 4 the fastest
+    with pytest.raises(
+        SimulationDiverged, match=r"^simulation diverged at t = 0.0000 s \(joint 4\): "
+    ) as info:
+        simulate(plant, Recorder(np.zeros(6)), thesis_path(), qd0=qd0)
+    assert info.value.joint == 3 and info.value.t == 0.0
