@@ -124,7 +124,7 @@ def run(
 
 def check() -> None:
     name, test = PLANTED
-    env = {**os.environ, "CI": "true", "PYTHONPATH": str(MUTANTS / "src")}
+    env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0", "PYTHONPATH": str(MUTANTS / "src")}
     code = "import puma_pin; print(puma_pin.__file__)"
     where = subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
