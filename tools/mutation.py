@@ -87,10 +87,19 @@ def module_of(name: str) -> str:
     return name.split(".x", 1)[0] if ".x" in name else name.rsplit(".", 1)[0]
 
 
-def run(workers: int, fresh: bool, rerun: str | None, residue: int) -> None:
-    env = {**os.environ, "CI": "true"}  # the CI Hypothesis profile: derandomised
+def run(
+    workers: int, fresh: bool, rerun: str | None, residue: int, only: list[str] | None = None
+) -> None:
+    # CI: the CI Hypothesis profile (derandomised). PUMA_PIN_COMPILED=0: numba cannot compile
+    # mutmut's trampolines around the explicit model's formula functions (the NumPy path runs).
+    env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0"}
     if fresh and MUTANTS.exists():
         shutil.rmtree(MUTANTS)
+    MUTANTS.mkdir(exist_ok=True)
+    if not (MUTANTS / "models").is_symlink():  # as in the checkout: models -> src/puma_pin/models
+        if (MUTANTS / "models").exists():
+            shutil.rmtree(MUTANTS / "models")
+        (MUTANTS / "models").symlink_to(Path("src") / "puma_pin" / "models")
     if not _results():
         subprocess.run(
             ["mutmut", "run", "--max-children", str(workers), BOOTSTRAP],
@@ -102,7 +111,8 @@ def run(workers: int, fresh: bool, rerun: str | None, residue: int) -> None:
     names = [
         n
         for n in selected(sorted(results), residue)
-        if results[n] is None or (rerun == "survived" and results[n] in SURVIVED)
+        if (results[n] is None or (rerun == "survived" and results[n] in SURVIVED))
+        and (not only or any(module_of(n).startswith("puma_pin." + m) for m in only))
     ]
     if not names:
         print("every selected mutant has a result; see `python tools/mutation.py report`")
@@ -114,7 +124,7 @@ def run(workers: int, fresh: bool, rerun: str | None, residue: int) -> None:
 
 def check() -> None:
     name, test = PLANTED
-    env = {**os.environ, "CI": "true", "PYTHONPATH": str(MUTANTS / "src")}
+    env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0", "PYTHONPATH": str(MUTANTS / "src")}
     code = "import puma_pin; print(puma_pin.__file__)"
     where = subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
@@ -195,6 +205,7 @@ def main() -> None:
     r.add_argument("--fresh", action="store_true", help="delete mutants/ first")
     r.add_argument("--rerun", choices=["survived"], help="run the survivors again")
     r.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
+    r.add_argument("--only", nargs="+", help="module prefixes, e.g. control sim model.urdf")
     sub.add_parser("check")
     sub.add_parser("equivalents")
     p = sub.add_parser("report")
@@ -203,7 +214,7 @@ def main() -> None:
     p.add_argument("--results", type=Path, default=MUTANTS, help="a kept copy of mutants/")
     args = parser.parse_args()
     if args.command == "run":
-        run(args.workers, args.fresh, args.rerun, args.residue)
+        run(args.workers, args.fresh, args.rerun, args.residue, args.only)
     elif args.command == "check":
         check()
     elif args.command == "equivalents":
