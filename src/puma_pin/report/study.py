@@ -566,7 +566,8 @@ def controllers_markdown(study: StudyResult) -> list[str]:
         "PD and PID: `puma_pin.study.run.compared_controllers`). Ranked by the last trial's "
         "max |e| over joints 1-3; RMS torque over the six joints; the cost of one update is "
         "the mean wall-clock time in this run (Python, so a relative measure). Every "
-        "controller runs trials 1-5 (the non-learning ones too: their trials are alike).",
+        "adaptive controller runs trials 1-5; PD, PID and computed torque, which learn nothing "
+        "from trial to trial, run once, as trial 0.",
         "",
         format_table(
             ["controllers", "setting", "choice", "rule"],

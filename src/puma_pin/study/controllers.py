@@ -1,9 +1,10 @@
 """The ``controllers`` family's numerics: the ranking of every chapter-5 controller and the
 thesis's chapter-5 claims beside what the simulation measures.
 
-Each controller of :data:`~puma_pin.study.scenarios.COMPARED` runs 5 repeated trials of each
-case (no load, full load, friction, inaccurate load); the ranking reads the **last trial** a
-controller completed (learning controllers have then learned what they can):
+Each adaptive controller of :data:`~puma_pin.study.scenarios.COMPARED` runs 5 repeated trials of
+each case (PD, PID and computed torque, which learn nothing, run once, as trial 0) (no load, full
+load, friction, inaccurate load); the ranking reads the **last trial** a controller completed
+(learning controllers have then learned what they can):
 
 ================= ===================================================================
 column            meaning

@@ -264,7 +264,7 @@ COMPARISON: tuple[Scenario, ...] = tuple(
     case.with_(
         name="controllers",
         variant=case.name,
-        description="every controller of chapter 5, trials 1-5 each: "
+        description="every controller of chapter 5 (adaptive ones: trials 1-5): "
         + case.description.split(" (fig.")[0],
         scheme="comparison",
     )
