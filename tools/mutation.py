@@ -4,6 +4,8 @@
     python tools/mutation.py report [--markdown]          # killed / survived / equivalent
     python tools/mutation.py check                        # a planted mutant is caught
     python tools/mutation.py equivalents                  # the reviewed list, as Markdown
+    python tools/mutation.py survivors [--only control]   # sampled survivors, not reviewed
+    python tools/mutation.py kill NAME TESTS...           # do these tests kill this mutant?
 
 ``run`` lets mutmut generate every mutant of the modules ``[tool.mutmut] only_mutate`` names
 (pyproject.toml), about 4,500, then runs a deterministic sample of them that fits the time
@@ -141,6 +143,35 @@ def check() -> None:
         sys.exit("the planted mutant was not caught (or the clean tests fail): set-up broken")
 
 
+def survivors(only: list[str] | None, residue: int) -> None:
+    """The sampled mutants that survived and are not reviewed, one name per line."""
+    results = _results()
+    reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
+    known = set(reviewed.get("equivalent", {})) | set(reviewed.get("untestable", {}))
+    for name in selected(sorted(results), residue):
+        if (
+            results[name] in SURVIVED
+            and name not in known
+            and (not only or any(module_of(name).startswith("puma_pin." + m) for m in only))
+        ):
+            print(name)
+
+
+def kill(name: str, tests: list[str]) -> None:
+    """Run ``tests`` (paths, from any checkout) on the mutated copy with mutant ``name`` active,
+    and once with none: the quick way to see whether a new test kills a survivor."""
+    env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0", "PYTHONPATH": str(MUTANTS / "src")}
+    pytest = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+              "-p", "no:warnings", *[str(Path(t).resolve()) for t in tests]]  # fmt: skip
+    clean = subprocess.run(pytest, cwd=MUTANTS, env=env, capture_output=True, text=True)
+    if clean.returncode != 0:
+        sys.exit(f"the tests fail with no mutant active:\n{clean.stdout[-3000:]}")
+    mutated = subprocess.run(
+        pytest, cwd=MUTANTS, env={**env, "MUTANT_UNDER_TEST": name}, capture_output=True
+    )
+    print(f"{name}: {'killed' if mutated.returncode != 0 else 'SURVIVED'}")
+
+
 def report(markdown: bool, residue: int, where: Path) -> None:
     results = _results(where)
     reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
@@ -207,6 +238,12 @@ def main() -> None:
     r.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
     r.add_argument("--only", nargs="+", help="module prefixes, e.g. control sim model.urdf")
     sub.add_parser("check")
+    v = sub.add_parser("survivors", help="the sampled survivors not yet reviewed")
+    v.add_argument("--only", nargs="+", help="module prefixes")
+    v.add_argument("--residue", type=int, default=1)
+    k = sub.add_parser("kill", help="run some tests against one mutant")
+    k.add_argument("name")
+    k.add_argument("tests", nargs="+")
     sub.add_parser("equivalents")
     p = sub.add_parser("report")
     p.add_argument("--markdown", action="store_true")
@@ -215,6 +252,10 @@ def main() -> None:
     args = parser.parse_args()
     if args.command == "run":
         run(args.workers, args.fresh, args.rerun, args.residue, args.only)
+    elif args.command == "survivors":
+        survivors(args.only, args.residue)
+    elif args.command == "kill":
+        kill(args.name, args.tests)
     elif args.command == "check":
         check()
     elif args.command == "equivalents":
