@@ -148,10 +148,12 @@ def survivors(only: list[str] | None, residue: int) -> None:
     results = _results()
     reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
     known = set(reviewed.get("equivalent", {})) | set(reviewed.get("untestable", {}))
+    prefixes = tuple(reviewed.get("untestable_code", {}))
     for name in selected(sorted(results), residue):
         if (
             results[name] in SURVIVED
             and name not in known
+            and not name.startswith(prefixes)
             and (not only or any(module_of(name).startswith("puma_pin." + m) for m in only))
         ):
             print(name)
@@ -176,6 +178,7 @@ def report(markdown: bool, residue: int, where: Path) -> None:
     results = _results(where)
     reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
     equivalent, untestable = reviewed.get("equivalent", {}), reviewed.get("untestable", {})
+    prefixes = tuple(reviewed.get("untestable_code", {}))
     stale = sorted((set(equivalent) | set(untestable)) - set(results))
     if stale:
         sys.exit(f"equivalent mutants that no longer exist (review the list): {stale}")
@@ -189,7 +192,7 @@ def report(markdown: bool, residue: int, where: Path) -> None:
                 print(f"warning: {name} is listed as equivalent or untestable but was killed")
         elif name in equivalent:
             c["equivalent"] += 1
-        elif name in untestable:
+        elif name in untestable or name.startswith(prefixes):
             c["untestable"] += 1
         elif code in SURVIVED:
             c["survived"] += 1
@@ -215,8 +218,10 @@ def report(markdown: bool, residue: int, where: Path) -> None:
 def equivalents() -> None:
     """The reviewed survivors as a Markdown list, for docs/mutation.md."""
     reviewed = tomllib.loads(EQUIVALENT.read_text())
-    for table in ("equivalent", "untestable"):
-        print(f"\n{table.capitalize()}:\n")
+    for table in ("equivalent", "untestable", "untestable_code"):
+        if not reviewed.get(table):
+            continue
+        print(f"\n{table.capitalize().replace('_', ' ')}:\n")
         for name, reason in reviewed.get(table, {}).items():
             print(f"* `{name.removeprefix('puma_pin.')}`: {reason}")
 
