@@ -60,6 +60,7 @@ SAMPLED = {
 EVERY = 4
 
 KILLED = {1, 3, 36, 24, -24, 152, 255}  # a failing test, a pytest error, a timeout (SIGXCPU)
+TIMEOUT = {36, 24, -24, 152, 255}  # killed by mutmut's time limit: reported on their own
 SURVIVED = {0, 5, 33}  # every selected test passed, or no test executes the function
 _NAME = re.compile(r"^(?P<func>.+)__mutmut_(?P<num>\d+)$")
 
@@ -188,6 +189,7 @@ def report(markdown: bool, residue: int, where: Path) -> None:
         c = rows.setdefault(module_of(name), Counter())
         if code in KILLED:
             c["killed"] += 1
+            c["timeout"] += code in TIMEOUT
             if name in equivalent or name in untestable:
                 print(f"warning: {name} is listed as equivalent or untestable but was killed")
         elif name in equivalent:
@@ -200,7 +202,8 @@ def report(markdown: bool, residue: int, where: Path) -> None:
             c["not run" if code is None else "other"] += 1
     total: Counter[str] = Counter()
     lines = []
-    head = ("module", "killed", "survived", "equivalent", "untestable", "not run", "score")
+    head = ("module", "killed", "(timeout)", "survived", "equivalent", "untestable", "not run",
+            "score")  # fmt: skip
     for module, c in sorted(rows.items()):
         total.update(c)
         lines.append((module, *_cells(c)))
@@ -229,8 +232,8 @@ def equivalents() -> None:
 def _cells(c: Counter[str]) -> tuple[str, ...]:
     scored = c["killed"] + c["survived"] + c["other"]
     score = f"{100.0 * c['killed'] / scored:.1f} %" if scored else "-"
-    return (str(c["killed"]), str(c["survived"] + c["other"]), str(c["equivalent"]),
-            str(c["untestable"]), str(c["not run"]), score)  # fmt: skip
+    return (str(c["killed"]), str(c["timeout"]), str(c["survived"] + c["other"]),
+            str(c["equivalent"]), str(c["untestable"]), str(c["not run"]), score)  # fmt: skip
 
 
 def main() -> None:
