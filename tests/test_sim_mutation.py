@@ -260,22 +260,23 @@ def test_diverged_names_the_offending_joint() -> None:
     from puma_pin.sim.simulate import _diverged
 
     q, qd = np.full(6, 0.5), np.full(6, 0.1)
+    no_e = np.zeros((0, 6))
     bad_q = q.copy()
     bad_q[2] = np.nan
     with pytest.raises(SimulationDiverged, match=r"joint 3's state is not finite$") as info:
-        _diverged(0.25, bad_q, qd, 10.0)
+        _diverged(0.25, bad_q, qd, 10.0, no_e)
     assert info.value.joint == 2 and info.value.t == 0.25
     bad_qd = qd.copy()
     bad_qd[4] = np.inf  # only the velocity is bad
     with pytest.raises(SimulationDiverged, match=r"joint 5's state is not finite$"):
-        _diverged(0.5, q, bad_qd, 10.0)
+        _diverged(0.5, q, bad_qd, 10.0, no_e)
     at = q.copy()
     at[1] = 10.0  # exactly at the bound: outside (|q| < bound is inside)
     with pytest.raises(SimulationDiverged, match=r"joint 2's state left \|q\|, \|qd\| < 10 "):
-        _diverged(0.5, at, qd, 10.0)
+        _diverged(0.5, at, qd, 10.0, no_e)
     fast = np.array([0.1, 0.2, 3.0, 0.4, 0.5, 0.6])  # each inside, the norm not: fastest joint
     with pytest.raises(SimulationDiverged, match=r"joint 3's state left") as info:
-        _diverged(0.5, q, fast, 3.5)
+        _diverged(0.5, q, fast, 3.5, no_e)
     assert info.value.joint == 2
 
 

@@ -91,7 +91,7 @@ def stack_arms(models: Sequence[ExplicitDynamics]) -> ExplicitDynamics:
 
 
 def _rows(name: str, x: ArrayLike, p: int) -> FloatArray:
-    a = np.asarray(x, dtype=np.float64)
+    a = np.asarray(x)  # no dtype: check_batch refuses text and booleans by name
     out: FloatArray = check_batch(name, a[None, :] if a.ndim == 1 else a, p)
     return out
 
@@ -588,10 +588,16 @@ def _run_loop(pr: _Problem, out: _Out, lo: int, hi: int, control: BatchControl) 
         j = lo + i
         try:
             res = simulate(plant, ctrl, pr.path, settings)
-        except SimulationDiverged as exc:
+        except SimulationDiverged as exc:  # where it stopped, as the lockstep paths report
             singular = isinstance(exc.__cause__, DynamicsError)
             out.status[j], out.stop[j] = (2 if singular else 1), exc.t
+            assert exc.q is not None and exc.qd is not None and exc.e is not None
+            out.q_end[j], out.qd_end[j] = exc.q, exc.qd
+            out.final_e[j] = pr.q_d[pr.steps] - exc.q
+            if len(exc.e):
+                out.max_e[j], out.sq_e[j] = np.max(np.abs(exc.e), axis=0), np.sum(exc.e**2, 0)
             continue
+        out.stop[j] = pr.steps * pr.dt
         e = res.e
         out.max_e[j], out.final_e[j] = np.max(np.abs(e), axis=0), e[-1]
         out.sq_e[j] = np.sum(e * e, axis=0)

@@ -50,11 +50,25 @@ control period (zero at the first update of a run)."""
 
 class SimulationDiverged(RuntimeError):
     """The plant's state became non-finite or exploded; ``t`` (s) and ``joint`` (0-based) say
-    when and where."""
+    when and where.
 
-    def __init__(self, message: str, t: float, joint: int) -> None:
+    Raised by :func:`simulate`, it also carries where the run stopped: ``q`` and ``qd`` (n,),
+    the state at ``t``, and ``e`` (samples, n), the tracking errors ``q_d - q`` of the samples
+    recorded before it (so a caller can report a diverged run's errors; ``None`` elsewhere).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        t: float,
+        joint: int,
+        q: FloatArray | None = None,
+        qd: FloatArray | None = None,
+        e: FloatArray | None = None,
+    ) -> None:
         super().__init__(message)
         self.t, self.joint = t, joint
+        self.q, self.qd, self.e = q, qd, e
 
 
 @dataclass(frozen=True)
@@ -314,7 +328,7 @@ def simulate(
     q_sensed_prev: FloatArray | None = None
     tau = np.zeros(n)
     held = np.empty((updates, n))
-    dt, k = s.dt, 0
+    dt, k, done = s.dt, 0, 0  # done: the samples recorded in out_q
     try:
         for u in range(updates):
             k0 = u * m
@@ -335,10 +349,11 @@ def simulate(
             rec[u] = controller.record()
             for k in range(k0, min(k0 + m, steps)):  # the plant, the torque held
                 out_q[k], out_qd[k] = q, qd
+                done = k + 1
                 q, qd, qdd_last = step(f, q, qd, tau, dt)
                 out_qdd[k] = qdd_last
             if not (q @ q < bound2 and qd @ qd < bound2):  # also false for NaN
-                _diverged(t[k + 1], q, qd, s.divergence)
+                _diverged(t[k + 1], q, qd, s.divergence, q_d[:done] - out_q[:done])
             if progress is not None and u % every == 0:
                 progress(k0 / steps)
         out_q[steps], out_qd[steps] = q, qd
@@ -355,6 +370,9 @@ def simulate(
             f"simulation diverged at t = {t[k]:.4f} s (joint {joint + 1}): {exc}",
             float(t[k]),
             joint,
+            q,
+            qd,
+            q_d[:done] - out_q[:done],
         ) from exc
     if progress is not None:
         progress(1.0)
@@ -376,8 +394,9 @@ def simulate(
     )
 
 
-def _diverged(t: float, q: FloatArray, qd: FloatArray, bound: float) -> None:
-    """Raise :class:`SimulationDiverged` naming the first offending joint (1-based in text)."""
+def _diverged(t: float, q: FloatArray, qd: FloatArray, bound: float, e: FloatArray) -> None:
+    """Raise :class:`SimulationDiverged` naming the first offending joint (1-based in text),
+    with the state ``q``, ``qd`` and the errors ``e`` recorded so far."""
     bad = ~(np.isfinite(q) & np.isfinite(qd) & (np.abs(q) < bound) & (np.abs(qd) < bound))
     joint = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(qd)))
     what = (
@@ -386,7 +405,12 @@ def _diverged(t: float, q: FloatArray, qd: FloatArray, bound: float) -> None:
         else (f"left |q|, |qd| < {bound:g} (q = {q[joint]:.4g} rad, qd = {qd[joint]:.4g} rad/s)")
     )
     raise SimulationDiverged(
-        f"simulation diverged at t = {t:.4f} s: joint {joint + 1}'s state {what}", t, joint
+        f"simulation diverged at t = {t:.4f} s: joint {joint + 1}'s state {what}",
+        t,
+        joint,
+        q,
+        qd,
+        e,
     )
 
 
