@@ -97,7 +97,7 @@ def test_adaptation_stores_copies_and_psi_forms() -> None:
     b = Adaptation(("Im1",), 3.0, [0.0], [1.0], psi=np.int64(5), acceleration="differenced")
     np.testing.assert_array_equal(b.gamma, [3.0])  # a scalar gamma for every parameter
     assert b.psi == 5.0 and isinstance(b.psi, float) and b.acceleration == "differenced"
-    c = Adaptation(("Im1",), [1.0], [0.0], [1.0], psi=[1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    c = Adaptation(("Im1",), [1.0], [0.0], [1.0], psi=[1, 2, 3, 4, 5, 6])  # ints stored as floats
     assert isinstance(c.psi, np.ndarray) and c.psi.dtype == np.float64
     np.testing.assert_array_equal(c.psi, [1, 2, 3, 4, 5, 6])
 
@@ -261,9 +261,12 @@ def test_psi_outside_zero_kv_on_one_joint_is_refused(psi: np.ndarray, match: str
         _craig(Adaptation(NAMES, GAMMA, 0.5 * START, 1.5 * START, psi=psi))
 
 
-def test_psi_just_inside_kv_is_accepted() -> None:
+def test_psi_just_inside_zero_and_kv_is_accepted() -> None:
     ctrl = _craig(Adaptation(NAMES, GAMMA, 0.5 * START, 1.5 * START, psi=np.nextafter(KV, 0.0)))
     np.testing.assert_array_equal(ctrl.psi, np.nextafter(KV, 0.0))
+    small = np.array([1e-9, 0.5, 1.0, 2.0, 3.0, 4.0])
+    ctrl = _craig(Adaptation(NAMES, GAMMA, 0.5 * START, 1.5 * START, psi=small))
+    np.testing.assert_array_equal(ctrl.psi, small)
 
 
 # ------------------------------------------------------------------------------------------

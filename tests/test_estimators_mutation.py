@@ -223,9 +223,9 @@ def test_place_poles_solves_the_diophantine_equation() -> None:
 def test_place_poles_refuses_each_bad_model() -> None:
     good = [-1.9, 0.95, 0.02, 0.015]
     closed = np.array([-2.5, 2.1, -0.6])
-    # b1 + b2 <= 0: a negative static gain, then exactly zero
+    # b1 + b2 <= 0: a negative static gain, then exactly zero (B's root z = 1 is not A's)
     # A and B with a common root (z = 0.5: B = z - 0.5, A = (z - 0.5)(z - 0.9)): singular
-    theta = np.array([good, [-1.9, 0.9, 0.01, -0.02], [-1.9, 0.9, 0.01, -0.01],
+    theta = np.array([good, [-1.9, 0.9, 0.01, -0.02], [-1.7, 0.8, 0.01, -0.01],
                       [-1.4, 0.45, 1.0, -0.5]])  # fmt: skip
     rst, ok = place_poles(theta, closed)
     assert ok.tolist() == [True, False, False, False]
@@ -370,10 +370,12 @@ def test_self_tuning_keeps_the_regulator_of_a_joint_that_admits_none() -> None:
     snap = ctrl.snapshot().values
     theta = snap["theta"].copy()
     theta[2] = [-1.9, 0.9, -3.0, 1.0]  # b1 + b2 = -2 on joint 3
+    theta[4] = [-1.7, 0.8, 0.5, -0.5]  # b1 + b2 = 0 exactly on joint 5
     p = snap["P"].copy()
-    p[2] = 1e-30 * np.eye(4)  # so the step cannot change it
+    p[[2, 4]] = 0.0  # so the step cannot change them
     rst_before = snap["rst"].copy()
     rst_before[2] = [0.1, 7.0, -5.0]
+    rst_before[4] = [0.2, 3.0, -2.0]
     hist = {"y1": Q - 0.01, "y2": Q - 0.03, "u1": np.full(6, 0.2), "u2": np.full(6, -0.1)}
     ufb1, e1 = np.linspace(0.1, 0.6, 6), np.linspace(-0.02, 0.03, 6)
     snap.update(theta=theta, P=p, rst=rst_before, count=np.array([2.0]), ufb1=ufb1, e1=e1)
@@ -386,15 +388,21 @@ def test_self_tuning_keeps_the_regulator_of_a_joint_that_admits_none() -> None:
     hand.y, hand.u = [hist["y1"], hist["y2"]], [hist["u1"], hist["u2"]]
     sensed = Sensed(Q, QD, QDD)
     tau = ctrl.update(0.0, sensed, REF)
+    np.testing.assert_array_equal(ctrl.state["theta"][[2, 4]], theta[[2, 4]])
     np.testing.assert_array_equal(ctrl.state["rst"][2], [0.1, 7.0, -5.0])
-    assert np.all(ctrl.state["rst"][[0, 1, 3, 4, 5]] != rst_before[[0, 1, 3, 4, 5]])
+    np.testing.assert_array_equal(ctrl.state["rst"][4], [0.2, 3.0, -2.0])
+    assert np.all(ctrl.state["rst"][[0, 1, 3, 5]] != rst_before[[0, 1, 3, 5]])
     e = REF.q - Q
     u_fb = -0.1 * ufb1[2] + 7.0 * e[2] - 5.0 * e1[2]
     np.testing.assert_allclose(
         tau[2], u_fb * ctrl.u_ref[2] + MODEL.gravity(Q)[2], rtol=1e-12
     )  # no feedforward on joint 3
+    u_fb5 = -0.2 * ufb1[4] + 3.0 * e[4] - 2.0 * e1[4]
+    np.testing.assert_allclose(
+        tau[4], u_fb5 * ctrl.u_ref[4] + MODEL.gravity(Q)[4], rtol=1e-12
+    )  # nor on joint 5 (B(1) = 0)
     want = hand.step(sensed, REF)
-    np.testing.assert_allclose(tau[[0, 1, 3, 4, 5]], want[[0, 1, 3, 4, 5]], rtol=1e-9)
+    np.testing.assert_allclose(tau, want, rtol=1e-9)
 
 
 # ------------------------------------------------------------------------------------------
@@ -559,6 +567,11 @@ def test_lee_chung_two_updates_by_hand() -> None:
     f, g = _fg(theta)
     k = _dare_k(f, g, ctrl.q_weight, ctrl.r_weight)
     np.testing.assert_allclose(ctrl.state["K"], k, rtol=1e-7)
+    for i in range(6):
+        s = scipy.linalg.solve_discrete_are(
+            f[i], g[i][:, None], ctrl.q_weight[i], np.array([[ctrl.r_weight[i]]])
+        )
+        np.testing.assert_allclose(ctrl.state["S"][i], s, rtol=1e-7)
     nominal2 = MODEL.inverse_dynamics(REF2.q, REF2.qd, REF2.qdd)
     want = nominal2 - np.sum(k * dx2, axis=1) * MASS_N / T
     np.testing.assert_allclose(tau2, want, rtol=1e-7)
@@ -677,7 +690,7 @@ def test_resolved_acceleration_settings() -> None:
     ("build", "error", "match"),
     [
         (
-            lambda: ResolvedAccelerationSettings(epsilon=-1.0),
+            lambda: ResolvedAccelerationSettings(epsilon=0.0),
             ValueError,
             r"^ResolvedAccelerationSettings.epsilon must be > 0",
         ),
