@@ -820,3 +820,38 @@ def test_resolved_acceleration_uses_its_own_kinematics_and_records_the_damping()
     rhs = a - jacobian_dot(q, QD, params) @ QD
     want = np.linalg.solve(j.T @ j + lam**2 * np.eye(6), j.T @ rhs)
     np.testing.assert_allclose(ctrl.command_acceleration(sensed, ref), want, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("build", "keys", "transient"),
+    [
+        (
+            lambda: LeeChung(MODEL, GAINS, _settings(), period=T),
+            {"theta", "P", "S", "K", "dx1", "dtau1", "count"},
+            {"dx1", "dtau1", "count"},
+        ),
+        (
+            lambda: GuoAngeles(MODEL, GAINS, _settings(), period=T),
+            {"theta", "P", "dtau1", "count"},
+            {"dtau1", "count"},
+        ),
+        (
+            lambda: _str(),
+            {"theta", "P", "rst", "y1", "y2", "u1", "u2", "ufb1", "e1", "count"},
+            {"y1", "y2", "u1", "u2", "ufb1", "e1", "count"},
+        ),
+    ],
+)
+def test_begin_trial_clears_the_samples_and_keeps_the_estimates(
+    build: Any, keys: set[str], transient: set[str]
+) -> None:
+    ctrl = build()
+    assert set(ctrl.snapshot().values) == keys and set(ctrl.transient) == transient
+    for k in range(3):
+        ctrl.update(k * T, SENSED2 if k % 2 else Sensed(Q, QD, QDD), REF2 if k % 2 else REF)
+    moved = ctrl.snapshot()
+    ctrl.begin_trial()
+    for key in keys:
+        want = ctrl.initial[key] if key in transient else moved[key]
+        np.testing.assert_array_equal(ctrl.state[key], want)
+    assert np.any(moved["theta"] != ctrl.initial["theta"])  # something was learned and kept
