@@ -43,7 +43,13 @@ from .._checks import FloatArray, check_vector
 from ..dynamics.interface import Dynamics, LinearInParameters, solve_spd
 from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
 
-__all__ = ["ACCELERATION_SOURCES", "Adaptation", "AdaptiveController", "CraigAdaptive"]
+__all__ = [
+    "ACCELERATION_SOURCES",
+    "Adaptation",
+    "AdaptiveController",
+    "CraigAdaptive",
+    "check_gains_adaptation",
+]
 
 ACCELERATION_SOURCES = ("measured", "differenced")
 """Where the regressor's joint acceleration comes from (see the module docstring)."""
@@ -116,6 +122,13 @@ class Adaptation:
         return cls(("Im1", "Im2", "Im3"), gamma, 0.9 * t, 1.15 * t, **kw)
 
 
+def check_gains_adaptation(gains: object, adaptation: object) -> None:
+    """Refuse ``gains`` that are not :class:`Gains` or an ``adaptation`` that is not an
+    :class:`Adaptation` (a ``TypeError`` naming both)."""
+    if not isinstance(gains, Gains) or not isinstance(adaptation, Adaptation):
+        raise TypeError("gains must be Gains and adaptation an Adaptation")
+
+
 class AdaptiveController(StatefulController):
     """What every parameter-adapting controller shares: the model whose named parameters are
     estimated, the estimates as learned state, the projection bounds, the record.
@@ -134,8 +147,7 @@ class AdaptiveController(StatefulController):
                 "model must implement Dynamics and LinearInParameters (regressor, parameters, "
                 f"with_parameters), got {type(model).__name__}"
             )
-        if not isinstance(gains, Gains) or not isinstance(adaptation, Adaptation):
-            raise TypeError("gains must be Gains and adaptation an Adaptation")
+        check_gains_adaptation(gains, adaptation)
         if model.n != gains.n:
             raise ValueError(f"model has {model.n} joints, gains {gains.n}")
         unknown = [p for p in adaptation.parameters if p not in model.parameter_names]
@@ -220,6 +232,7 @@ class CraigAdaptive(AdaptiveController):
     def __init__(
         self, model: Any, gains: Gains, adaptation: Adaptation, period: float = 0.005
     ) -> None:
+        check_gains_adaptation(gains, adaptation)  # before gains.n is read
         self._init_adaptive(
             model,
             gains,
