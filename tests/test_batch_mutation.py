@@ -17,6 +17,7 @@ them: numba cannot compile mutmut's trampolines).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -49,7 +50,11 @@ from puma_pin.sim.simulate import (
 )
 from puma_pin.trajectory.paths import Quintic
 
-DT, PERIOD, T = 0.001, 0.005, 0.023  # 23 plant steps, 5 updates, the last holding 3 steps
+DT, PERIOD, T = (
+    0.001,
+    0.005,
+    0.023,
+)  # 23 plant steps, 5 updates, the last holding 3 steps
 QI = np.array([0.1, -0.3, 0.45, 0.2, -0.6, 0.35])
 VI = np.array([1.2, -0.8, 0.5, 1.5, -1.1, 0.7])
 VF = np.array([1.6, -1.3, 0.9, 1.1, -1.9, 1.0])
@@ -66,7 +71,11 @@ GAINS = Gains(kp=[81.0, 100.0, 121.0, 64.0, 144.0, 90.0], kv=[18.0, 20.0, 22.0, 
 PSI = np.array([7.0, 8.5, 6.0, 9.5, 5.5, 10.0])
 TRUTH = ExplicitConstants.from_parameters(AKB86)
 N = 3
-PARAMS = ("Im3", "Im1", "Im5")  # not in NAMES order: joint indexing must follow the names
+PARAMS = (
+    "Im3",
+    "Im1",
+    "Im5",
+)  # not in NAMES order: joint indexing must follow the names
 GAMMA = np.array([8.0, 5.0, 0.05])
 PAYLOADS = (0.4, 1.7, 0.9)
 SCALES = (0.08, -0.04, 0.12)
@@ -222,7 +231,15 @@ def test_rows_equal_sequential_runs_compiled() -> None:
         _same_rows(res, seq, atol=1e-11)
         summary = simulate_batch(PLANTS, control, PATH, s, method="compiled", chunk=2)
         assert summary.q is None
-        for f in ("max_abs_e", "final_e", "rms_e", "q_end", "qd_end", "estimates", "record"):
+        for f in (
+            "max_abs_e",
+            "final_e",
+            "rms_e",
+            "q_end",
+            "qd_end",
+            "estimates",
+            "record",
+        ):
             np.testing.assert_allclose(getattr(summary, f), getattr(res, f), rtol=0, atol=1e-13)
         np.testing.assert_array_equal(summary.stop_t, np.full(N, s.duration or T))
 
@@ -237,7 +254,15 @@ def test_summary_equals_trajectories_and_chunks_do_not_matter(method: str) -> No
         part = simulate_batch(PLANTS, control, PATH, s, method=method, chunk=chunk)
         assert part.q is None and part.qd is None and part.qdd is None and part.tau is None
         assert part.q_d.shape == (24, 6)
-        for f in ("max_abs_e", "final_e", "rms_e", "q_end", "qd_end", "estimates", "record"):
+        for f in (
+            "max_abs_e",
+            "final_e",
+            "rms_e",
+            "q_end",
+            "qd_end",
+            "estimates",
+            "record",
+        ):
             np.testing.assert_array_equal(getattr(part, f), getattr(full, f), err_msg=f)
         np.testing.assert_array_equal(part.status, full.status)
     with pytest.raises(ValueError, match=r"arm\(\) needs the time series"):
@@ -251,7 +276,13 @@ def test_shared_rows_broadcast_to_every_arm(method: str) -> None:
     one_control = BatchControl(MODELS[2], GAINS, period=PERIOD)
     assert one_control.arms == 1
     res = simulate_batch(
-        stack_arms(PLANTS), one_control, PATH, s, keep="trajectories", method=method, chunk=2
+        stack_arms(PLANTS),
+        one_control,
+        PATH,
+        s,
+        keep="trajectories",
+        method=method,
+        chunk=2,
     )
     seq = [simulate(p, ComputedTorque(MODELS[2], GAINS, period=PERIOD), PATH, s) for p in PLANTS]
     _same_rows(res, seq)
@@ -304,7 +335,10 @@ def _hand_loop(integrator: str, adaptive: bool, steps: int = 23) -> dict[str, An
     q_d, qd_d, qdd_d = LINE.evaluate(np.arange(steps + 1) * DT)
     q, qd = q_d[0].copy(), qd_d[0].copy()
     est = {"Im3": 0.6, "Im1": 1.5, "Im5": 0.5}
-    lo, hi = {"Im3": 0.55, "Im1": 1.0, "Im5": 0.44}, {"Im3": 0.9, "Im1": 2.0, "Im5": 0.5005}
+    lo, hi = (
+        {"Im3": 0.55, "Im1": 1.0, "Im5": 0.44},
+        {"Im3": 0.9, "Im1": 2.0, "Im5": 0.5005},
+    )
     gamma = dict(zip(PARAMS, GAMMA.tolist(), strict=True))
     qdd_last = np.zeros(6)
     out = {f: np.zeros((steps + 1, 6)) for f in ("q", "qd", "qdd", "tau")}
@@ -410,7 +444,8 @@ def test_every_integrator_on_a_decoupled_arm_compiled() -> None:
 
 @pytest.mark.parametrize("method", ["numpy", "loop"])
 def test_duration_shorter_than_the_path_and_a_single_step(method: str) -> None:
-    for duration, steps in ((0.017, 17), (0.0004, 1)):  # round(0.4) = 0 steps: at least one
+    # 17, 20 and 21 steps: the last hold partial, full, a single step; round(0.4) = 0: one step
+    for duration, steps in ((0.017, 17), (0.020, 20), (0.021, 21), (0.0004, 1)):
         h = _hand_loop("euler", True, steps)
         s = _settings(integrator="euler", duration=duration)
         res = simulate_batch(
@@ -454,7 +489,9 @@ def _sequential_stop(
 
 
 @pytest.mark.parametrize("method", ["numpy", "loop"])
-def test_an_arm_leaving_the_bound_is_marked_and_the_others_untouched(method: str) -> None:
+def test_an_arm_leaving_the_bound_is_marked_and_the_others_untouched(
+    method: str,
+) -> None:
     s = _settings(integrator="rk4", divergence=BOUND)
     plants = [PLANTS[0], _heavy(), PLANTS[2], _heavy()]
     models = [MODELS[0], MODELS[1], MODELS[2], MODELS[0]]
@@ -473,13 +510,19 @@ def test_an_arm_leaving_the_bound_is_marked_and_the_others_untouched(method: str
         progress=calls.append,
     )
     assert calls == [2, 4]
-    assert res.status.tolist() == [0, 1, 0, 1] and res.ok.tolist() == [True, False, True, False]
+    assert res.status.tolist() == [0, 1, 0, 1] and res.ok.tolist() == [
+        True,
+        False,
+        True,
+        False,
+    ]
     for j in (1, 3):
         stop = _sequential_stop(plants[j], models[j], s)
         assert res.stop_t[j] == pytest.approx(stop.t, abs=1e-15)
         assert 0.0 < stop.t < T and round(stop.t / PERIOD, 9) == round(stop.t / PERIOD)
         with pytest.raises(
-            ValueError, match=f"arm {j} did not run to the end: left the divergence bound"
+            ValueError,
+            match=f"arm {j} did not run to the end: left the divergence bound",
         ):
             res.arm(j)
     for j in (0, 2):
@@ -493,36 +536,72 @@ def test_an_arm_leaving_the_bound_is_marked_and_the_others_untouched(method: str
 
 def test_a_diverged_arm_keeps_its_state_and_metrics_where_it_stopped() -> None:
     """NumPy path: the state, errors and RMS of the samples before the stop (the compiled path
-    agrees, next test), checked against a run that stops at the same time without the bound."""
+    agrees, next test), checked against a run that stops at the same time without the bound.
+    The arm is the second row of the second chunk (its rows are offset by the chunk's start)."""
     s = _settings(integrator="rk4", divergence=BOUND)
-    plants = [PLANTS[0], _heavy()]
-    control = BatchControl.from_controllers([ComputedTorque(MODELS[1], GAINS, period=PERIOD)] * 2)
-    res = simulate_batch(plants, control, PATH, s, method="numpy", on_divergence="mark")
-    stop = res.stop_t[1]
-    seq = _sequential_stop(plants[1], MODELS[1], s)
-    assert res.status.tolist() == [0, 1] and stop == pytest.approx(seq.t, abs=1e-15)
+    plants = [PLANTS[0], PLANTS[1], PLANTS[2], _heavy()]
+    control = BatchControl(MODELS[1], GAINS, period=PERIOD)
+    res = simulate_batch(plants, control, PATH, s, method="numpy", on_divergence="mark", chunk=2)
+    stop = res.stop_t[3]
+    seq = _sequential_stop(plants[3], MODELS[1], s)
+    assert res.status.tolist() == [0, 0, 0, 1] and stop == pytest.approx(seq.t, abs=1e-15)
     upto = simulate(
-        plants[1],
+        plants[3],
         ComputedTorque(MODELS[1], GAINS, period=PERIOD),
         PATH,
         _settings(integrator="rk4", duration=stop, divergence=1e9),
     )
     kw: dict[str, Any] = {"rtol": 0.0, "atol": 1e-10}
     assert np.linalg.norm(upto.qd[-1]) >= BOUND > np.linalg.norm(upto.qd[-6])
-    np.testing.assert_allclose(res.q_end[1], upto.q[-1], **kw)
-    np.testing.assert_allclose(res.qd_end[1], upto.qd[-1], **kw)
+    np.testing.assert_allclose(res.q_end[3], upto.q[-1], **kw)
+    np.testing.assert_allclose(res.qd_end[3], upto.qd[-1], **kw)
     e = upto.e[:-1]  # the samples the batch saw before it stopped
-    np.testing.assert_allclose(res.max_abs_e[1], np.abs(e).max(axis=0), **kw)
-    np.testing.assert_allclose(res.rms_e[1], np.sqrt(np.mean(e * e, axis=0)), **kw)
+    np.testing.assert_allclose(res.max_abs_e[3], np.abs(e).max(axis=0), **kw)
+    np.testing.assert_allclose(res.rms_e[3], np.sqrt(np.mean(e * e, axis=0)), **kw)
     np.testing.assert_allclose(
-        res.final_e[1], PATH.evaluate(np.array([T]))[0][0] - upto.q[-1], **kw
+        res.final_e[3], PATH.evaluate(np.array([T]))[0][0] - upto.q[-1], **kw
     )
-    np.testing.assert_array_equal(res.stop_t[0], T)
+    np.testing.assert_array_equal(res.stop_t[:3], [T, T, T])
+    for j in range(3):  # the others as if alone
+        one = simulate(plants[j], ComputedTorque(MODELS[1], GAINS, period=PERIOD), PATH, s)
+        np.testing.assert_allclose(res.q_end[j], one.q[-1], **kw)
+        np.testing.assert_allclose(res.qd_end[j], one.qd[-1], **kw)
+        np.testing.assert_allclose(res.final_e[j], one.e[-1], **kw)
     with pytest.raises(SimulationDiverged) as info:
-        simulate_batch(plants, control, PATH, s, method="numpy")
+        simulate_batch(plants, control, PATH, s, method="numpy", chunk=2)
     assert info.value.t == stop and info.value.joint == int(np.argmax(np.abs(upto.qd[-1])))
     assert info.value.joint == seq.joint
-    assert str(info.value) == f"arm 1 diverged at t = {stop:.4f} s: left the divergence bound"
+    assert str(info.value) == f"arm 3 diverged at t = {stop:.4f} s: left the divergence bound"
+
+
+def test_a_state_exactly_on_the_bound_has_diverged() -> None:
+    """``|q| = divergence`` stops the run (as in simulate: the state must stay strictly
+    inside); a bound chosen so that the sum of squares equals its square exactly."""
+    still = Quintic.between(Q0_D, Q0_D + 1e-3, T)  # |qd| << |q|: the position bound decides
+    control = BatchControl(MODELS[0], GAINS, period=PERIOD)
+    free = simulate_batch(
+        PLANTS[0], control, still, _settings(), keep="trajectories", method="numpy"
+    )
+    assert free.q is not None
+    q5 = free.q[0, 5]
+    square = float(np.sum(q5 * q5))
+    bound = float(np.sqrt(square))
+    for _ in range(8):  # a float whose square is exactly the sum of squares
+        if bound * bound == square:
+            break
+        bound = float(np.nextafter(bound, np.inf if bound * bound < square else -np.inf))
+    assert bound * bound == square and np.sum(free.qd[0, 5] ** 2) < square
+    s = _settings(divergence=bound)
+    res = simulate_batch(PLANTS[0], control, still, s, method="numpy", on_divergence="mark")
+    assert res.status.tolist() == [1] and res.stop_t[0] == pytest.approx(0.005, abs=1e-15)
+    above = simulate_batch(
+        PLANTS[0],
+        control,
+        still,
+        _settings(duration=0.005, divergence=float(np.nextafter(bound, 9.0))),
+        method="numpy",
+    )
+    assert above.ok.all()
 
 
 def test_diverged_arms_agree_between_numpy_and_compiled() -> None:
@@ -553,7 +632,13 @@ def test_raise_names_the_first_diverged_arm_of_its_chunk(method: str) -> None:
     calls.clear()
     with pytest.raises(SimulationDiverged, match=r"^arm 0 diverged"):
         simulate_batch(
-            plants[::-1], control, PATH, s, method=method, chunk=4, progress=calls.append
+            plants[::-1],
+            control,
+            PATH,
+            s,
+            method=method,
+            chunk=4,
+            progress=calls.append,
         )
     assert calls == []
 
@@ -566,10 +651,17 @@ def test_a_plant_mass_matrix_not_positive_definite_is_status_2(method: str) -> N
     res = simulate_batch(plants, control, PATH, s, method=method, on_divergence="mark", chunk=3)
     assert res.status.tolist() == [0, 2, 0] and res.stop_t[1] == 0.0
     with pytest.raises(
-        ValueError, match="arm 1 did not run to the end: mass matrix not positive definite"
+        ValueError,
+        match="arm 1 did not run to the end: mass matrix not positive definite",
     ):
         simulate_batch(
-            plants, control, PATH, s, keep="trajectories", method=method, on_divergence="mark"
+            plants,
+            control,
+            PATH,
+            s,
+            keep="trajectories",
+            method=method,
+            on_divergence="mark",
         ).arm(1)
     seq = simulate(plants[2], ComputedTorque(MODELS[1], GAINS, period=PERIOD), PATH, s)
     np.testing.assert_allclose(res.max_abs_e[2], np.abs(seq.e).max(axis=0), rtol=0, atol=1e-12)
@@ -581,7 +673,9 @@ def test_a_plant_mass_matrix_not_positive_definite_is_status_2(method: str) -> N
 
 
 @pytest.mark.parametrize("method", ["numpy", "loop"])
-def test_an_adaptive_controller_model_not_positive_definite_is_status_2(method: str) -> None:
+def test_an_adaptive_controller_model_not_positive_definite_is_status_2(
+    method: str,
+) -> None:
     bad = TRUTH.replace(Im2=-40.0, I2=-40.0).vector
     good = MODELS[0].constants_table[0]
     model = ExplicitDynamics(np.array([good, bad, good]), compiled=False)
@@ -605,7 +699,13 @@ def test_an_adaptive_controller_model_not_positive_definite_is_status_2(method: 
 def test_progress_reports_arms_done_after_each_chunk(method: str) -> None:
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
     s = _settings(duration=0.002)
-    for chunk, expected in ((None, [3]), (1, [1, 2, 3]), (2, [2, 3]), (3, [3]), (7, [3])):
+    for chunk, expected in (
+        (None, [3]),
+        (1, [1, 2, 3]),
+        (2, [2, 3]),
+        (3, [3]),
+        (7, [3]),
+    ):
         calls: list[int] = []
         simulate_batch(PLANTS, control, PATH, s, method=method, chunk=chunk, progress=calls.append)
         assert calls == expected, chunk
@@ -625,14 +725,106 @@ def test_auto_runs_a_loop_below_eight_arms_and_numpy_from_eight(
     assert simulate_batch(PLANTS[0], control, PATH, s, method="auto").method == "loop"
 
 
-def test_auto_chooses_the_compiled_path_when_enabled(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_auto_chooses_the_compiled_path_when_enabled(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     monkeypatch.setenv("PUMA_PIN_COMPILED", "1")
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
     res = simulate_batch(PLANTS, control, PATH, _settings(duration=0.002))
     assert res.method == "compiled"
 
 
-def test_method_needing_numba_is_refused_without_it(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_auto_takes_the_fast_path_when_numba_is_enabled_in_its_chunks(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Which runner runs on which chunks, the runners replaced by recorders (so nothing is
+    compiled): the fast path in chunks of 256 arms, NumPy in chunks of 1024."""
+    calls: dict[str, list[tuple[int, int]]] = {"compiled": [], "numpy": []}
+
+    def recorder(name: str) -> Any:
+        def run(pr: Any, out: Any, lo: int, hi: int, control: BatchControl) -> None:
+            assert len(pr.kp_arms) == hi - lo
+            calls[name].append((lo, hi))
+
+        return run
+
+    monkeypatch.setattr(batch_module, "_run_compiled", recorder("compiled"))
+    monkeypatch.setattr(batch_module, "_run_numpy", recorder("numpy"))
+    monkeypatch.setattr(_compiled, "enabled", lambda: True)
+    monkeypatch.setattr(_compiled, "available", lambda: True)
+    control = BatchControl(MODELS[0], GAINS, period=PERIOD)
+    s = _settings(duration=0.002)
+    many = ExplicitDynamics(np.repeat(PLANTS[0].constants_table, 1100, axis=0), compiled=False)
+    assert simulate_batch(many, control, PATH, s).method == "compiled"
+    assert calls["compiled"] == [
+        (0, 256),
+        (256, 512),
+        (512, 768),
+        (768, 1024),
+        (1024, 1100),
+    ]
+    assert simulate_batch(many, control, PATH, s, method="numpy").method == "numpy"
+    assert calls["numpy"] == [(0, 1024), (1024, 1100)]
+    calls["compiled"].clear()
+    simulate_batch(many, control, PATH, s, method="compiled", chunk=600)
+    assert calls["compiled"] == [(0, 600), (600, 1100)]
+
+
+def test_friction_given_once_for_all_arms_or_per_arm() -> None:
+    """A model of N arms may hold one friction row for all arms and N rows of the other."""
+    table = np.array([p.constants_table[0] for p in PLANTS])
+    v = np.array([p.unchecked.viscous for p in PLANTS])
+    c = np.array([p.unchecked.coulomb for p in PLANTS])
+    s = _settings(duration=0.01)
+    for vis, cou in ((v[1], c), (v, c[2])):
+        plant = ExplicitDynamics(table, vis, cou, compiled=False)
+        model = ExplicitDynamics(
+            np.array([m.constants_table[0] for m in MODELS]), cou, vis, compiled=False
+        )
+        for m in ("numpy", "loop"):
+            res = simulate_batch(plant, BatchControl(model, GAINS), PATH, s, method=m)
+            for i in range(N):
+                one_plant = ExplicitDynamics(
+                    table[i],
+                    np.broadcast_to(vis, (N, 6))[i],
+                    np.broadcast_to(cou, (N, 6))[i],
+                    compiled=False,
+                )
+                one_model = ExplicitDynamics(
+                    MODELS[i].constants_table[0],
+                    np.broadcast_to(cou, (N, 6))[i],
+                    np.broadcast_to(vis, (N, 6))[i],
+                    compiled=False,
+                )
+                one = simulate(one_plant, ComputedTorque(one_model, GAINS), PATH, s)
+                np.testing.assert_allclose(res.q_end[i], one.q[-1], rtol=0, atol=1e-12)
+                np.testing.assert_allclose(
+                    res.max_abs_e[i], np.abs(one.e).max(axis=0), rtol=0, atol=1e-12
+                )
+
+
+def test_arm_needs_every_time_series() -> None:
+    res = simulate_batch(
+        PLANTS[0],
+        BatchControl(MODELS[0], GAINS),
+        PATH,
+        _settings(duration=0.002),
+        keep="trajectories",
+        method="numpy",
+    )
+    assert res.arm(0).q.shape == (3, 6)
+    for f in ("q", "qd", "qdd", "tau"):
+        with pytest.raises(
+            ValueError,
+            match=r"^arm\(\) needs the time series: simulate_batch\(\.\.\., keep='trajectories'\)$",
+        ):
+            none: dict[str, Any] = {f: None}
+            replace(res, **none).arm(0)
+
+
+def test_method_needing_numba_is_refused_without_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     monkeypatch.setattr(_compiled, "available", lambda: False)
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
     with pytest.raises(_compiled.CompiledPathUnavailable, match=r"method='compiled' needs numba"):
@@ -669,7 +861,13 @@ def test_batch_control_defaults_copies_and_arm_counts() -> None:
     assert c.lower.shape == (1, 3) and c.estimates.dtype == np.float64
     mine = np.array([0.5, 1.0, 0.4])
     d = BatchControl(
-        MODELS[0], GAINS, a, mine, np.array([0.2, 0.3, 0.35]), np.array([0.6, 1.1, 0.5]), 0.01
+        MODELS[0],
+        GAINS,
+        a,
+        mine,
+        np.array([0.2, 0.3, 0.35]),
+        np.array([0.6, 1.1, 0.5]),
+        0.01,
     )
     mine[0] = 99.0  # copied
     np.testing.assert_array_equal(d.estimates, [[0.5, 1.0, 0.4]])
@@ -703,7 +901,12 @@ def test_from_controllers_carries_each_controllers_state() -> None:
 def test_arm_result_has_the_controllers_final_state_form() -> None:
     s = _settings(duration=0.002)
     ct = simulate_batch(
-        PLANTS[0], BatchControl(MODELS[0], GAINS), PATH, s, keep="trajectories", method="numpy"
+        PLANTS[0],
+        BatchControl(MODELS[0], GAINS),
+        PATH,
+        s,
+        keep="trajectories",
+        method="numpy",
     )
     state = ct.arm(0).final_state.values
     assert list(state) == ["integral"]
@@ -741,7 +944,8 @@ ADAPT = Adaptation(("Im1", "Im2"), [1.0, 2.0], [0.5, 1.0], [5.0, 9.0], PSI)
 )
 def test_stack_arms_refuses(models: list[Any]) -> None:
     with pytest.raises(
-        ValueError, match=r"^models must be a non-empty sequence of single-arm ExplicitDynamics$"
+        ValueError,
+        match=r"^models must be a non-empty sequence of single-arm ExplicitDynamics$",
     ):
         stack_arms(models)
 
@@ -749,12 +953,20 @@ def test_stack_arms_refuses(models: list[Any]) -> None:
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [
-        ({"model": object()}, TypeError, r"^model must be ExplicitDynamics, got object$"),
+        (
+            {"model": object()},
+            TypeError,
+            r"^model must be ExplicitDynamics, got object$",
+        ),
         ({"gains": (100.0, 20.0)}, TypeError, r"^gains must be Gains for 6 joints$"),
         ({"gains": Gains.thesis(5)}, TypeError, r"^gains must be Gains for 6 joints$"),
         ({"period": 0.0}, ValueError, r"^period must be > 0, got 0.0$"),
         ({"period": -0.005}, ValueError, r"^period must be > 0, got -0.005$"),
-        ({"adaptation": "craig"}, TypeError, r"^adaptation must be Adaptation, got str$"),
+        (
+            {"adaptation": "craig"},
+            TypeError,
+            r"^adaptation must be Adaptation, got str$",
+        ),
         (
             {"adaptation": Adaptation(("Im1", "I2"), [1.0, 1.0], [0.0, 0.0], [9.0, 9.0])},
             ValueError,
@@ -869,7 +1081,10 @@ def _pd() -> PD:
             r"^controllers must be of one class with the same gains and period$",
         ),
         (
-            lambda: [_ct()[0], ComputedTorque(MODELS[1], Gains.thesis(), period=PERIOD)],
+            lambda: [
+                _ct()[0],
+                ComputedTorque(MODELS[1], Gains.thesis(), period=PERIOD),
+            ],
             ValueError,
             "one class with the same gains",
         ),
@@ -879,7 +1094,10 @@ def _pd() -> PD:
             "one class with the same gains and period",
         ),
         (
-            lambda: [_ct()[0], ComputedTorque(MODELS[1], GAINS, command="velocity", period=PERIOD)],
+            lambda: [
+                _ct()[0],
+                ComputedTorque(MODELS[1], GAINS, command="velocity", period=PERIOD),
+            ],
             ValueError,
             r"^simulate_batch runs computed torque 'pd' on the full model$",
         ),
@@ -913,7 +1131,10 @@ def _pd() -> PD:
             lambda: [
                 _adaptive()[0],
                 CraigAdaptive(
-                    MODELS[1], GAINS, Adaptation(PARAMS, GAMMA * 1.5, *_bounds(1), PSI), PERIOD
+                    MODELS[1],
+                    GAINS,
+                    Adaptation(PARAMS, GAMMA * 1.5, *_bounds(1), PSI),
+                    PERIOD,
                 ),
             ],
             ValueError,
@@ -923,7 +1144,10 @@ def _pd() -> PD:
             lambda: [
                 _adaptive()[0],
                 CraigAdaptive(
-                    MODELS[1], GAINS, Adaptation(PARAMS, GAMMA, *_bounds(1), PSI * 0.9), PERIOD
+                    MODELS[1],
+                    GAINS,
+                    Adaptation(PARAMS, GAMMA, *_bounds(1), PSI * 0.9),
+                    PERIOD,
                 ),
             ],
             ValueError,
@@ -973,7 +1197,11 @@ def _refused(**kw: Any) -> None:
         **kw,
     }
     simulate_batch(
-        args.pop("plant"), args.pop("control"), args.pop("path"), args.pop("settings"), **args
+        args.pop("plant"),
+        args.pop("control"),
+        args.pop("path"),
+        args.pop("settings"),
+        **args,
     )
 
 
@@ -985,13 +1213,21 @@ def _refused(**kw: Any) -> None:
             TypeError,
             r"^settings must be SimulationSettings, got dict$",
         ),
-        ({"control": _ct()[0]}, TypeError, r"^control must be BatchControl, got ComputedTorque$"),
+        (
+            {"control": _ct()[0]},
+            TypeError,
+            r"^control must be BatchControl, got ComputedTorque$",
+        ),
         (
             {"plant": [PinocchioDynamics(AKB86)]},
             ValueError,
             r"^models must be a non-empty sequence",
         ),
-        ({"keep": "all"}, ValueError, r"^keep must be 'summary' or 'trajectories', got 'all'$"),
+        (
+            {"keep": "all"},
+            ValueError,
+            r"^keep must be 'summary' or 'trajectories', got 'all'$",
+        ),
         (
             {"method": "gpu"},
             ValueError,
@@ -1018,7 +1254,10 @@ def _refused(**kw: Any) -> None:
             r"^the plant holds 3 arms, the controllers 2$",
         ),
         (
-            {"plant": stack_arms(PLANTS[:2]), "control": BatchControl(stack_arms(MODELS), GAINS)},
+            {
+                "plant": stack_arms(PLANTS[:2]),
+                "control": BatchControl(stack_arms(MODELS), GAINS),
+            },
             ValueError,
             r"^the plant holds 2 arms, the controllers 3$",
         ),
