@@ -582,7 +582,7 @@ def test_a_state_exactly_on_the_bound_has_diverged() -> None:
     free = simulate_batch(
         PLANTS[0], control, still, _settings(), keep="trajectories", method="numpy"
     )
-    assert free.q is not None
+    assert free.q is not None and free.qd is not None
     q5 = free.q[0, 5]
     square = float(np.sum(q5 * q5))
     bound = float(np.sqrt(square))
