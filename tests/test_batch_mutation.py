@@ -574,34 +574,48 @@ def test_a_diverged_arm_keeps_its_state_and_metrics_where_it_stopped() -> None:
     assert str(info.value) == f"arm 3 diverged at t = {stop:.4f} s: left the divergence bound"
 
 
-def test_a_state_exactly_on_the_bound_has_diverged() -> None:
-    """``|q| = divergence`` stops the run (as in simulate: the state must stay strictly
-    inside); a bound chosen so that the sum of squares equals its square exactly."""
-    still = Quintic.between(Q0_D, Q0_D + 1e-3, T)  # |qd| << |q|: the position bound decides
-    control = BatchControl(MODELS[0], GAINS, period=PERIOD)
-    free = simulate_batch(
-        PLANTS[0], control, still, _settings(), keep="trajectories", method="numpy"
-    )
-    assert free.q is not None and free.qd is not None
-    q5 = free.q[0, 5]
-    square = float(np.sum(q5 * q5))
+def _exact_bound(square: float) -> float | None:
+    """A float whose square is exactly ``square`` (a neighbour of its square root), if any."""
     bound = float(np.sqrt(square))
-    for _ in range(8):  # a float whose square is exactly the sum of squares
-        if bound * bound == square:
+    for b in (bound, *(float(np.nextafter(bound, d)) for d in (np.inf, -np.inf))):
+        if b * b == square:
+            return b
+    return None
+
+
+@pytest.mark.parametrize("engine", ["numpy", "loop", "simulate"])
+@pytest.mark.parametrize("which", ["q", "qd"])
+def test_a_state_exactly_on_the_bound_has_diverged(engine: str, which: str) -> None:
+    """``|q| = divergence`` (or ``|qd|``) stops the run: the state must stay strictly inside.
+    The bound is chosen so that the state's sum of squares after the first hold equals its
+    square exactly (computed as each engine computes it; about every other float is the
+    square of a float, so the path is nudged until its state's is)."""
+
+    def run(path: Quintic, s: SimulationSettings) -> Any:
+        if engine == "simulate":
+            return simulate(PLANTS[0], ComputedTorque(MODELS[0], GAINS, period=PERIOD), path, s)
+        control = BatchControl(MODELS[0], GAINS, period=PERIOD)
+        return simulate_batch(PLANTS[0], control, path, s, keep="trajectories", method=engine)
+
+    for j in range(20):  # the state after the first hold depends on the start only
+        nudge = 1e-3 * (1.0 + 0.05 * j)
+        if which == "q":  # |qd| << |q|: the position bound decides
+            path = Quintic.between(Q0_D + nudge, Q0_D + 2.0 * nudge, T)
+        else:  # |q| << |qd|
+            path = Quintic.between(np.full(6, nudge), nudge + VEL * T, T, vi=VEL, vf=VEL)
+        free = run(path, _settings())
+        q, qd = (free.q[5], free.qd[5]) if engine == "simulate" else (free.q[0, 5], free.qd[0, 5])
+        x, other = (q, qd) if which == "q" else (qd, q)
+        square = float(np.sum(x[None] * x[None], axis=1)[0]) if engine == "numpy" else float(x @ x)
+        bound = _exact_bound(square)
+        if bound is not None:
             break
-        bound = float(np.nextafter(bound, np.inf if bound * bound < square else -np.inf))
-    assert bound * bound == square and np.sum(free.qd[0, 5] ** 2) < square
-    s = _settings(divergence=bound)
-    res = simulate_batch(PLANTS[0], control, still, s, method="numpy", on_divergence="mark")
-    assert res.status.tolist() == [1] and res.stop_t[0] == pytest.approx(0.005, abs=1e-15)
-    above = simulate_batch(
-        PLANTS[0],
-        control,
-        still,
-        _settings(duration=0.005, divergence=float(np.nextafter(bound, 9.0))),
-        method="numpy",
-    )
-    assert above.ok.all()
+    assert bound is not None and bound * bound == square
+    assert float(other @ other) < 0.5 * square
+    with pytest.raises(SimulationDiverged) as info:
+        run(path, _settings(divergence=bound))
+    assert info.value.t == pytest.approx(0.005, abs=1e-15)
+    run(path, _settings(duration=0.005, divergence=float(np.nextafter(bound, np.inf))))  # inside
 
 
 def test_diverged_arms_agree_between_numpy_and_compiled() -> None:
