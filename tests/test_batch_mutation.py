@@ -245,6 +245,25 @@ def test_rows_equal_sequential_runs_compiled() -> None:
 
 
 @pytest.mark.parametrize("method", ["numpy", "loop"])
+def test_a_controller_period_other_than_5_ms(method: str) -> None:
+    """2 ms (two plant steps a hold) for both controllers: the period reaches every path."""
+    s = _settings(integrator="euler", duration=0.015)
+    for ctrls in (
+        [ComputedTorque(m, GAINS, period=0.002) for m in MODELS],
+        [
+            CraigAdaptive(m, GAINS, Adaptation(PARAMS, GAMMA, *_bounds(i), PSI), 0.002)
+            for i, m in enumerate(MODELS)
+        ],
+    ):
+        control = BatchControl.from_controllers(list(ctrls))
+        assert control.period == 0.002
+        seq = [simulate(p, c, PATH, s) for p, c in zip(PLANTS, ctrls, strict=True)]
+        res = simulate_batch(PLANTS, control, PATH, s, keep="trajectories", method=method)
+        assert res.record_t.tolist() == pytest.approx(np.arange(8) * 0.002, abs=1e-15)
+        _same_rows(res, seq)
+
+
+@pytest.mark.parametrize("method", ["numpy", "loop"])
 def test_summary_equals_trajectories_and_chunks_do_not_matter(method: str) -> None:
     control = BatchControl.from_controllers(_adaptive())
     s = _settings()
