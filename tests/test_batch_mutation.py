@@ -248,13 +248,14 @@ def test_rows_equal_sequential_runs_compiled() -> None:
 def test_a_controller_period_other_than_5_ms(method: str) -> None:
     """2 ms (two plant steps a hold) for both controllers: the period reaches every path."""
     s = _settings(integrator="euler", duration=0.015)
-    for ctrls in (
+    cases: tuple[list[Controller], ...] = (
         [ComputedTorque(m, GAINS, period=0.002) for m in MODELS],
         [
             CraigAdaptive(m, GAINS, Adaptation(PARAMS, GAMMA, *_bounds(i), PSI), 0.002)
             for i, m in enumerate(MODELS)
         ],
-    ):
+    )
+    for ctrls in cases:
         control = BatchControl.from_controllers(list(ctrls))
         assert control.period == 0.002
         seq = [simulate(p, c, PATH, s) for p, c in zip(PLANTS, ctrls, strict=True)]
