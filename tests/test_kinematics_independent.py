@@ -1,0 +1,680 @@
+"""Forward kinematics, the Jacobian and its derivative, the rotations and inverse kinematics
+checked against independent computations.
+
+* Pinocchio's own algorithms on the URDF model of the same parameter set (joint placements,
+  frame placements, potential energy, frame Jacobians and their time variation, with a frame of
+  Pinocchio's own for a tool point);
+* finite differences of forward kinematics (the Jacobian) and of the Jacobian (its derivative);
+* ``scipy.spatial.transform.Rotation`` and matrix exponentials for the rotations;
+* formulas worked by hand (singularity margins, unreachable distances, gimbal lock).
+
+The data tell quantities apart: a generic six-joint arm (twists not multiples of 90 degrees,
+every length and angle offset non-zero and distinct, distinct masses, gravity 9.7), a PUMA
+with lengths unlike AKB86's (``a3 > 0``, ``d2 + d3`` of another size), joint angles and rates
+distinct per joint. Every error path is made to fail, and each check on its own.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import scipy.linalg
+from scipy.spatial.transform import Rotation
+
+from puma_pin.dynamics.pinocchio_backend import build_model
+from puma_pin.kinematics.forward import link_transforms, potential_energy, tool_pose
+from puma_pin.kinematics.inverse import (
+    IKSolutions,
+    UnreachablePose,
+    _angle_in,
+    _wrap,
+    inverse_kinematics,
+    inverse_kinematics_euler,
+)
+from puma_pin.kinematics.jacobian import (
+    Singularities,
+    jacobian,
+    jacobian_dot,
+    jacobians,
+    manipulability,
+    singularities,
+)
+from puma_pin.kinematics.rotations import (
+    check_pose,
+    check_rotation,
+    euler_zyx_to_matrix,
+    matrix_to_euler_zyx,
+    pose,
+    rigid_inverse,
+    rot_x,
+    rot_y,
+    rot_z,
+)
+from puma_pin.model.parameters import AKB86, ArmParameters, Link
+
+Q = np.array([0.4, -0.7, 0.9, 0.6, 1.1, -0.8])
+QD = np.array([0.3, -1.2, 0.8, 1.7, -0.5, 1.1])
+POINT = np.array([0.013, -0.027, 0.151])  # a tool point in frame 6, every coordinate distinct
+TOOL = pose(POINT, 0.3, -0.2, 0.1)
+
+
+def _generic_arm() -> ArmParameters:
+    """Nothing special: twists, lengths, offsets distinct and non-zero, distinct masses."""
+    rng = np.random.default_rng(560)
+    links = []
+    for i in range(6):
+        links.append(
+            Link(
+                alpha=float(rng.uniform(-2.5, 2.5)),
+                a=float(rng.uniform(-0.3, 0.3)),
+                d=float(rng.uniform(-0.3, 0.3)),
+                theta=float(rng.uniform(-1.0, 1.0)),
+                mass=float(3.0 - 0.4 * i),
+                com=(float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1)), 0.05 - 0.01 * i),
+                inertia=(0.05, 0.06, 0.07, 0.001, -0.002, 0.003),
+            )
+        )
+    return ArmParameters("generic", tuple(links), gravity=9.7)
+
+
+GENERIC = _generic_arm()
+_L = AKB86.links
+# a PUMA structure with lengths unlike AKB86's: a3 > 0, d2 + d3 = 0.16, d4 / a3 another ratio
+PUMA_ALT = ArmParameters(
+    "puma, other lengths",
+    (
+        _L[0],
+        dataclasses.replace(_L[1], d=0.21),
+        dataclasses.replace(_L[2], a=0.47, d=-0.05),
+        dataclasses.replace(_L[3], a=0.035, d=0.39),
+        _L[4],
+        _L[5],
+    ),
+    gravity=9.7,
+)
+THREE = ArmParameters("three links", GENERIC.links[:3], gravity=9.7)
+
+
+def _pin(params: ArmParameters, q: np.ndarray) -> tuple[pin.Model, pin.Data]:
+    model = build_model(params)
+    model.addFrame(
+        pin.Frame(
+            "point",
+            params.n,
+            model.getFrameId("tool0"),
+            pin.SE3(np.eye(3), POINT),
+            pin.FrameType.OP_FRAME,
+        )
+    )
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    return model, data
+
+
+def _skew(w: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+# ---------------------------------------------------------------- forward kinematics
+
+
+@pytest.mark.parametrize("params", [AKB86, GENERIC, PUMA_ALT, THREE], ids=lambda p: p.name)
+def test_link_transforms_are_pinocchios_joint_placements(params: ArmParameters) -> None:
+    q = Q[: params.n]
+    model, data = _pin(params, q)
+    ts = link_transforms(q, params)
+    assert ts.shape == (params.n, 4, 4)
+    for i in range(params.n):
+        np.testing.assert_allclose(ts[i], data.oMi[i + 1].homogeneous, atol=1e-12)
+    tool0 = data.oMf[model.getFrameId("tool0")].homogeneous
+    np.testing.assert_allclose(tool_pose(q, params), tool0, atol=1e-12)
+    with_tool = (data.oMf[model.getFrameId("tool0")] * pin.SE3(TOOL)).homogeneous
+    np.testing.assert_allclose(tool_pose(q, params, tool=TOOL), with_tool, atol=1e-12)
+
+
+def test_link_transforms_compose_the_dh_steps_by_hand() -> None:
+    """Rx(alpha) Tx(a) Rz(q + theta) Tz(d) from elementary matrices, link by link."""
+    t = np.eye(4)
+    ts = link_transforms(Q, GENERIC)
+    for i, link in enumerate(GENERIC.links):
+        rx, tx, rz, tz = np.eye(4), np.eye(4), np.eye(4), np.eye(4)
+        rx[:3, :3] = scipy.linalg.expm(link.alpha * _skew(np.array([1.0, 0.0, 0.0])))
+        tx[0, 3] = link.a
+        rz[:3, :3] = scipy.linalg.expm((Q[i] + link.theta) * _skew(np.array([0.0, 0.0, 1.0])))
+        tz[2, 3] = link.d
+        t = t @ rx @ tx @ rz @ tz
+        np.testing.assert_allclose(ts[i], t, atol=1e-12)
+
+
+@pytest.mark.parametrize("params", [AKB86, GENERIC, THREE], ids=lambda p: p.name)
+def test_potential_energy_is_pinocchios(params: ArmParameters) -> None:
+    q = Q[: params.n]
+    model, data = _pin(params, q)
+    want = pin.computePotentialEnergy(model, data, q)
+    got = potential_energy(q, params)
+    assert isinstance(got, float)
+    assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
+    # and composed by hand: every mass at its centre's height, with the set's own gravity
+    ts = link_transforms(q, params)
+    heights = [(ts[i] @ np.append(k.com, 1.0))[2] for i, k in enumerate(params.links)]
+    assert got == pytest.approx(
+        sum(k.mass * params.gravity * h for k, h in zip(params.links, heights, strict=True)),
+        rel=1e-12,
+    )
+    assert params is AKB86 or params.gravity == 9.7
+
+
+def test_forward_kinematics_refuse_bad_input_by_name() -> None:
+    with pytest.raises(TypeError, match=r"^params must be an ArmParameters, got str$"):
+        link_transforms(Q, "AKB86")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^q must have shape \(6,\), got \(5,\)$"):
+        link_transforms(Q[:5])
+    with pytest.raises(ValueError, match=r"^q must have shape \(3,\), got \(6,\)$"):
+        link_transforms(Q, THREE)
+    with pytest.raises(ValueError, match=r"^q must be finite"):
+        potential_energy(np.array([0.0, 0.0, math.nan, 0.0, 0.0, 0.0]))
+    with pytest.raises(TypeError, match=r"^params must be an ArmParameters"):
+        tool_pose(Q, None)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^tool must be a rigid transform"):
+        tool_pose(Q, tool=np.diag([1.0, 1.0, -1.0, 1.0]))
+    with pytest.raises(ValueError, match=r"^tool must have shape \(4, 4\), got \(3, 3\)$"):
+        tool_pose(Q, tool=np.eye(3))
+    assert link_transforms([0, 0, 0, 0, 0, 0]).dtype == np.float64  # integers are accepted
+
+
+# ---------------------------------------------------------------- Jacobian
+
+
+@pytest.mark.parametrize("params", [AKB86, GENERIC, PUMA_ALT, THREE], ids=lambda p: p.name)
+def test_jacobian_is_pinocchios_frame_jacobian(params: ArmParameters) -> None:
+    q = Q[: params.n]
+    model, data = _pin(params, q)
+    pin.computeJointJacobians(model, data, q)
+    lwa = pin.LOCAL_WORLD_ALIGNED
+    flange = pin.getFrameJacobian(model, data, model.getFrameId("tool0"), lwa)
+    point = pin.getFrameJacobian(model, data, model.getFrameId("point"), lwa)
+    np.testing.assert_allclose(jacobian(q, params), flange, atol=1e-12)
+    np.testing.assert_allclose(jacobian(q, params, "flange"), flange, atol=1e-12)
+    np.testing.assert_allclose(jacobian(q, params, POINT), point, atol=1e-12)
+    np.testing.assert_allclose(jacobian(q, params, tuple(POINT)), point, atol=1e-12)
+
+
+@pytest.mark.parametrize("params", [GENERIC, PUMA_ALT], ids=lambda p: p.name)
+def test_wrist_jacobian_is_the_flange_jacobian_moved_to_the_wrist_centre(
+    params: ArmParameters,
+) -> None:
+    """v_p = v_o + w x (p - o): the wrist centre (frame 4's origin) as a point of the last link."""
+    ts = link_transforms(Q, params)
+    j = jacobian(Q, params)
+    arm = ts[3][:3, 3] - ts[5][:3, 3]
+    want = j.copy()
+    want[:3] = j[:3] - _skew(arm) @ j[3:]
+    np.testing.assert_allclose(jacobian(Q, params, "wrist"), want, atol=1e-12)
+    if params is GENERIC:  # the shift is not zero: the generic wrist centre is not the flange
+        assert np.abs(arm).min() > 1e-3
+
+
+@pytest.mark.parametrize("point", ["flange", "wrist", POINT])
+def test_jacobian_is_the_finite_difference_of_forward_kinematics(point: object) -> None:
+    """Column i: the velocity of the point (fixed in the last link) and the angular velocity
+    ``[dR/dq_i R^T]_x`` of the last link, by central differences."""
+    h = 1e-6
+
+    def position(q: np.ndarray) -> np.ndarray:
+        ts = link_transforms(q, GENERIC)
+        if isinstance(point, str):
+            # the wrist centre moves with the last link: its place in frame 6 at Q
+            local = rigid_inverse(link_transforms(Q, GENERIC)[5]) @ np.append(
+                link_transforms(Q, GENERIC)[3 if point == "wrist" else 5][:3, 3], 1.0
+            )
+            out: np.ndarray = (ts[5] @ local)[:3]
+            return out
+        out = ts[5][:3, :3] @ np.asarray(point) + ts[5][:3, 3]
+        return out
+
+    j = jacobian(Q, GENERIC, point)  # type: ignore[arg-type]
+    r = tool_pose(Q, GENERIC)[:3, :3]
+    for i in range(6):
+        e = np.zeros(6)
+        e[i] = h
+        np.testing.assert_allclose(
+            j[:3, i], (position(Q + e) - position(Q - e)) / (2 * h), atol=1e-8
+        )
+        dr = (tool_pose(Q + e, GENERIC)[:3, :3] - tool_pose(Q - e, GENERIC)[:3, :3]) / (2 * h)
+        w = dr @ r.T
+        np.testing.assert_allclose(j[3:, i], [w[2, 1], w[0, 2], w[1, 0]], atol=1e-8)
+
+
+@pytest.mark.parametrize("params", [AKB86, GENERIC, PUMA_ALT, THREE], ids=lambda p: p.name)
+def test_jacobian_dot_is_pinocchios_time_variation(params: ArmParameters) -> None:
+    q, qd = Q[: params.n], QD[: params.n]
+    model, data = _pin(params, q)
+    pin.computeJointJacobiansTimeVariation(model, data, q, qd)
+    pin.updateFramePlacements(model, data)
+    lwa = pin.LOCAL_WORLD_ALIGNED
+    flange = pin.getFrameJacobianTimeVariation(model, data, model.getFrameId("tool0"), lwa)
+    point = pin.getFrameJacobianTimeVariation(model, data, model.getFrameId("point"), lwa)
+    np.testing.assert_allclose(jacobian_dot(q, qd, params), flange, atol=1e-12)
+    np.testing.assert_allclose(jacobian_dot(q, qd, params, "flange"), flange, atol=1e-12)
+    np.testing.assert_allclose(jacobian_dot(q, qd, params, POINT), point, atol=1e-12)
+
+
+@pytest.mark.parametrize("params", [GENERIC, PUMA_ALT, THREE], ids=lambda p: p.name)
+@pytest.mark.parametrize("point", ["flange", "wrist", POINT], ids=["flange", "wrist", "tool"])
+def test_jacobian_dot_is_the_finite_difference_of_the_jacobian(
+    params: ArmParameters, point: object
+) -> None:
+    q, qd = Q[: params.n], QD[: params.n]
+    h = 1e-6
+    # the point fixed in the last link: J(q + h qd) at the same material point
+    if isinstance(point, str):
+        ts = link_transforms(q, params)
+        p0 = ts[3 if point == "wrist" and params.n > 3 else -1][:3, 3]
+        local = (rigid_inverse(ts[-1]) @ np.append(p0, 1.0))[:3]
+    else:
+        local = np.asarray(point)
+    fd = (jacobian(q + h * qd, params, local) - jacobian(q - h * qd, params, local)) / (2 * h)
+    if isinstance(point, str) and point == "wrist" and params.n == 3:
+        return  # frame 4 does not exist
+    np.testing.assert_allclose(jacobian_dot(q, qd, params, point), fd, atol=1e-8)  # type: ignore[arg-type]
+
+
+def test_jacobians_give_both_from_one_pass() -> None:
+    ts = link_transforms(Q, GENERIC)
+    p = ts[-1][:3, :3] @ POINT + ts[-1][:3, 3]
+    j, jd = jacobians(ts, QD, p)
+    np.testing.assert_allclose(j, jacobian(Q, GENERIC, POINT), atol=1e-14)
+    np.testing.assert_allclose(jd, jacobian_dot(Q, QD, GENERIC, POINT), atol=1e-14)
+    # at rest the Jacobian does not change
+    np.testing.assert_allclose(jacobians(ts, np.zeros(6), p)[1], np.zeros((6, 6)), atol=0.0)
+    # J' qd is the acceleration of the point at qdd = 0 (Pinocchio's classical acceleration)
+    model, data = _pin(GENERIC, Q)
+    pin.forwardKinematics(model, data, Q, QD, np.zeros(6))
+    pin.updateFramePlacements(model, data)
+    fid = model.getFrameId("point")
+    acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+    np.testing.assert_allclose(jd @ QD, acc.vector, atol=1e-12)
+
+
+@pytest.mark.parametrize("params", [AKB86, GENERIC, PUMA_ALT], ids=lambda p: p.name)
+@pytest.mark.parametrize("point", ["flange", "wrist", POINT], ids=["flange", "wrist", "tool"])
+def test_manipulability_is_yoshikawas(params: ArmParameters, point: object) -> None:
+    j = jacobian(Q, params, point)  # type: ignore[arg-type]
+    got = manipulability(Q, params, point)  # type: ignore[arg-type]
+    assert isinstance(got, float)
+    assert got == pytest.approx(math.sqrt(np.linalg.det(j @ j.T)), rel=1e-9)
+    assert got == pytest.approx(abs(np.linalg.det(j)), rel=1e-9)
+
+
+def test_manipulability_defaults_are_the_flange_of_akb86() -> None:
+    assert manipulability(Q) == pytest.approx(abs(np.linalg.det(jacobian(Q, AKB86))), rel=1e-12)
+    assert manipulability(Q) != pytest.approx(manipulability(Q, PUMA_ALT), rel=1e-3)
+    # for six joints |det J| is the same at every point (J_p = [[I, -[p - o]x], [0, I]] J);
+    # with three joints the point matters: the product of the singular values of the (6, 3) J,
+    # sqrt(det(J^T J))
+    q = Q[:3]
+    for point in ("flange", POINT):
+        j = jacobian(q, THREE, point)
+        assert manipulability(q, THREE, point) == pytest.approx(
+            math.sqrt(np.linalg.det(j.T @ j)), rel=1e-9
+        )
+    assert manipulability(q, THREE) != pytest.approx(manipulability(q, THREE, POINT), rel=1e-3)
+
+
+def test_jacobian_refuses_bad_input_by_name() -> None:
+    msg = "^point must be 'flange', 'wrist' or a (3,) array, got 'elbow'$"
+    for f in (
+        lambda: jacobian(Q, point="elbow"),
+        lambda: jacobian_dot(Q, QD, point="elbow"),
+        lambda: manipulability(Q, point="elbow"),
+    ):
+        with pytest.raises(ValueError, match=msg.replace("(", r"\(").replace(")", r"\)")):
+            f()
+    with pytest.raises(ValueError, match=r"^point must have shape \(3,\), got \(2,\)$"):
+        jacobian(Q, point=np.zeros(2))
+    with pytest.raises(ValueError, match=r"^point must be finite"):
+        jacobian_dot(Q, QD, point=np.array([0.0, math.inf, 0.0]))
+    with pytest.raises(ValueError, match=r"^qd must have shape \(6,\), got \(5,\)$"):
+        jacobian_dot(Q, QD[:5])
+    with pytest.raises(ValueError, match=r"^qd must have shape \(3,\), got \(6,\)$"):
+        jacobian_dot(Q[:3], QD, THREE)
+    with pytest.raises(ValueError, match=r"^qd must be finite"):
+        jacobian_dot(Q, np.full(6, math.nan))
+    with pytest.raises(ValueError, match=r"^q must have shape \(6,\)"):
+        jacobian_dot(Q[:5], QD)
+    with pytest.raises(TypeError, match=r"^params must be an ArmParameters"):
+        jacobian(Q, "AKB86")  # type: ignore[arg-type]
+
+
+# ---------------------------------------------------------------- singularities
+
+
+@pytest.mark.parametrize("field", ["elbow", "shoulder", "wrist"])
+@pytest.mark.parametrize("value", [0.25, -0.25, 0.0])
+def test_each_singularity_flag_on_its_own(field: str, value: float) -> None:
+    """Each margin at exactly the tolerance (either sign) or zero is reached, alone."""
+    margins = {"elbow": 0.7, "shoulder": -0.6, "wrist": 0.5, field: value}
+    s = Singularities(tolerance=0.25, **margins)
+    flags = {"elbow": s.at_elbow, "shoulder": s.at_shoulder, "wrist": s.at_wrist}
+    assert flags == {k: k == field for k in flags}
+    assert s.any is True
+
+
+@pytest.mark.parametrize("field", ["elbow", "shoulder", "wrist"])
+@pytest.mark.parametrize("value", [0.25 + 1e-12, -0.25 - 1e-12])
+def test_a_margin_just_beyond_the_tolerance_is_not_singular(field: str, value: float) -> None:
+    margins = {"elbow": 0.7, "shoulder": -0.6, "wrist": 0.5, field: value}
+    s = Singularities(tolerance=0.25, **margins)
+    assert not (s.at_elbow or s.at_shoulder or s.at_wrist)
+    assert s.any is False
+
+
+@pytest.mark.parametrize("params", [AKB86, PUMA_ALT], ids=lambda p: p.name)
+def test_singularity_margins_by_hand_and_by_the_jacobian(params: ArmParameters) -> None:
+    s = singularities(Q, params)
+    a2, a3, d4 = params.links[2].a, params.links[3].a, params.links[3].d
+    assert s.elbow == pytest.approx(math.sin(Q[2] - math.atan2(d4, a3)), rel=1e-12)
+    assert s.wrist == pytest.approx(math.sin(Q[4]), rel=1e-12)
+    # X: the wrist centre's coordinate along the arm's plane direction (c1, s1, 0)
+    p = link_transforms(Q, params)[3][:3, 3]
+    assert s.shoulder == pytest.approx(math.cos(Q[0]) * p[0] + math.sin(Q[0]) * p[1], rel=1e-12)
+    det = abs(np.linalg.det(jacobian(Q, params, "wrist")))
+    rho3 = math.hypot(a3, d4)
+    assert det == pytest.approx(abs(a2) * rho3 * abs(s.elbow * s.shoulder * s.wrist), rel=1e-9)
+    assert s.tolerance == 1e-6
+    assert not s.any
+
+
+def test_singularities_tolerance_is_used_and_checked() -> None:
+    q = Q.copy()
+    q[4] = 1e-3  # sin q5 = 1e-3 - 1.7e-10
+    assert not singularities(q).at_wrist
+    assert singularities(q, tolerance=1e-3).at_wrist
+    assert not singularities(q, AKB86, 0.999e-3).at_wrist
+    assert singularities(q, AKB86, 2e-3).tolerance == 2e-3
+    assert singularities(np.zeros(6), tolerance=0.0).at_wrist  # sin 0 = 0 exactly
+    with pytest.raises(ValueError, match=r"^tolerance must be >= 0, got -1e-09$"):
+        singularities(Q, tolerance=-1e-9)
+    with pytest.raises(TypeError, match=r"^tolerance must be a real number"):
+        singularities(Q, tolerance="small")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^q must have shape \(6,\), got \(3,\)$"):
+        singularities(Q[:3])
+    with pytest.raises(ValueError, match=r"^params: joint 0 must have twist"):
+        singularities(Q, GENERIC)
+    with pytest.raises(ValueError, match=r"^params must have six joints"):
+        singularities(Q[:3], THREE)
+
+
+# ---------------------------------------------------------------- rotations
+
+
+@pytest.mark.parametrize("a", [0.7, -2.3, math.pi])
+def test_elementary_rotations_are_scipys(a: float) -> None:
+    for f, axis in ((rot_x, "x"), (rot_y, "y"), (rot_z, "z")):
+        np.testing.assert_allclose(f(a), Rotation.from_euler(axis, a).as_matrix(), atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("alpha", "beta", "gamma"),
+    [(0.3, -0.5, 1.2), (-2.9, 2.1, 0.4), (1.0, math.pi / 2, -0.6), (0.2, -math.pi / 2, 2.5)],
+)
+def test_euler_zyx_is_extrinsic_xyz_and_the_product_of_exponentials(
+    alpha: float, beta: float, gamma: float
+) -> None:
+    r = euler_zyx_to_matrix(alpha, beta, gamma)
+    np.testing.assert_allclose(
+        r, Rotation.from_euler("xyz", [gamma, beta, alpha]).as_matrix(), atol=1e-15
+    )
+    ex, ey, ez = (np.eye(3)[k] for k in range(3))
+    product = (
+        scipy.linalg.expm(alpha * _skew(ez))
+        @ scipy.linalg.expm(beta * _skew(ey))
+        @ scipy.linalg.expm(gamma * _skew(ex))
+    )
+    np.testing.assert_allclose(r, product, atol=1e-14)
+    t = pose((0.1, -0.2, 0.3), alpha, beta, gamma)
+    np.testing.assert_allclose(t[:3, :3], product, atol=1e-14)
+    np.testing.assert_array_equal(t[:3, 3], [0.1, -0.2, 0.3])
+    np.testing.assert_array_equal(t[3], [0.0, 0.0, 0.0, 1.0])
+
+
+def test_pose_defaults_to_no_rotation_and_each_angle_is_its_own() -> None:
+    np.testing.assert_array_equal(pose((1.0, 2.0, 3.0))[:3, :3], np.eye(3))
+    np.testing.assert_allclose(pose((0, 0, 0), alpha=0.4)[:3, :3], rot_z(0.4), atol=1e-15)
+    np.testing.assert_allclose(pose((0, 0, 0), beta=0.4)[:3, :3], rot_y(0.4), atol=1e-15)
+    np.testing.assert_allclose(pose((0, 0, 0), gamma=0.4)[:3, :3], rot_x(0.4), atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("alpha", "beta", "gamma"),
+    [(0.3, -0.5, 1.2), (-2.9, 1.4, 0.4), (2.0, -1.2, -3.0), (-0.1, 0.05, -0.2)],
+)
+def test_matrix_to_euler_is_scipys_away_from_gimbal_lock(
+    alpha: float, beta: float, gamma: float
+) -> None:
+    r = Rotation.from_euler("ZYX", [alpha, beta, gamma]).as_matrix()
+    got = matrix_to_euler_zyx(r)
+    np.testing.assert_allclose(got, [alpha, beta, gamma], atol=1e-13)
+    np.testing.assert_allclose(got, Rotation.from_matrix(r).as_euler("ZYX"), atol=1e-13)
+    assert all(isinstance(x, float) for x in got)
+
+
+@pytest.mark.parametrize(("alpha", "gamma"), [(0.5, 0.2), (-1.3, 2.9), (2.8, -2.7)])
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_gimbal_lock_at_plus_and_minus_half_pi(alpha: float, gamma: float, sign: float) -> None:
+    """At beta = +pi/2 only alpha - gamma is defined, at -pi/2 only alpha + gamma: alpha = 0."""
+    r = rot_z(alpha) @ rot_y(sign * math.pi / 2) @ rot_x(gamma)
+    a, b, c = matrix_to_euler_zyx(r)
+    assert a == 0.0
+    assert b == pytest.approx(sign * math.pi / 2, abs=1e-15)
+    want = float(_wrap(np.array(gamma - sign * alpha)))
+    assert math.remainder(c - want, 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(euler_zyx_to_matrix(a, b, c), r, atol=1e-15)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("gap", [1e-11, 1e-8, 1e-5])
+def test_next_to_gimbal_lock_alpha_is_kept(sign: float, gap: float) -> None:
+    """|cos beta| above the 1e-12 threshold: alpha is read from the matrix, not set to 0, and
+    the matrix comes back to round-off."""
+    alpha, gamma = 0.9, -0.4
+    beta = sign * (math.pi / 2 - gap)
+    r = rot_z(alpha) @ rot_y(beta) @ rot_x(gamma)
+    a, b, c = matrix_to_euler_zyx(r)
+    assert a == pytest.approx(alpha, abs=1e-15 / gap)
+    assert b == pytest.approx(beta, abs=1e-15)
+    np.testing.assert_allclose(euler_zyx_to_matrix(a, b, c), r, atol=1e-15)
+
+
+def test_within_round_off_of_gimbal_lock_alpha_is_zero() -> None:
+    r = rot_z(0.9) @ rot_y(math.pi / 2 - 1e-13) @ rot_x(-0.4)
+    a, b, c = matrix_to_euler_zyx(r)
+    assert a == 0.0
+    np.testing.assert_allclose(euler_zyx_to_matrix(a, b, c), r, atol=1e-12)
+
+
+def test_rigid_inverse_is_the_matrix_inverse() -> None:
+    t = pose((0.4, -1.3, 2.2), 0.7, -0.3, 1.9)
+    inv = rigid_inverse(t)
+    np.testing.assert_allclose(inv, np.linalg.inv(t), atol=1e-14)
+    np.testing.assert_array_equal(inv[3], [0.0, 0.0, 0.0, 1.0])
+    np.testing.assert_allclose(inv @ t, np.eye(4), atol=1e-14)
+
+
+def test_check_rotation_each_check_on_its_own() -> None:
+    good = rot_z(0.3) @ rot_x(-1.1)
+    out = check_rotation("frame", good)
+    np.testing.assert_array_equal(out, good)
+    assert out.dtype == np.float64
+    assert check_rotation("frame", np.eye(3, dtype=np.int64)).dtype == np.float64
+    with pytest.raises(TypeError, match=r"^frame must be a real array of shape \(3, 3\)"):
+        check_rotation("frame", "eye")
+    with pytest.raises(TypeError, match=r"^frame must be a real array of shape \(3, 3\)"):
+        check_rotation("frame", np.eye(3, dtype=complex))
+    with pytest.raises(ValueError, match=r"^frame must have shape \(3, 3\), got \(3, 4\)$"):
+        check_rotation("frame", np.eye(3, 4))
+    with pytest.raises(ValueError, match=r"^frame must be finite$"):
+        check_rotation("frame", np.diag([1.0, math.nan, 1.0]))
+    stretched = np.diag([2.0, 0.5, 1.0])  # det 1, not orthonormal
+    with pytest.raises(ValueError, match=r"^frame must be a rotation matrix \(R\^T R = I, det \+1"):
+        check_rotation("frame", stretched)
+    mirrored = np.diag([1.0, -1.0, 1.0])  # orthonormal, det -1
+    with pytest.raises(ValueError, match=r"^frame must be a rotation matrix"):
+        check_rotation("frame", mirrored)
+    off = good * (1.0 + 1e-8)  # R^T R off by 2e-8, det by 3e-8
+    with pytest.raises(ValueError, match=r"det \+1 to 1e-09\)$"):
+        check_rotation("frame", off)
+    np.testing.assert_array_equal(check_rotation("frame", off, tol=1e-7), off)
+    with pytest.raises(ValueError, match=r"det \+1 to 1e-08\)$"):
+        check_rotation("frame", off, tol=1e-8)
+    skew = good.copy()
+    skew[0, 1] += 1e-8  # orthonormality off by ~1e-8, det by less
+    with pytest.raises(ValueError, match=r"^frame must be a rotation matrix"):
+        check_rotation("frame", skew)
+    check_rotation("frame", good + 1e-11)  # within the default tolerance
+
+
+def test_check_pose_each_check_on_its_own() -> None:
+    good = pose((0.3, -0.1, 0.2), 0.2, 0.4, -0.6)
+    np.testing.assert_array_equal(check_pose("frame", good), good)
+    with pytest.raises(TypeError, match=r"^frame must be a real array of shape \(4, 4\)"):
+        check_pose("frame", [[True] * 4] * 4)
+    with pytest.raises(ValueError, match=r"^frame must have shape \(4, 4\), got \(3, 4\)$"):
+        check_pose("frame", good[:3])
+    bad = good.copy()
+    bad[1, 3] = math.inf
+    with pytest.raises(ValueError, match=r"^frame must be finite$"):
+        check_pose("frame", bad)
+    msg = r"^frame must be a rigid transform \(rotation with det \+1, last row 0 0 0 1\)$"
+    stretched = good.copy()
+    stretched[:3, :3] = np.diag([2.0, 0.5, 1.0])
+    mirrored = good.copy()
+    mirrored[:3, :3] = np.diag([-1.0, 1.0, 1.0])
+    for k in range(4):
+        last = good.copy()
+        last[3, k] += 1e-8
+        with pytest.raises(ValueError, match=msg):
+            check_pose("frame", last)
+        np.testing.assert_array_equal(check_pose("frame", last, tol=1e-7), last)
+    for bad in (stretched, mirrored):
+        with pytest.raises(ValueError, match=msg):
+            check_pose("frame", bad)
+    scaled = good.copy()
+    scaled[:3, :3] *= 1.0 + 1e-8
+    with pytest.raises(ValueError, match=msg):
+        check_pose("frame", scaled)
+    check_pose("frame", scaled, tol=1e-7)
+    check_pose("frame", good + 1e-11)
+
+
+# ---------------------------------------------------------------- inverse kinematics
+
+
+@pytest.mark.parametrize(
+    "q",
+    [Q, np.array([-2.1, 0.3, -0.4, -1.7, -0.5, 2.6]), np.array([2.8, -2.0, 2.5, 0.1, 2.9, 0.2])],
+)
+def test_inverse_kinematics_of_other_puma_lengths(q: np.ndarray) -> None:
+    t = tool_pose(q, PUMA_ALT)
+    sol = inverse_kinematics(t, PUMA_ALT)
+    for row in sol.q:
+        np.testing.assert_allclose(tool_pose(row, PUMA_ALT), t, atol=1e-10)
+    assert len({tuple(np.round(r, 6)) for r in sol.q}) == 8
+    assert np.min(np.max(np.abs(_wrap(sol.q - q)), axis=1)) < 1e-9
+    sol_t = inverse_kinematics(tool_pose(q, PUMA_ALT, TOOL), PUMA_ALT, TOOL)
+    np.testing.assert_allclose(sol_t.q, sol.q, atol=1e-9)
+    a, b, c = matrix_to_euler_zyx(t[:3, :3])
+    e = inverse_kinematics_euler(t[:3, 3], a, b, c, PUMA_ALT)
+    np.testing.assert_allclose(e.q, sol.q, atol=1e-9)
+    tt = tool_pose(q, PUMA_ALT, TOOL)
+    a, b, c = matrix_to_euler_zyx(tt[:3, :3])
+    et = inverse_kinematics_euler(tt[:3, 3], a, b, c, PUMA_ALT, TOOL)
+    np.testing.assert_allclose(et.q, sol.q, atol=1e-9)
+
+
+def test_unreachable_distances_for_other_lengths() -> None:
+    links = PUMA_ALT.links
+    d23, a2 = links[1].d + links[2].d, links[2].a
+    rho3 = math.hypot(links[3].a, links[3].d)
+    with pytest.raises(UnreachablePose, match="inside the shoulder-offset cylinder") as info:
+        inverse_kinematics(pose((0.0, 0.25 * d23, 0.1)), PUMA_ALT)
+    assert info.value.distance == pytest.approx(0.75 * d23, rel=1e-12)
+    assert (
+        str(info.value)
+        == f"wrist centre lies {0.75 * d23:.6g} m inside the shoulder-offset cylinder"
+    )
+    with pytest.raises(UnreachablePose, match="out of reach") as info:
+        inverse_kinematics(pose((0.0, d23, a2 + rho3 + 0.03)), PUMA_ALT)
+    assert info.value.distance == pytest.approx(0.03, rel=1e-9)
+    assert str(info.value) == f"wrist centre is {info.value.distance:.6g} m out of reach"
+    hole = a2 - rho3
+    with pytest.raises(UnreachablePose, match="out of reach") as info:
+        inverse_kinematics(pose((0.02, d23, 0.0)), PUMA_ALT)
+    assert info.value.distance == pytest.approx(hole - math.hypot(0.02, 0.0), rel=1e-9)
+    assert isinstance(info.value, ValueError)
+
+
+def test_inverse_kinematics_refuse_bad_input_by_name() -> None:
+    with pytest.raises(ValueError, match=r"^t must be a rigid transform"):
+        inverse_kinematics(np.diag([1.0, 1.0, -1.0, 1.0]))
+    with pytest.raises(ValueError, match=r"^t must have shape \(4, 4\)"):
+        inverse_kinematics(np.eye(3))
+    with pytest.raises(ValueError, match=r"^tool must be a rigid transform"):
+        inverse_kinematics(tool_pose(Q), tool=np.diag([2.0, 1.0, 1.0, 1.0]))
+    with pytest.raises(ValueError, match=r"^params: joint 0 must have twist"):
+        inverse_kinematics(tool_pose(Q), GENERIC)
+    with pytest.raises(ValueError, match=r"^position must be finite"):
+        inverse_kinematics_euler([0.3, math.nan, 0.2], 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match=r"^beta must be finite"):
+        inverse_kinematics_euler([0.3, 0.2, 0.2], 0.0, math.inf, 0.0)
+
+
+def test_angle_in_and_wrap_at_their_boundaries() -> None:
+    assert _angle_in(1.0, -1.0, 1.0) and _angle_in(-1.0, -1.0, 1.0)
+    assert _angle_in(1.0 + 2 * math.pi, -1.0, 1.0) and _angle_in(-1.0 - 4 * math.pi, -1.0, 1.0)
+    assert not _angle_in(1.0 + 1e-9, -1.0, 1.0) and not _angle_in(-1.0 - 1e-9, -1.0, 1.0)
+    assert _angle_in(1.0 + 1e-13, -1.0, 1.0)  # round-off at the upper limit
+    assert _angle_in(4.0, 3.5, 5.0) and not _angle_in(3.0, 3.5, 5.0)
+    assert _angle_in(-2.0, 3.5, 5.0)  # -2 + 2 pi = 4.28
+    np.testing.assert_allclose(
+        _wrap(np.array([math.pi, -math.pi, 3 * math.pi, 0.5, -0.5 - 2 * math.pi])),
+        [math.pi, math.pi, math.pi, 0.5, -0.5],
+        atol=1e-15,
+    )
+
+
+def test_ik_solutions_lookup_closest_and_limits_with_distinct_limits() -> None:
+    sol = inverse_kinematics(tool_pose(Q))
+    assert isinstance(sol, IKSolutions)
+    for k, label in enumerate(sol.labels):
+        np.testing.assert_array_equal(sol[label], sol.q[k])
+    with pytest.raises(KeyError, match="got 'left/up'"):
+        sol["left/up"]
+    for k in range(8):
+        ref = sol.q[k] + np.array([0.01, -0.02, 0.015, -0.01, 0.02, 2 * math.pi])
+        want = sol.q[k] + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 2 * math.pi])
+        np.testing.assert_allclose(sol.closest(ref), want, atol=1e-12)
+    with pytest.raises(ValueError, match=r"^q_ref must have shape \(6,\)"):
+        sol.closest(Q[:5])
+    limits = ((-0.5, 0.5), (-1.0, 0.0), (0.0, 1.5), (0.0, 1.0), (0.5, 2.0), (-1.0, 0.0))
+    narrow = ArmParameters(
+        "narrow",
+        tuple(
+            dataclasses.replace(k, q_min=lo, q_max=hi)
+            for k, (lo, hi) in zip(AKB86.links, limits, strict=True)
+        ),
+    )
+    inside = sol.within_limits(narrow)
+    assert inside.dtype == bool and inside.shape == (8,)
+    for ok, row in zip(inside, sol.q, strict=True):
+        fits = all(
+            any(lo <= a + 2 * math.pi * k <= hi for k in (-1, 0, 1))
+            for a, (lo, hi) in zip(row, limits, strict=True)
+        )
+        assert bool(ok) == fits
+    assert inside.sum() == 1  # only the pose's own solution fits the narrow box
+    assert bool(inside[int(np.argmin(np.max(np.abs(_wrap(sol.q - Q)), axis=1)))])
