@@ -1,0 +1,273 @@
+"""The Cartesian straight line checked against independent computations.
+
+* the flange's distance from the line by a dense scan of the joint path and a projection written
+  out here, against the planner's refined maximum;
+* the orientation along the line against SciPy's rotation vector of ``R_start^T R_goal``
+  (scaled by the fraction), not its ``Slerp``;
+* the via points against forward kinematics and the line's poses, on a goal both moved and
+  rotated against the start, for AKB86 and a PUMA with other lengths;
+* the refinement's stopping rule at its boundaries: a tolerance equal to a reached deviation,
+  ``max_points`` equal to the number of points needed and one fewer;
+* every refused argument, each on its own, and the distances to a segment worked by hand.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from puma_pin.kinematics.forward import tool_pose
+from puma_pin.kinematics.inverse import UnreachablePose
+from puma_pin.kinematics.rotations import pose, rot_x, rot_z
+from puma_pin.model.parameters import AKB86, ArmParameters
+from puma_pin.trajectory.cartesian import (
+    StraightLine,
+    _distance_to_segment,
+    _max_deviation,
+    line_poses,
+    straight_line,
+)
+from puma_pin.trajectory.paths import ViaPath
+
+_L = AKB86.links
+PUMA_ALT = ArmParameters(
+    "puma, other lengths",
+    (
+        _L[0],
+        dataclasses.replace(_L[1], d=0.21),
+        dataclasses.replace(_L[2], a=0.47, d=-0.05),
+        dataclasses.replace(_L[3], a=0.035, d=0.39),
+        _L[4],
+        _L[5],
+    ),
+    gravity=9.7,
+)
+Q0 = np.array([0.2, -0.4, 2.6, 0.3, 0.7, 0.1])
+DURATION = 2.5
+
+
+def _goal(params: ArmParameters) -> np.ndarray:
+    """Moved by distinct amounts along x, y, z and turned about two axes against the start."""
+    start = tool_pose(Q0, params)
+    goal: np.ndarray = start.copy()
+    goal[:3, 3] += [0.12, -0.17, 0.08]
+    goal[:3, :3] = start[:3, :3] @ rot_z(0.5) @ rot_x(-0.3)
+    return goal
+
+
+def _distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Distance of p from the segment ab, by the projection clamped to the ends."""
+    u = b - a
+    s = min(1.0, max(0.0, float(np.dot(p - a, u) / np.dot(u, u))))
+    return float(np.linalg.norm(p - a - s * u))
+
+
+def _dense_deviation(
+    line: StraightLine, params: ArmParameters, a: np.ndarray, b: np.ndarray
+) -> float:
+    t = np.linspace(0.0, line.duration, 2001)
+    q = line.evaluate(t)[0]
+    return max(_distance(tool_pose(row, params)[:3, 3], a, b) for row in q)
+
+
+def _line_rotation(r0: np.ndarray, r1: np.ndarray, s: float) -> np.ndarray:
+    """``R0 exp(s log(R0^T R1))`` by SciPy's rotation vector."""
+    w = Rotation.from_matrix(r0.T @ r1).as_rotvec()
+    out: np.ndarray = r0 @ Rotation.from_rotvec(s * w).as_matrix()
+    return out
+
+
+def test_distance_to_segment_by_hand() -> None:
+    a, b = np.array([1.0, 2.0, 3.0]), np.array([3.0, 2.0, 3.0])
+    p = np.array(
+        [
+            [2.0, 3.0, 3.0],  # above the middle: 1
+            [0.0, 2.0, 3.0],  # before a on the line: 1 (clamped to a)
+            [4.0, 2.0, 5.0],  # beyond b: hypot(1, 2)
+            [1.5, 2.0, 3.0],  # on the segment: 0
+            [2.5, -1.0, 7.0],  # off the middle: 5
+        ]
+    )
+    np.testing.assert_allclose(
+        _distance_to_segment(p, a, b), [1.0, 1.0, math.sqrt(5.0), 0.0, 5.0], atol=1e-15
+    )
+    np.testing.assert_allclose(
+        _distance_to_segment(p, b, a), [1.0, 1.0, math.sqrt(5.0), 0.0, 5.0], atol=1e-15
+    )
+    # a segment of zero length: the distance from its point
+    np.testing.assert_allclose(
+        _distance_to_segment(p, a, a), np.linalg.norm(p - a, axis=1), atol=1e-15
+    )
+
+
+@pytest.mark.parametrize("params", [AKB86, PUMA_ALT], ids=lambda p: p.name)
+def test_line_poses_against_the_rotation_vector(params: ArmParameters) -> None:
+    start, goal = tool_pose(Q0, params), _goal(params)
+    s = np.array([0.0, 0.1, 0.25, 0.5, 0.9, 1.0])
+    poses = line_poses(start, goal, s)
+    assert poses.shape == (6, 4, 4)
+    for k, f in enumerate(s):
+        np.testing.assert_allclose(
+            poses[k, :3, :3], _line_rotation(start[:3, :3], goal[:3, :3], f), atol=1e-14
+        )
+        np.testing.assert_allclose(
+            poses[k, :3, 3], (1.0 - f) * start[:3, 3] + f * goal[:3, 3], atol=1e-15
+        )
+        np.testing.assert_array_equal(poses[k, 3], [0.0, 0.0, 0.0, 1.0])
+    np.testing.assert_array_equal(poses[0], start)
+    np.testing.assert_array_equal(poses[-1], goal)
+    assert line_poses(start, goal, []).shape == (0, 4, 4)
+
+
+def test_line_poses_refuse_bad_input_each_on_its_own() -> None:
+    start, goal = tool_pose(Q0), _goal(AKB86)
+    with pytest.raises(ValueError, match=r"^s must be a 1-D array of fractions in \[0, 1\]"):
+        line_poses(start, goal, [[0.5]])
+    with pytest.raises(ValueError, match=r"^s must be a 1-D array of fractions in \[0, 1\]"):
+        line_poses(start, goal, 0.5)
+    with pytest.raises(ValueError, match=r"^s must be a 1-D array of fractions"):
+        line_poses(start, goal, [0.5, -1e-12])
+    with pytest.raises(ValueError, match=r"^s must be a 1-D array of fractions"):
+        line_poses(start, goal, [1.0 + 1e-12])
+    with pytest.raises(TypeError, match=r"^s must be a real array of shape \(N,\)"):
+        line_poses(start, goal, ["a"])
+    with pytest.raises(ValueError, match=r"^start must be a rigid transform"):
+        line_poses(np.diag([1.0, 1.0, -1.0, 1.0]), goal, [0.5])
+    with pytest.raises(ValueError, match=r"^goal must have shape \(4, 4\)"):
+        line_poses(start, np.eye(3), [0.5])
+    with pytest.raises(ValueError, match=r"got array\(\[ 0.5, -2. \]\)$"):
+        line_poses(start, goal, [0.5, -2.0])
+
+
+@pytest.mark.parametrize("params", [AKB86, PUMA_ALT], ids=lambda p: p.name)
+@pytest.mark.parametrize("tolerance", [1e-2, 1e-3])
+def test_straight_line_to_a_moved_and_rotated_goal(params: ArmParameters, tolerance: float) -> None:
+    goal = _goal(params)
+    start = tool_pose(Q0, params)
+    line = straight_line(Q0, goal, DURATION, tolerance, params)
+    assert isinstance(line, StraightLine) and isinstance(line.path, ViaPath)
+    count = len(line.knots)
+    assert count - 1 in (1, 2, 4, 8, 16)  # doubled from one segment
+    assert line.knots.shape == (count, 6)
+    np.testing.assert_array_equal(line.knots[0], Q0)
+    assert line.duration == DURATION
+    np.testing.assert_allclose(line.path.times, np.linspace(0.0, DURATION, count), atol=1e-15)
+    # the knots reach the line's poses (IK against forward kinematics of the other lengths)
+    s = np.linspace(0.0, 1.0, count)
+    for q, f in zip(line.knots, s, strict=True):
+        t = tool_pose(q, params)
+        np.testing.assert_allclose(
+            t[:3, :3], _line_rotation(start[:3, :3], goal[:3, :3], f), atol=1e-9
+        )
+        np.testing.assert_allclose(t[:3, 3], (1.0 - f) * start[:3, 3] + f * goal[:3, 3], atol=1e-9)
+    # the solution nearest the previous one: no jumps between neighbouring knots
+    assert np.max(np.abs(np.diff(line.knots, axis=0))) < 0.5
+    # the path passes through the knots at their times; evaluate is the path's
+    q, qd, qdd = line.evaluate(line.path.times)
+    np.testing.assert_allclose(q, line.knots, atol=1e-12)
+    np.testing.assert_allclose(qd[[0, -1]], np.zeros((2, 6)), atol=1e-12)  # from and to rest
+    np.testing.assert_allclose(
+        qdd, np.zeros_like(qdd), atol=1e-9
+    )  # accelerations 0 at every via point
+    for got, want in zip(line.evaluate([0.3, 1.7]), line.path.evaluate([0.3, 1.7]), strict=True):
+        np.testing.assert_array_equal(got, want)
+    # the reported deviation is the largest one a dense scan finds, within the bound
+    a, b = start[:3, 3], goal[:3, 3]
+    dense = _dense_deviation(line, params, a, b)
+    assert line.max_deviation <= tolerance
+    assert line.max_deviation == pytest.approx(dense, abs=1e-8)
+    assert dense <= line.max_deviation + 1e-12
+
+
+def test_the_refinement_stops_exactly_at_the_tolerance() -> None:
+    goal = _goal(AKB86)
+    one = straight_line(Q0, goal, DURATION, 1.0)
+    assert len(one.knots) == 2
+    d1 = one.max_deviation
+    assert d1 > 1e-3
+    # a tolerance equal to the deviation reached with two points: accepted, two points
+    same = straight_line(Q0, goal, DURATION, d1)
+    assert len(same.knots) == 2 and same.max_deviation == d1
+    # just below it: refined to three points
+    three = straight_line(Q0, goal, DURATION, d1 * (1.0 - 1e-9))
+    assert len(three.knots) == 3
+    d2 = three.max_deviation
+    assert d2 < d1
+    # max_points: exactly the number needed is enough, one fewer is refused with the numbers
+    assert len(straight_line(Q0, goal, DURATION, d2, max_points=3).knots) == 3
+    assert len(straight_line(Q0, goal, DURATION, d1, max_points=2).knots) == 2
+    assert len(straight_line(Q0, goal, DURATION, d2, max_points=np.int64(3)).knots) == 3
+    with pytest.raises(ValueError) as info:
+        straight_line(Q0, goal, DURATION, d2, max_points=2)
+    assert str(info.value) == (
+        f"max_points: 2 via points keep the flange only within {d1:.3g} m of the line, "
+        f"not {d2:.3g} m"
+    )
+    five = straight_line(Q0, goal, DURATION, d2 * (1.0 - 1e-9))
+    assert len(five.knots) == 5
+    with pytest.raises(ValueError, match=r"^max_points: 4 via points keep the flange only"):
+        straight_line(Q0, goal, DURATION, d2 * (1.0 - 1e-9), max_points=4)
+    assert len(straight_line(Q0, goal, DURATION, d2 * (1.0 - 1e-9), max_points=5).knots) == 5
+
+
+def test_max_deviation_of_a_given_path_by_a_dense_scan() -> None:
+    """Of a path that is not the planner's: its three knots at uneven times."""
+    start, goal = tool_pose(Q0), _goal(AKB86)
+    knots = straight_line(Q0, goal, DURATION, 1e-2).knots
+    assert len(knots) == 3
+    path = ViaPath.through(knots, np.array([0.0, 0.7, 2.0]))
+    a, b = start[:3, 3], goal[:3, 3]
+    t = np.linspace(0.0, 2.0, 2001)
+    for params in (AKB86, PUMA_ALT):
+        got = _max_deviation(path, a, b, params)
+        dense = [_distance(tool_pose(q, params)[:3, 3], a, b) for q in path.evaluate(t)[0]]
+        assert got == pytest.approx(max(dense), abs=1e-8)
+        if params is AKB86:
+            # on its own arm the path's largest distance lies between the knots and between
+            # 17 samples of a segment: found by the refinement, not by the coarse scan
+            coarse = np.concatenate([np.linspace(0.0, 0.7, 17), np.linspace(0.7, 2.0, 17)])
+            scan = [_distance(tool_pose(q)[:3, 3], a, b) for q in path.evaluate(coarse)[0]]
+            assert got > max(scan) + 1e-7
+    assert abs(_max_deviation(path, a, b, PUMA_ALT) - _max_deviation(path, a, b, AKB86)) > 1e-3
+
+
+def test_straight_line_out_of_reach() -> None:
+    goal = pose((2.0, 0.3, 0.1))
+    with pytest.raises(UnreachablePose, match="out of reach"):
+        straight_line(Q0, goal, DURATION, 1e-3)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"q_start": Q0[:5]}, ValueError, r"^q_start must have shape \(6,\), got \(5,\)$"),
+        ({"q_start": "zero"}, TypeError, r"^q_start must be a real array"),
+        ({"goal": np.eye(3)}, ValueError, r"^goal must have shape \(4, 4\), got \(3, 3\)$"),
+        ({"goal": np.full((4, 4), math.nan)}, ValueError, r"^goal must be finite$"),
+        ({"duration": 0.0}, ValueError, r"^duration must be > 0"),
+        ({"duration": -1.0}, ValueError, r"^duration must be > 0"),
+        ({"duration": "1"}, TypeError, r"^duration must be a real number"),
+        ({"tolerance": -1e-3}, ValueError, r"^tolerance must be > 0"),
+        ({"tolerance": math.inf}, ValueError, r"^tolerance must be finite"),
+        ({"max_points": 0}, ValueError, r"^max_points must be >= 2 \(the two ends\), got 0$"),
+        ({"max_points": np.bool_(True)}, TypeError, r"^max_points must be an int, got "),
+        ({"max_points": "9"}, TypeError, r"^max_points must be an int, got '9'$"),
+        ({"max_points": 3.0}, TypeError, r"^max_points must be an int, got 3.0$"),
+    ],
+)
+def test_straight_line_refuses_each_bad_argument(
+    kwargs: dict[str, object], error: type, match: str
+) -> None:
+    args: dict[str, object] = {
+        "q_start": Q0,
+        "goal": _goal(AKB86),
+        "duration": DURATION,
+        "tolerance": 1e-3,
+        **kwargs,
+    }
+    with pytest.raises(error, match=match):
+        straight_line(**args)  # type: ignore[arg-type]
