@@ -538,6 +538,30 @@ def test_check_rotation_each_check_on_its_own() -> None:
     check_rotation("frame", good + 1e-11)  # within the default tolerance
 
 
+@pytest.mark.parametrize(
+    "r",
+    [
+        np.eye(3),
+        np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
+        np.diag([-1.0, -1.0, 1.0]),
+    ],
+    ids=["identity", "quarter turn", "half turn"],
+)
+def test_exact_rotations_pass_a_zero_tolerance(r: np.ndarray) -> None:
+    """R^T R = I and det R = 1 exactly: an error of 0 is not above a tolerance of 0."""
+    assert np.linalg.det(r) == 1.0
+    np.testing.assert_array_equal(check_rotation("r", r, tol=0.0), r)
+    t = np.eye(4)
+    t[:3, :3] = r
+    t[:3, 3] = (0.5, -0.25, 2.0)
+    np.testing.assert_array_equal(check_pose("t", t, tol=0.0), t)
+    with pytest.raises(ValueError, match=r"^r must be a rotation matrix"):
+        check_rotation("r", r * (1.0 + 2.0**-52), tol=0.0)
+    t[3, 3] = 1.0 + 2.0**-52
+    with pytest.raises(ValueError, match=r"^t must be a rigid transform"):
+        check_pose("t", t, tol=0.0)
+
+
 def test_check_pose_each_check_on_its_own() -> None:
     good = pose((0.3, -0.1, 0.2), 0.2, 0.4, -0.6)
     np.testing.assert_array_equal(check_pose("frame", good), good)
@@ -677,4 +701,7 @@ def test_ik_solutions_lookup_closest_and_limits_with_distinct_limits() -> None:
         )
         assert bool(ok) == fits
     assert inside.sum() == 1  # only the pose's own solution fits the narrow box
+    # limits of another joint count are refused, not compared with the first joints only
+    with pytest.raises(ValueError, match="shorter"):
+        sol.within_limits(THREE)
     assert bool(inside[int(np.argmin(np.max(np.abs(_wrap(sol.q - Q)), axis=1)))])
