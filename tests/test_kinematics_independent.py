@@ -490,6 +490,19 @@ def test_next_to_gimbal_lock_alpha_is_kept(sign: float, gap: float) -> None:
     np.testing.assert_allclose(euler_zyx_to_matrix(a, b, c), r, atol=1e-15)
 
 
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_at_exactly_the_gimbal_lock_threshold_alpha_is_read(sign: float) -> None:
+    """|cos beta| = 1e-12 exactly is not below the threshold: alpha comes from the matrix."""
+    alpha, gamma = 0.9, -0.4
+    ry = np.array([[1e-12, 0.0, sign], [0.0, 1.0, 0.0], [-sign, 0.0, 1e-12]])
+    r = rot_z(alpha) @ ry @ rot_x(gamma)
+    assert math.hypot(r[0, 0], r[1, 0]) == 1e-12
+    a, b, c = matrix_to_euler_zyx(r)
+    assert a == pytest.approx(alpha, abs=1e-3)
+    assert b == pytest.approx(sign * math.pi / 2, abs=1e-11)
+    np.testing.assert_allclose(euler_zyx_to_matrix(a, b, c), r, atol=1e-14)
+
+
 def test_within_round_off_of_gimbal_lock_alpha_is_zero() -> None:
     r = rot_z(0.9) @ rot_y(math.pi / 2 - 1e-13) @ rot_x(-0.4)
     a, b, c = matrix_to_euler_zyx(r)
