@@ -235,6 +235,21 @@ def test_max_deviation_of_a_given_path_by_a_dense_scan() -> None:
     assert abs(_max_deviation(path, a, b, PUMA_ALT) - _max_deviation(path, a, b, AKB86)) > 1e-3
 
 
+@pytest.mark.parametrize("scale", [1e-3, 20.0])
+def test_max_deviation_is_a_property_of_the_geometric_path(scale: float) -> None:
+    """The distance from the line does not depend on how fast the path is run: the same knots
+    run backwards and at times scaled by 1e-3 (a 2 ms path) or by 20 (segments beyond 17 s,
+    the largest distance at 33 s) give the same largest distance, scanned segment by segment
+    over each segment's own times and refined to the same round-off."""
+    start, goal = tool_pose(Q0), _goal(AKB86)
+    knots = straight_line(Q0, goal, DURATION, 1e-2).knots
+    a, b = start[:3, 3], goal[:3, 3]
+    ref = _max_deviation(ViaPath.through(knots, np.array([0.0, 0.7, 2.0])), a, b, AKB86)
+    backwards = ViaPath.through(knots[::-1], scale * np.array([0.0, 1.3, 2.0]))
+    assert _max_deviation(backwards, a, b, AKB86) == pytest.approx(ref, rel=0.0, abs=1e-13)
+    assert _max_deviation(backwards, b, a, AKB86) == pytest.approx(ref, rel=0.0, abs=1e-13)
+
+
 def test_straight_line_out_of_reach() -> None:
     goal = pose((2.0, 0.3, 0.1))
     with pytest.raises(UnreachablePose, match="out of reach"):
