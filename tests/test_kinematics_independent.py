@@ -97,6 +97,7 @@ PUMA_ALT = ArmParameters(
     gravity=9.7,
 )
 THREE = ArmParameters("three links", GENERIC.links[:3], gravity=9.7)
+D23_AKB = _L[1].d + _L[2].d  # the shoulder offset d2 + d3 of AKB86
 
 
 def _pin(params: ArmParameters, q: np.ndarray) -> tuple[pin.Model, pin.Data]:
@@ -668,6 +669,22 @@ def test_inverse_kinematics_refuse_bad_input_by_name() -> None:
         inverse_kinematics_euler([0.3, math.nan, 0.2], 0.0, 0.0, 0.0)
     with pytest.raises(ValueError, match=r"^beta must be finite"):
         inverse_kinematics_euler([0.3, 0.2, 0.2], 0.0, math.inf, 0.0)
+
+
+@pytest.mark.parametrize("pz", [0.3, -0.25])
+def test_on_the_shoulder_offset_cylinder_the_left_labels_are_continuous(pz: float) -> None:
+    """Wrist centre exactly on the cylinder (X = 0, the boundary of *left*: X >= 0): each left
+    solution is the limit of the same-labelled left solution just outside, from either side."""
+    exact = inverse_kinematics(pose((0.0, D23_AKB, pz), 0.3, 0.2, -0.4))
+    for eps in (1e-7, -1e-7):
+        near = inverse_kinematics(pose((eps, D23_AKB, pz), 0.3, 0.2, -0.4))
+        for k, label in enumerate(exact.labels[:4]):
+            assert label.startswith("left/")
+            assert np.abs(_wrap(exact.q[k] - near.q[k])).max() < 1e-5, label
+    for row in exact.q:
+        np.testing.assert_allclose(
+            tool_pose(row), pose((0.0, D23_AKB, pz), 0.3, 0.2, -0.4), atol=1e-10
+        )
 
 
 def test_angle_in_and_wrap_at_their_boundaries() -> None:
