@@ -86,3 +86,27 @@ def test_lspb_refuses_each_acceleration_argument_by_name() -> None:
         LSPB.between([QI], QF, T, 5.0)
     with pytest.raises(ValueError, match=r"^duration must be > 0, got 0$"):
         LSPB.between(QI, QF, 0.0, 5.0)
+
+
+@pytest.mark.parametrize("kind", ["quintic", "lspb"])
+def test_start_positions_of_any_length_are_checked_by_name(kind: str) -> None:
+    def make(qi: object, qf: object = (1.0,)) -> object:
+        if kind == "quintic":
+            return Quintic.between(qi, qf, T)  # type: ignore[arg-type]
+        return LSPB.between(qi, qf, T, 5.0)  # type: ignore[arg-type]
+
+    with pytest.raises(TypeError, match=r"^qi must be a real array of shape \(n,\), got a string"):
+        make("0.1")
+    with pytest.raises(
+        TypeError, match=r"^qi must be a real array of shape \(n,\), got dtype bool"
+    ):
+        make([True, False])
+    with pytest.raises(ValueError, match=r"^qi must be finite, got \[0.1, inf\]$"):
+        make([0.1, np.inf])
+    with pytest.raises(ValueError, match=r"^qf must have shape \(2,\), got \(1,\)$"):
+        make([0.1, 0.2])
+    with pytest.raises(ValueError, match=r"^qf must have shape \(1,\), got \(\)$"):
+        make(0.1, 1.0)  # only the start is taken as one joint
+    one = make(0.25)  # a scalar is one joint
+    q = one.evaluate(np.array([0.0, T]))[0]  # type: ignore[attr-defined]
+    np.testing.assert_allclose(q, [[0.25], [1.0]], atol=1e-12)
