@@ -110,3 +110,13 @@ def test_start_positions_of_any_length_are_checked_by_name(kind: str) -> None:
     one = make(0.25)  # a scalar is one joint
     q = one.evaluate(np.array([0.0, T]))[0]  # type: ignore[attr-defined]
     np.testing.assert_allclose(q, [[0.25], [1.0]], atol=1e-12)
+
+
+def test_a_via_path_of_one_joint() -> None:
+    """n = 1 is allowed (n >= 1); K = 2 points is the smallest path."""
+    path = ViaPath.through([[0.2], [0.9]], [0.0, 1.5])
+    q, qd, _ = path.evaluate(np.array([0.0, 0.75, 1.5]))
+    np.testing.assert_allclose(q[:, 0], [0.2, 0.55, 0.9], atol=1e-12)
+    np.testing.assert_allclose(qd[[0, 2], 0], [0.0, 0.0], atol=1e-12)
+    with pytest.raises(ValueError, match=r"^points must have shape \(K, n\) with K >= 2, n >= 1"):
+        ViaPath.through(np.zeros((2, 0)), [0.0, 1.0])
