@@ -111,7 +111,8 @@ def jacobians(ts: FloatArray, qd: FloatArray, p: FloatArray) -> tuple[FloatArray
 def manipulability(
     q: ArrayLike, params: ArmParameters = AKB86, point: str | ArrayLike = "flange"
 ) -> float:
-    """Yoshikawa's manipulability ``sqrt(det(J J^T))`` (= ``|det J|`` for six joints).
+    """Yoshikawa's manipulability: the product of J's singular values, ``sqrt(det(J J^T))``
+    (= ``|det J|``) for six joints, ``sqrt(det(J^T J))`` for an arm of fewer.
 
     Computed as the product of J's singular values, which stays accurate near a singularity
     (the square root of ``det(J J^T)`` would turn its round-off of 1e-18 into 1e-9).
