@@ -48,7 +48,7 @@ __all__ = [
     "Adaptation",
     "AdaptiveController",
     "CraigAdaptive",
-    "check_gains_adaptation",
+    "check_adaptive_arguments",
 ]
 
 ACCELERATION_SOURCES = ("measured", "differenced")
@@ -122,9 +122,15 @@ class Adaptation:
         return cls(("Im1", "Im2", "Im3"), gamma, 0.9 * t, 1.15 * t, **kw)
 
 
-def check_gains_adaptation(gains: object, adaptation: object) -> None:
-    """Refuse ``gains`` that are not :class:`Gains` or an ``adaptation`` that is not an
-    :class:`Adaptation` (a ``TypeError`` naming both)."""
+def check_adaptive_arguments(model: object, gains: object, adaptation: object) -> None:
+    """Refuse, in this order, a ``model`` that is not :class:`Dynamics` and
+    :class:`LinearInParameters`, ``gains`` that are not :class:`Gains` or an ``adaptation`` that
+    is not an :class:`Adaptation` (a ``TypeError`` naming the argument)."""
+    if not isinstance(model, Dynamics) or not isinstance(model, LinearInParameters):
+        raise TypeError(
+            "model must implement Dynamics and LinearInParameters (regressor, parameters, "
+            f"with_parameters), got {type(model).__name__}"
+        )
     if not isinstance(gains, Gains) or not isinstance(adaptation, Adaptation):
         raise TypeError("gains must be Gains and adaptation an Adaptation")
 
@@ -142,12 +148,7 @@ class AdaptiveController(StatefulController):
     def _init_adaptive(
         self, model: Any, gains: Gains, adaptation: Adaptation, period: float, **state: FloatArray
     ) -> None:
-        if not isinstance(model, Dynamics) or not isinstance(model, LinearInParameters):
-            raise TypeError(
-                "model must implement Dynamics and LinearInParameters (regressor, parameters, "
-                f"with_parameters), got {type(model).__name__}"
-            )
-        check_gains_adaptation(gains, adaptation)
+        check_adaptive_arguments(model, gains, adaptation)
         if model.n != gains.n:
             raise ValueError(f"model has {model.n} joints, gains {gains.n}")
         unknown = [p for p in adaptation.parameters if p not in model.parameter_names]
@@ -232,7 +233,7 @@ class CraigAdaptive(AdaptiveController):
     def __init__(
         self, model: Any, gains: Gains, adaptation: Adaptation, period: float = 0.005
     ) -> None:
-        check_gains_adaptation(gains, adaptation)  # before gains.n is read
+        check_adaptive_arguments(model, gains, adaptation)  # before gains.n is read
         self._init_adaptive(
             model,
             gains,

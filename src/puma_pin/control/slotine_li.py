@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from .._checks import FloatArray
-from .adaptive import Adaptation, AdaptiveController, check_gains_adaptation
+from .adaptive import Adaptation, AdaptiveController, check_adaptive_arguments
 from .base import Gains, Reference, Sensed
 
 __all__ = ["SlotineLi"]
@@ -63,7 +63,7 @@ class SlotineLi(AdaptiveController):
                 "model must be LinearInParameters with a coriolis_matrix (e.g. "
                 f"PinocchioDynamics), got {type(model).__name__}"
             )
-        check_gains_adaptation(gains, adaptation)  # before gains.n is read
+        check_adaptive_arguments(model, gains, adaptation)  # before gains.n is read
         n = gains.n
         joints = []
         for p in adaptation.parameters:
