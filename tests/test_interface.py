@@ -285,6 +285,7 @@ def test_regressor_columns_equal_the_regressor_s(
     dyn = LINEAR[name]
     names = [dyn.parameter_names[p % len(dyn.parameter_names)] for p in picks]
     names += ["Im2", "viscous3", "coulomb5"]  # the written-down columns, always
+    names += ["viscous1", "coulomb6", dyn.parameter_names[0]]  # the first and last of each kind
     idx = [dyn.parameter_names.index(n) for n in names]
     np.testing.assert_allclose(
         dyn.regressor_columns(q, qd, qdd, names), dyn.regressor(q, qd, qdd)[:, idx], atol=1e-12
