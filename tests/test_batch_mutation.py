@@ -1353,3 +1353,22 @@ def test_simulate_batch_accepts_a_period_within_rounding_of_a_multiple() -> None
     )
     assert res.record_t.tolist() == [0.0, 0.003]
     assert batch_module.METHODS == ("auto", "compiled", "numpy", "loop")
+
+
+@pytest.mark.parametrize("method", ["numpy", "loop"])
+@pytest.mark.parametrize(("period", "dt"), [(0.0025, 0.002), (0.0055, 0.001), (0.0004, 0.001)])
+def test_the_period_check_holds_on_every_path(method: str, period: float, dt: float) -> None:
+    """The batch simulator's own check (the loop path would also meet simulate's), for a
+    period rounding to one step, to several steps, and to none."""
+    with pytest.raises(
+        ValueError,
+        match=rf"^the controller's period \({period:g} s\) must be a whole multiple of dt "
+        rf"\({dt:g} s\)$",
+    ):
+        simulate_batch(
+            PLANTS[0],
+            BatchControl(MODELS[0], GAINS, period=period),
+            PATH,
+            _settings(dt=dt, duration=0.01),
+            method=method,
+        )

@@ -205,3 +205,10 @@ def test_massless_first_link_off_the_vertical_axis_is_refused() -> None:
         r"mass must be on a vertical joint-1 axis \(com x = y = 0, alpha = 0\)$",
     ):
         AKB86.with_links(links, "off-axis").physical()
+
+
+def test_thesis_friction_refuses_its_fraction_by_name() -> None:
+    with pytest.raises(ValueError, match=r"^fraction must be >= 0, got -0.1$"):
+        AKB86.with_thesis_friction(-0.1)
+    with pytest.raises(TypeError, match=r"^fraction must be a real number, got 'a'$"):
+        AKB86.with_thesis_friction("a")  # type: ignore[arg-type]

@@ -164,8 +164,10 @@ def kill(name: str, tests: list[str]) -> None:
     """Run ``tests`` (paths, from any checkout) on the mutated copy with mutant ``name`` active,
     and once with none: the quick way to see whether a new test kills a survivor."""
     env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0", "PYTHONPATH": str(MUTANTS / "src")}
-    pytest = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
-              "-p", "no:warnings", *[str(Path(t).resolve()) for t in tests]]  # fmt: skip
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mutmut"]
+    selection = [a for a in config["pytest_add_cli_args"] if not a.startswith("--ignore")]
+    pytest = [sys.executable, "-m", "pytest", "-x", *selection,
+              *[str(Path(t).resolve()) for t in tests]]  # fmt: skip
     clean = subprocess.run(pytest, cwd=MUTANTS, env=env, capture_output=True, text=True)
     if clean.returncode != 0:
         sys.exit(f"the tests fail with no mutant active:\n{clean.stdout[-3000:]}")
