@@ -212,3 +212,16 @@ def test_thesis_friction_refuses_its_fraction_by_name() -> None:
         AKB86.with_thesis_friction(-0.1)
     with pytest.raises(TypeError, match=r"^fraction must be a real number, got 'a'$"):
         AKB86.with_thesis_friction("a")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("field", ["name", "source"])
+def test_name_and_source_must_each_be_text(field: str) -> None:
+    with pytest.raises(
+        TypeError, match=r"^ArmParameters\.name and ArmParameters\.source must be strings$"
+    ):
+        replace(AKB86, **{field: 1})
+
+
+def test_gravity_is_stored_as_a_python_float() -> None:
+    arm = replace(AKB86, gravity=np.float32(9.5))
+    assert type(arm.gravity) is float and arm.gravity == 9.5
