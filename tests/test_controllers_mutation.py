@@ -676,10 +676,10 @@ def test_registry_names_and_defaults() -> None:
     ct = make_controller("computed-torque", MODEL)
     assert isinstance(ct, ComputedTorque) and ct.gains == Gains.thesis(6) and ct.model is MODEL
     pd = make_controller("pd", MODEL, GAINS)
-    assert isinstance(pd, PD) and pd._gravity is MODEL.unchecked
+    assert isinstance(pd, PD) and pd._gravity.kernels[0] is MODEL.unchecked
     ki = np.array([0.5, 3.0, 1.0, 0.0, 2.0, 7.0])
     pid = make_controller("pid", MODEL, Gains(KP, KV, ki))
-    assert isinstance(pid, PID) and pid._gravity is MODEL.unchecked
+    assert isinstance(pid, PID) and pid._gravity.kernels[0] is MODEL.unchecked
     np.testing.assert_array_equal(pid.gains.ki, [1.0, 3.0, 1.0, 1.0, 2.0, 7.0])  # at least 1
     np.testing.assert_array_equal(pid.gains.kp, KP)
     np.testing.assert_array_equal(pid.gains.kv, KV)

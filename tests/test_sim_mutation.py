@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -257,27 +258,23 @@ def test_metrics_on_distinct_errors() -> None:
 
 
 def test_diverged_names_the_offending_joint() -> None:
-    from puma_pin.sim.simulate import _diverged
+    from puma_pin.sim.engine import divergence
 
     q, qd = np.full(6, 0.5), np.full(6, 0.1)
-    no_e = np.zeros((0, 6))
     bad_q = q.copy()
     bad_q[2] = np.nan
-    with pytest.raises(SimulationDiverged, match=r"joint 3's state is not finite$") as info:
-        _diverged(0.25, bad_q, qd, 10.0, no_e)
-    assert info.value.joint == 2 and info.value.t == 0.25
+    joint, text = divergence(0.25, bad_q, qd, 10.0)
+    assert joint == 2 and re.search(r"t = 0.2500 s: joint 3's state is not finite$", text)
     bad_qd = qd.copy()
     bad_qd[4] = np.inf  # only the velocity is bad
-    with pytest.raises(SimulationDiverged, match=r"joint 5's state is not finite$"):
-        _diverged(0.5, q, bad_qd, 10.0, no_e)
+    assert re.search(r"joint 5's state is not finite$", divergence(0.5, q, bad_qd, 10.0)[1])
     at = q.copy()
     at[1] = 10.0  # exactly at the bound: outside (|q| < bound is inside)
-    with pytest.raises(SimulationDiverged, match=r"joint 2's state left \|q\|, \|qd\| < 10 "):
-        _diverged(0.5, at, qd, 10.0, no_e)
+    text = divergence(0.5, at, qd, 10.0)[1]
+    assert re.search(r"joint 2's state left \|q\|, \|qd\| < 10 ", text)
     fast = np.array([0.1, 0.2, 3.0, 0.4, 0.5, 0.6])  # each inside, the norm not: fastest joint
-    with pytest.raises(SimulationDiverged, match=r"joint 3's state left") as info:
-        _diverged(0.5, q, fast, 3.5, no_e)
-    assert info.value.joint == 2
+    joint, text = divergence(0.5, q, fast, 3.5)
+    assert joint == 2 and "joint 3's state left" in text
 
 
 def test_run_trials_passes_settings_and_accepts_one() -> None:

@@ -40,8 +40,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, check_vector
-from ..dynamics.interface import Dynamics, LinearInParameters, solve_spd
-from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
+from ..dynamics.arms import Arms, arms_of, solve_spd_rows
+from ..dynamics.interface import Dynamics, LinearInParameters
+from .base import ArrayController, Gains, Reference, Sensed, check_period, positive_vector
 
 __all__ = [
     "ACCELERATION_SOURCES",
@@ -135,15 +136,22 @@ def check_adaptive_arguments(model: object, gains: object, adaptation: object) -
         raise TypeError("gains must be Gains and adaptation an Adaptation")
 
 
-class AdaptiveController(StatefulController):
+class AdaptiveController(ArrayController):
     """What every parameter-adapting controller shares: the model whose named parameters are
     estimated, the estimates as learned state, the projection bounds, the record.
 
     A subclass calls :meth:`_init_adaptive` in ``__init__`` and :meth:`_update_estimates` with
-    each update's estimates; :attr:`model` is the controller's model at the current estimates.
+    each update's estimates (rows). The law computes on a private copy of the model's kernel
+    whose adapted parameters are set in place (:class:`~puma_pin.dynamics.arms.Arms`): nothing
+    is rebuilt per update. :attr:`model` is one arm's model at the current estimates, built
+    when asked for.
     """
 
     transient: tuple[str, ...] = ()
+    per_arm: tuple[str, ...] = ("_kp", "_kv", "_gamma", "_lower", "_upper")
+    models = ("_kernel",)
+    shared: tuple[str, ...] = ("record_names",)
+    private_models = True
 
     def _init_adaptive(
         self, model: Any, gains: Gains, adaptation: Adaptation, period: float, **state: FloatArray
@@ -168,41 +176,42 @@ class AdaptiveController(StatefulController):
             )
         self.gains, self.adaptation = gains, adaptation
         self.n, self.period = gains.n, check_period(period)
+        self._kp, self._kv = gains.kp[None], gains.kv[None]
+        self._gamma = adaptation.gamma[None]
+        self._lower, self._upper = adaptation.lower[None], adaptation.upper[None]
         self.record_names = adaptation.parameters
-        self._theta = theta
         self._base_model: Any = model
-        self._model: Any = model
+        self._start = start
+        self._cached: tuple[FloatArray, Any] = (start, model)
+        self._kernel: Arms = arms_of([model]).fork()
         self._init_state({"estimates": start, **state})
 
     @property
     def model(self) -> Any:
-        """The controller's model at the current estimates."""
-        return self._model
+        """One arm's model at the current estimates (the model given, while they are its)."""
+        if self.arms != 1:
+            raise ValueError(f"this controller holds {self.arms} arms; arm() gives their states")
+        est = self._rows["estimates"][0]
+        if np.array_equal(est, self._start):
+            return self._base_model
+        if not np.array_equal(est, self._cached[0]):
+            theta = self._base_model.parameters()
+            theta[self.index] = est
+            self._cached = (est.copy(), self._base_model.with_parameters(theta))
+        return self._cached[1]
 
     def _update_estimates(self, new: FloatArray) -> None:
-        """Project ``new`` onto the bounds; rebuild the model if the estimates changed."""
-        a = self.adaptation
-        new = np.clip(new, a.lower, a.upper)
-        if not np.array_equal(new, self.state["estimates"]):
-            self.state["estimates"] = new
-            self._set_model(new)
+        """Project ``new`` (N, p) onto the bounds; set them on the model if they changed."""
+        new = np.clip(new, self._lower, self._upper)
+        if not np.array_equal(new, self._rows["estimates"]):
+            self._rows["estimates"] = new
+            self._kernel.set_parameters(self.index, new)
 
-    def _set_model(self, estimates: FloatArray) -> None:
-        theta = self._theta.copy()
-        theta[self.index] = estimates
-        self._model = self._base_model.with_parameters(theta)
+    def _changed(self) -> None:
+        self._kernel.set_parameters(self.index, self._rows["estimates"])
 
-    def reset(self) -> None:
-        super().reset()
-        self._model = self._base_model
-
-    def restore(self, state: Any) -> None:
-        super().restore(state)
-        self._set_model(self.state["estimates"])
-
-    def record(self) -> FloatArray:
-        out: FloatArray = self.state["estimates"].copy()
-        return out
+    def record_rows(self) -> FloatArray:
+        return self._rows["estimates"]
 
 
 class CraigAdaptive(AdaptiveController):
@@ -229,6 +238,8 @@ class CraigAdaptive(AdaptiveController):
 
     name = "adaptive"
     transient = ("qd_previous", "has_previous")
+    per_arm = (*AdaptiveController.per_arm, "_psi")
+    shared = ("record_names", "measured")
 
     def __init__(
         self, model: Any, gains: Gains, adaptation: Adaptation, period: float = 0.005
@@ -249,26 +260,26 @@ class CraigAdaptive(AdaptiveController):
                 f"real), got psi = {psi.tolist()}, kv = {gains.kv.tolist()}"
             )
         self.psi = psi
+        self._psi = psi[None]
+        self.measured = adaptation.acceleration == "measured"
 
     def _acceleration(self, sensed: Sensed) -> FloatArray:
-        if self.adaptation.acceleration == "measured":
+        if self.measured:
             return sensed.qdd
-        s = self.state
-        qdd: FloatArray = (
-            (sensed.qd - s["qd_previous"]) / self.period
-            if s["has_previous"][0]
-            else np.zeros(self.n)
+        s = self._rows
+        qdd: FloatArray = np.where(
+            s["has_previous"] > 0.0, (sensed.qd - s["qd_previous"]) / self.period, 0.0
         )
-        s["qd_previous"], s["has_previous"] = sensed.qd.copy(), np.ones(1)
+        s["qd_previous"], s["has_previous"] = sensed.qd.copy(), np.ones((self.arms, 1))
         return qdd
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        g, a, model = self.gains, self.adaptation, self._model
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         q, qd = sensed.q, sensed.qd
         e, ed = ref.q - q, ref.qd - qd
-        k = model.unchecked
-        tau: FloatArray = k.inverse_dynamics(q, qd, ref.qdd + g.kv * ed + g.kp * e)  # (5.20)
-        w = model.regressor_columns(q, qd, self._acceleration(sensed), a.parameters)
-        x = solve_spd(k.mass_matrix(q), ed + self.psi * e)  # D^^{-1} E1 at P^(n-1)
-        self._update_estimates(self.state["estimates"] + self.period * a.gamma * (w.T @ x))  # 6.1
+        k = self._kernel
+        tau: FloatArray = k.inverse_dynamics(q, qd, ref.qdd + self._kv * ed + self._kp * e)  # 5.20
+        w = k.regressor_columns(q, qd, self._acceleration(sensed), self.index)
+        x = solve_spd_rows(k.mass_matrix(q), ed + self._psi * e)  # D^^{-1} E1 at P^(n-1)
+        wx = np.einsum("nij,ni->nj", w, x)
+        self._update_estimates(self._rows["estimates"] + self.period * self._gamma * wx)  # 6.1
         return tau

@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray, check_real, check_vector
 
 __all__ = [
+    "ArrayController",
     "Controller",
     "ControllerState",
     "Gains",
@@ -227,6 +228,166 @@ class StatefulController:
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}, period {self.period:g} s>"
+
+
+def rows(x: Sensed | Reference) -> Any:
+    """One arm's ``Sensed`` or ``Reference`` as rows of one arm (a leading axis of 1)."""
+    return type(x)(x.q[None], x.qd[None], x.qdd[None])
+
+
+class ArrayController(StatefulController):
+    """A controller of N arms whose law runs over ``(N, n)`` rows: one configuration class,
+    each arm with its own gains, model and state.
+
+    A controller is built for one arm (``arms == 1``); :meth:`stack` makes one controller of the
+    arms of several, of the same class and structure. The law is :meth:`step`, over rows;
+    :meth:`update` is its one-arm case, so the single-arm and the batched controller are the
+    same code. Per-arm numbers are attributes with a leading arm axis (named in ``per_arm``),
+    per-arm models :class:`~puma_pin.dynamics.arms.Arms` (named in ``models``); the attributes
+    named in ``shared`` must be equal across the arms stacked (the law's structure). The state
+    holds rows too; :attr:`state` shows one arm's entries without the arm axis.
+    """
+
+    arms: int = 1
+    per_arm: tuple[str, ...] = ()
+    """Attributes of shape (1, ...) per arm, concatenated by :meth:`stack`."""
+    models: tuple[str, ...] = ()
+    """Attributes holding an ``Arms`` (or ``None``), stacked by :meth:`stack`."""
+    shared: tuple[str, ...] = ()
+    """Attributes that must be equal on every arm :meth:`stack` joins."""
+    private_models: bool = False
+    """Whether :meth:`stack` forks the models (a law that sets their parameters)."""
+
+    def _init_state(self, initial: dict[str, FloatArray]) -> None:
+        self._initial = {k: np.array(v, dtype=np.float64)[None] for k, v in initial.items()}
+        self._rows = {k: v.copy() for k, v in self._initial.items()}
+
+    # -- the state, by arm -------------------------------------------------------------------
+    @property
+    def state(self) -> dict[str, FloatArray]:  # type: ignore[override]
+        """The state entries: one arm's without the arm axis, else (N, ...) rows (views)."""
+        return {k: v[0] for k, v in self._rows.items()} if self.arms == 1 else self._rows
+
+    @property
+    def initial(self) -> ControllerState:  # type: ignore[override]
+        return ControllerState(
+            {k: v[0] for k, v in self._initial.items()} if self.arms == 1 else self._initial
+        )
+
+    def begin_trial(self) -> None:
+        for k in self.transient:
+            self._rows[k] = self._initial[k].copy()
+        self._changed()
+
+    def reset(self) -> None:
+        self._rows = {k: v.copy() for k, v in self._initial.items()}
+        self._changed()
+
+    def snapshot(self) -> ControllerState:
+        return ControllerState(self.state)
+
+    def restore(self, state: ControllerState) -> None:
+        lead = (self.arms,) if self.arms > 1 else ()
+        if set(state.values) != set(self._rows) or any(
+            state.values[k].shape != (*lead, *self._rows[k].shape[1:]) for k in self._rows
+        ):
+            raise ValueError(
+                f"state does not belong to this controller: keys {sorted(state.values)}, "
+                f"expected {sorted(self._rows)} with the same shapes"
+            )
+        self._rows = {k: (v[None] if self.arms == 1 else v).copy() for k, v in state.values.items()}
+        self._changed()
+
+    def _changed(self) -> None:
+        """The state was replaced (a reset, a restore): a law whose models follow it syncs."""
+
+    # -- the law ------------------------------------------------------------------------------
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The torques (N, n) N m for this period from rows ``sensed`` and ``ref`` (N, n);
+        advances the state. Unchecked."""
+        raise NotImplementedError
+
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        if self.arms != 1:
+            raise ValueError(f"this controller holds {self.arms} arms: call step with rows")
+        out: FloatArray = self.step(rows(sensed), rows(ref))[0]
+        return out
+
+    def record_rows(self) -> FloatArray:
+        """(N, m): what each arm records after an update (see ``record_names``)."""
+        return np.empty((self.arms, 0))
+
+    def record(self) -> FloatArray:
+        out: FloatArray = self.record_rows()[0].copy()
+        return out
+
+    @classmethod
+    def stack(cls, controllers: Any) -> Any:
+        """One controller of the arms of ``controllers`` (of this class and structure), in
+        order; their states are copied, the controllers themselves are left as they are."""
+        from ..dynamics.arms import Arms
+
+        parts = list(controllers)
+        if not parts or not all(type(c) is cls for c in parts):
+            raise TypeError(f"controllers must be a non-empty sequence of {cls.__name__}")
+        c0 = parts[0]
+        for attr in ("n", "period", *cls.shared):
+            if any(_differ(getattr(c, attr), getattr(c0, attr)) for c in parts):
+                raise ValueError(f"controllers must share {attr!r} to be stacked")
+        out = object.__new__(cls)
+        out.__dict__.update(c0.__dict__)
+        out.arms = sum(c.arms for c in parts)
+        for attr in cls.per_arm:
+            setattr(out, attr, np.concatenate([getattr(c, attr) for c in parts]))
+        for attr in cls.models:
+            held = [getattr(c, attr) for c in parts]
+            if all(m is None for m in held):
+                continue
+            if any(m is None for m in held):
+                raise ValueError(f"controllers must all have {attr!r} or none")
+            arms = Arms.stack(held)
+            setattr(out, attr, arms.fork() if cls.private_models else arms)
+        out._initial = {k: np.concatenate([c._initial[k] for c in parts]) for k in c0._initial}
+        out._rows = {k: np.concatenate([c._rows[k] for c in parts]) for k in c0._rows}
+        return out
+
+    def arm(self, i: int) -> ControllerState:
+        """Arm ``i``'s state (as one arm's controller holds it)."""
+        return ControllerState({k: v[i] for k, v in self._rows.items()})
+
+    # -- arms taken apart and put back (the engine, when an arm stops) -------------------------
+    def take(self, index: Any) -> Any:
+        """A controller of the arms ``index`` (their numbers, models and state, copied)."""
+        out = object.__new__(type(self))
+        out.__dict__.update(self.__dict__)
+        out.arms = len(index)
+        for attr in self.per_arm:
+            setattr(out, attr, getattr(self, attr)[index])
+        for attr in self.models:
+            if getattr(self, attr) is not None:
+                setattr(out, attr, getattr(self, attr).take(index))
+        out._initial = {k: v[index] for k, v in self._initial.items()}
+        out._rows = {k: v[index] for k, v in self._rows.items()}
+        return out
+
+    def put(self, index: Any, part: Any) -> None:
+        """Write the state of ``part`` (a :meth:`take` of ``index``) back into these arms."""
+        for k, v in part._rows.items():
+            self._rows[k][index] = v
+        self._changed()
+
+    def save(self) -> dict[str, FloatArray]:
+        return {k: v.copy() for k, v in self._rows.items()}
+
+    def load(self, saved: dict[str, FloatArray]) -> None:
+        self._rows = {k: v.copy() for k, v in saved.items()}
+        self._changed()
+
+
+def _differ(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return not np.array_equal(a, b)
+    return bool(a != b)
 
 
 def check_model_gains(model: Any, gains: Gains) -> None:

@@ -32,8 +32,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import FloatArray
+from ..dynamics.arms import Arms, arms_of
 from ..dynamics.interface import Dynamics
-from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
+from .base import (
+    ArrayController,
+    Gains,
+    Reference,
+    Sensed,
+    check_model_gains,
+    check_period,
+    rows,
+)
 
 __all__ = ["COMMANDS", "MASS_FORMS", "ComputedTorque", "ModelTerms"]
 
@@ -77,21 +86,22 @@ class ModelTerms:
 
 
 def reduce_mass(m: FloatArray, form: str) -> FloatArray:
-    """The mass matrix in one of :data:`MASS_FORMS` (``"block"``: joints 0-2 and 3-5).
+    """The mass matrix (..., 6, 6) in one of :data:`MASS_FORMS` (``"block"``: joints 0-2 and
+    3-5).
 
     >>> reduce_mass(np.ones((6, 6)), "block")[0].tolist()
     [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
     """
     if form == "full":
         return m
-    if form == "diagonal":
-        return np.diag(np.diag(m))
-    out = np.zeros_like(m)
-    out[:3, :3], out[3:, 3:] = m[:3, :3], m[3:, 3:]
+    keep = np.eye(m.shape[-1], dtype=bool)
+    if form == "block":
+        keep[:3, :3] = keep[3:, 3:] = True
+    out: FloatArray = np.where(keep, m, 0.0)
     return out
 
 
-class ComputedTorque(StatefulController):
+class ComputedTorque(ArrayController):
     """Computed-torque control on a controller model (5.6-5.7).
 
     Parameters
@@ -116,6 +126,9 @@ class ComputedTorque(StatefulController):
 
     name = "computed-torque"
     transient = ("integral",)
+    per_arm = ("_kp", "_kv", "_ki")
+    models = ("_kernel",)
+    shared = ("command", "terms")
 
     def __init__(
         self,
@@ -135,29 +148,37 @@ class ComputedTorque(StatefulController):
             raise TypeError(f"terms must be ModelTerms, got {type(terms).__name__}")
         self.model, self.gains, self.command, self.terms = model, gains, command, terms
         self.n, self.period = gains.n, check_period(period)
+        self._kp, self._kv, self._ki = gains.kp[None], gains.kv[None], gains.ki[None]
+        self._kernel: Arms = arms_of([model])
         self._init_state({"integral": np.zeros(self.n)})
 
     def command_acceleration(self, sensed: Sensed, ref: Reference) -> FloatArray:
-        """``qdd*`` (n,) rad/s^2 of the chosen command form; advances the PID integral."""
-        g = self.gains
+        """``qdd*`` rad/s^2 of the chosen command form, (n,) for one arm's ``sensed`` and
+        ``ref`` (or (N, n) for rows); advances the PID integral."""
+        if np.ndim(sensed.q) == 1:
+            out: FloatArray = self._command(rows(sensed), rows(ref))[0]
+            return out
+        return self._command(sensed, ref)
+
+    def _command(self, sensed: Sensed, ref: Reference) -> FloatArray:
         e = ref.q - sensed.q
         if self.command == "position":
-            out: FloatArray = g.kp * e - g.kv * sensed.qd
+            out: FloatArray = self._kp * e - self._kv * sensed.qd
             return out
-        servo = g.kp * e + g.kv * (ref.qd - sensed.qd)
+        servo = self._kp * e + self._kv * (ref.qd - sensed.qd)
         if self.command == "velocity":
             return servo
         if self.command == "pid":
-            self.state["integral"] = self.state["integral"] + e * self.period
-            servo = servo + g.ki * self.state["integral"]
+            self._rows["integral"] = self._rows["integral"] + e * self.period
+            servo = servo + self._ki * self._rows["integral"]
         return ref.qdd + servo
 
-    def torque(self, model: Dynamics, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
-        """``D~(q) qdd + [c] + [g] + [tau_f]`` on ``model``'s unchecked kernel."""
-        k, t = model.unchecked, self.terms
+    def _torque(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        """``D~(q) qdd + [c] + [g] + [tau_f]`` on the model, rows."""
+        k, t = self._kernel, self.terms
         if t.is_full:
             return k.inverse_dynamics(q, qd, qdd)
-        tau: FloatArray = reduce_mass(k.mass_matrix(q), t.mass) @ qdd
+        tau: FloatArray = np.einsum("nij,nj->ni", reduce_mass(k.mass_matrix(q), t.mass), qdd)
         friction = k.friction(qd)
         gravity = k.gravity(q)
         if t.coriolis:
@@ -168,5 +189,5 @@ class ComputedTorque(StatefulController):
             tau += friction
         return tau
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        return self.torque(self.model, sensed.q, sensed.qd, self.command_acceleration(sensed, ref))
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        return self._torque(sensed.q, sensed.qd, self._command(sensed, ref))

@@ -14,13 +14,14 @@ torque scheme", IEEE Trans. Robotics and Automation 5(2), 1989.
 from __future__ import annotations
 
 from .._checks import FloatArray
+from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
-from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
+from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period
 
 __all__ = ["Feedforward"]
 
 
-class Feedforward(StatefulController):
+class Feedforward(ArrayController):
     """Feedforward of the model's inverse dynamics on the desired path, plus PD (5.4).
 
     Parameters
@@ -33,13 +34,16 @@ class Feedforward(StatefulController):
     """
 
     name = "feedforward"
+    per_arm = ("_kp", "_kv")
+    models = ("_model",)
 
     def __init__(self, model: Dynamics, gains: Gains, period: float = 0.005) -> None:
         check_model_gains(model, gains)
         self.gains, self.n, self.period = gains, gains.n, check_period(period)
-        self._model = model.unchecked
+        self._kp, self._kv = gains.kp[None], gains.kv[None]
+        self._model = arms_of([model])
         self._init_state({})
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         tau: FloatArray = self._model.inverse_dynamics(ref.q, ref.qd, ref.qdd)
-        return tau + self.gains.kp * (ref.q - sensed.q) + self.gains.kv * (ref.qd - sensed.qd)
+        return tau + self._kp * (ref.q - sensed.q) + self._kv * (ref.qd - sensed.qd)

@@ -18,13 +18,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import FloatArray
+from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
-from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
+from .base import ArrayController, Gains, Reference, Sensed, check_period, positive_vector
 
 __all__ = ["PD", "PID"]
 
 
-class PD(StatefulController):
+class PD(ArrayController):
     """PD servo per joint (5.2), optionally with the gravity torque of a controller model.
 
     Parameters
@@ -42,6 +43,8 @@ class PD(StatefulController):
     """
 
     name = "pd"
+    per_arm = ("_kp", "_kv")
+    models = ("_gravity",)
 
     def __init__(
         self, gains: Gains, gravity_model: Dynamics | None = None, period: float = 0.005
@@ -51,16 +54,17 @@ class PD(StatefulController):
         if gravity_model is not None and gravity_model.n != gains.n:
             raise ValueError(f"gravity_model has {gravity_model.n} joints, gains {gains.n}")
         self.gains, self.n, self.period = gains, gains.n, check_period(period)
-        self._gravity = None if gravity_model is None else gravity_model.unchecked
+        self._kp, self._kv = gains.kp[None], gains.kv[None]
+        self._gravity = None if gravity_model is None else arms_of([gravity_model])
         self._init_state({})
 
     def _servo(self, sensed: Sensed, ref: Reference) -> FloatArray:
-        tau: FloatArray = self.gains.kp * (ref.q - sensed.q) + self.gains.kv * (ref.qd - sensed.qd)
+        tau: FloatArray = self._kp * (ref.q - sensed.q) + self._kv * (ref.qd - sensed.qd)
         if self._gravity is not None:
             tau += self._gravity.gravity(sensed.q)
         return tau
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         return self._servo(sensed, ref)
 
 
@@ -81,6 +85,7 @@ class PID(PD):
 
     name = "pid"
     transient = ("integral",)
+    per_arm = ("_kp", "_kv", "_ki", "_bound")
 
     def __init__(
         self,
@@ -93,13 +98,14 @@ class PID(PD):
         if not np.any(gains.ki):
             raise ValueError("gains.ki must be > 0 on some joint for a PID (use PD otherwise)")
         self.integral_limit = positive_vector("integral_limit", integral_limit, self.n)
+        ki = gains.ki
+        self._ki = ki[None]
+        # anti-windup: |ki * integral| <= limit (joints with ki = 0 keep no integral)
+        self._bound = np.divide(self.integral_limit, ki, out=np.zeros(self.n), where=ki > 0)[None]
         self._init_state({"integral": np.zeros(self.n)})
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        ki = self.gains.ki
-        integral = self.state["integral"] + (ref.q - sensed.q) * self.period
-        # anti-windup: |ki * integral| <= limit (joints with ki = 0 keep no integral)
-        bound = np.divide(self.integral_limit, ki, out=np.zeros(self.n), where=ki > 0)
-        integral = np.clip(integral, -bound, bound)
-        self.state["integral"] = integral
-        return self._servo(sensed, ref) + ki * integral
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        integral = self._rows["integral"] + (ref.q - sensed.q) * self.period
+        integral = np.clip(integral, -self._bound, self._bound)
+        self._rows["integral"] = integral
+        return self._servo(sensed, ref) + self._ki * integral

@@ -75,18 +75,27 @@ class SlotineLi(AdaptiveController):
         self._init_adaptive(model, gains, adaptation, period)
         self.joints = np.array(joints)
         self.lam = gains.kv / 2.0
+        self._lam = self.lam[None]
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        model, a, lam = self._model, self.adaptation, self.lam
+    per_arm = (*AdaptiveController.per_arm, "_lam")
+    shared = ("record_names", "joints")
+
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        lam, k = self._lam, self._kernel
         q, qd = sensed.q, sensed.qd
         e, ed = ref.q - q, ref.qd - qd
         s = ed + lam * e
         qd_r, qdd_r = ref.qd + lam * e, ref.qdd + lam * ed
-        k = model.unchecked
         m = k.mass_matrix(q)
-        c = model.coriolis_matrix(q, qd)
-        tau: FloatArray = m @ (qdd_r + lam * s) + c @ qd_r + k.gravity(q) + k.friction(qd)
+        c = k.coriolis_matrix(q, qd)
+        tau: FloatArray = (
+            np.einsum("nij,nj->ni", m, qdd_r + lam * s)
+            + np.einsum("nij,nj->ni", c, qd_r)
+            + k.gravity(q)
+            + k.friction(qd)
+        )
         # Y = diag(qdd_r) restricted to the adapted joints: Y^T s = qdd_r[j] s[j]
-        step = self.period * a.gamma * qdd_r[self.joints] * s[self.joints]
-        self._update_estimates(self.state["estimates"] + step)
+        j = self.joints
+        step = self.period * self._gamma * qdd_r[:, j] * s[:, j]
+        self._update_estimates(self._rows["estimates"] + step)
         return tau

@@ -32,6 +32,7 @@ GRPUMA, CONST).
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 from collections.abc import Callable, Sequence
@@ -786,6 +787,67 @@ class ExplicitKernel(KernelBase):
         self.arms = arms
         self._set_friction(viscous, coulomb)
 
+    # -- the parameters, in place (an adaptive law's estimates) --------------------------------
+    def parameter_table(self) -> FloatArray:
+        """(rows, 45): each arm's constants, viscous and Coulomb coefficients (rows = 1 for one
+        arm), in :data:`PARAMETER_NAMES` order; a copy."""
+        rows = 1 if self.arms is None else self.arms
+        table = np.array(self._k, dtype=np.float64).reshape(len(NAMES), -1).T
+        friction = (np.broadcast_to(x, (rows, 6)) for x in (self.viscous, self.coulomb))
+        out: FloatArray = np.hstack([np.broadcast_to(table, (rows, len(NAMES))), *friction])
+        return out
+
+    def set_parameters(self, index: Sequence[int], values: FloatArray) -> None:
+        """Set the parameters ``index`` (into :data:`PARAMETER_NAMES`) to ``values``, (p,) or
+        (rows, p), in place: the next call computes with them. Nothing is validated."""
+        table = self.parameter_table()
+        table[:, list(index)] = values
+        self._load(table)
+
+    def _load(self, table: FloatArray) -> None:
+        """Take the constants and friction of ``table`` (rows, 45)."""
+        constants, viscous, coulomb = table[:, :33], table[:, 33:39], table[:, 39:]
+        if self.arms is None:
+            self._k = tuple(constants[0].tolist())
+            self._set_friction(viscous[0].copy(), coulomb[0].copy())
+        else:
+            self._k = tuple(np.ascontiguousarray(constants.T))
+            self._set_friction(viscous.copy(), coulomb.copy())
+
+    def fork(self) -> ExplicitKernel:
+        """A private copy: setting its parameters leaves this kernel as it is."""
+        out = copy.copy(self)
+        out._load(self.parameter_table())
+        return out
+
+    def regressor_columns(
+        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+    ) -> FloatArray:
+        """Columns ``index`` of the regressor at one state (6, p), unchecked (the model is
+        linear in its parameters, so they do not depend on the parameters' values)."""
+        return self.regressor_columns_batch(q[None], qd[None], qdd[None], index)[0]
+
+    def regressor_columns_batch(
+        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+    ) -> FloatArray:
+        """The same for N states (N, 6, p): a motor inertia's or a friction coefficient's
+        column written down, a constant's the model's torque with that constant 1."""
+        out = np.zeros((q.shape[0], 6, len(index)))
+        t: tuple[Any, ...] | None = None
+        for c, j in enumerate(index):
+            if j >= len(NAMES):  # friction
+                i = (j - len(NAMES)) % 6
+                out[:, i, c] = qd[:, i] if j < len(NAMES) + 6 else np.sign(qd[:, i])
+            elif NAMES[j].startswith("Im"):
+                i = int(NAMES[j][2:]) - 1
+                out[:, i, c] = qdd[:, i]
+            else:
+                t = _trig_many(q) if t is None else t
+                unit = [0.0] * len(NAMES)
+                unit[j] = 1.0
+                out[:, :, c] = np.asarray(_torque_many(t, tuple(unit), qd, qdd)).T
+        return out
+
     def _single(self) -> None:
         if self.arms is not None:
             raise ValueError(
@@ -896,11 +958,14 @@ PARAMETER_NAMES: tuple[str, ...] = (*NAMES, *friction_names(6))
 _PARAMETER_INDEX = {name: j for j, name in enumerate(PARAMETER_NAMES)}
 
 
-def _torque(t: tuple[float, ...], k: tuple[float, ...], qd: FloatArray, qdd: FloatArray) -> Any:
-    """``A qdd + B [qd qd] + C [qd^2] + g`` (no friction) at one state, for constants ``k``."""
-    v = qd.tolist()
-    motion = [*qdd.tolist(), *(v[j] * v[m] for j, m in PAIRS), *(x * x for x in v), 1.0]
-    tau = [0.0] * 6
+def _torque_many(t: tuple[Any, ...], k: tuple[float, ...], qd: FloatArray, qdd: FloatArray) -> Any:
+    """:func:`_torque` for N states (trig entries (N,), ``qd``, ``qdd`` (N, 6)): 6 rows (N,)."""
+    motion: Any = np.empty((28, qd.shape[0]))
+    motion[:6] = qdd.T
+    motion[6:21] = velocity_products(qd).T
+    motion[21:27] = (qd * qd).T
+    motion[27] = 1.0
+    tau: Any = np.zeros((6, qd.shape[0]))
     for entries, contract in _STAGES:
         contract(tau, entries(t, k), motion)
     return tau
@@ -1035,23 +1100,13 @@ class ExplicitDynamics(CheckedDynamics):
         in a few microseconds per column instead of the whole regressor's 300.
         """
         q, qd, qdd = check_state(6, q, qd, qdd)
-        t = _trig_one(q)
-        out = np.zeros((6, len(names)))
-        for c, name in enumerate(names):
+        index = []
+        for name in names:
             j = _PARAMETER_INDEX.get(name)
             if j is None:
                 raise ValueError(f"names: {name!r} is not one of {PARAMETER_NAMES}")
-            if j >= len(NAMES):  # friction
-                i = (j - len(NAMES)) % 6
-                out[i, c] = qd[i] if j < len(NAMES) + 6 else np.sign(qd[i])
-            elif NAMES[j].startswith("Im"):
-                i = int(NAMES[j][2:]) - 1
-                out[i, c] = qdd[i]
-            else:
-                unit = [0.0] * len(NAMES)
-                unit[j] = 1.0
-                out[:, c] = _torque(t, tuple(unit), qd, qdd)
-        return out
+            index.append(j)
+        return self.unchecked.regressor_columns(q, qd, qdd, index)
 
     def with_parameters(self, theta: ArrayLike) -> ExplicitDynamics:
         """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order."""
@@ -1112,12 +1167,18 @@ class CompiledExplicitKernel(ExplicitKernel):
     ) -> None:
         super().__init__(k, viscous, coulomb, arms)
         self._fn = compiled_functions()
+        self._compiled_tables(table)
+
+    def _compiled_tables(self, table: FloatArray) -> None:
         self._table = np.ascontiguousarray(table, dtype=np.float64)
         self._k1 = self._table[0]
-        rows = max(np.atleast_2d(viscous).shape[0], np.atleast_2d(coulomb).shape[0])
-        self._v2, self._c2 = (
-            np.ascontiguousarray(np.broadcast_to(x, (rows, 6))) for x in (viscous, coulomb)
-        )
+        v, c = self.viscous, self.coulomb
+        rows = max(np.atleast_2d(v).shape[0], np.atleast_2d(c).shape[0])
+        self._v2, self._c2 = (np.ascontiguousarray(np.broadcast_to(x, (rows, 6))) for x in (v, c))
+
+    def _load(self, table: FloatArray) -> None:
+        super()._load(table)
+        self._compiled_tables(table[:, :33])
 
     # -- one state -----------------------------------------------------------------------------
     def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:

@@ -115,6 +115,42 @@ class PinocchioKernel(KernelBase):
         qdd: FloatArray = pin.aba(self.model, self.data, q, qd, tau)
         return qdd
 
+    def coriolis_matrix(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        """C (n, n), Christoffel-consistent (``Mdot - 2C`` skew), unchecked."""
+        return np.array(pin.computeCoriolisMatrix(self.model, self.data, q, qd), dtype=np.float64)
+
+    # -- the parameters, in place (an adaptive law's estimates) --------------------------------
+    def parameter_table(self) -> FloatArray:
+        """(1, 13 n): the link parameters, armatures, viscous and Coulomb coefficients (the
+        checked backend's ``parameter_names`` order); a copy."""
+        m = self.model
+        links = [m.inertias[j].toDynamicParameters() for j in range(1, m.njoints)]
+        return np.concatenate([*links, m.armature, self.viscous, self.coulomb])[None, :]
+
+    def set_parameters(self, index: Sequence[int], values: FloatArray) -> None:
+        """Set the parameters ``index`` to ``values`` (p,) in place; nothing is validated
+        (link inertias need not be physically consistent)."""
+        n, m = self.n, self.model
+        theta = self.parameter_table()[0]
+        theta[list(index)] = np.reshape(values, -1)
+        for link in sorted({int(j) // 10 + 1 for j in index if j < 10 * n}):
+            m.inertias[link] = _inertia(theta[10 * (link - 1) : 10 * link], link)
+        m.armature = theta[10 * n : 11 * n].copy()
+        self._set_friction(theta[11 * n : 12 * n].copy(), theta[12 * n :].copy())
+
+    def fork(self) -> PinocchioKernel:
+        """A private copy (its own ``pin.Model`` and ``pin.Data``)."""
+        return PinocchioKernel(pin.Model(self.model), self.viscous.copy(), self.coulomb.copy())
+
+    def regressor_columns(
+        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+    ) -> FloatArray:
+        """Columns ``index`` of the regressor (n, p), unchecked."""
+        y = pin.computeJointTorqueRegressor(self.model, self.data, q, qd, qdd)
+        full = np.hstack([y, np.diag(qdd), np.diag(qd), np.diag(np.sign(qd))])
+        out: FloatArray = full[:, list(index)]
+        return out
+
 
 class PinocchioDynamics(CheckedDynamics):
     """Dynamics by Pinocchio on the model of a parameter set (or any serial-arm URDF).
@@ -229,8 +265,7 @@ class PinocchioDynamics(CheckedDynamics):
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """C : (n, n) with ``C qd`` the Coriolis and centrifugal torque and ``Mdot - 2C`` skew."""
         q, qd = check_vector("q", q, self.n), check_vector("qd", qd, self.n)
-        c = pin.computeCoriolisMatrix(self.model, self.unchecked.data, q, qd)
-        return np.array(c, dtype=np.float64)
+        return self.unchecked.coriolis_matrix(q, qd)
 
     # -- linear in the parameters ---------------------------------------------------------------
     def parameters(self) -> FloatArray:
@@ -240,9 +275,8 @@ class PinocchioDynamics(CheckedDynamics):
         inertia about the joint frame's origin, in that frame); then the ``n`` armatures
         (``Im``), the ``n`` viscous and the ``n`` Coulomb coefficients.
         """
-        links = [self.model.inertias[j].toDynamicParameters() for j in range(1, self.model.njoints)]
-        k = self.unchecked
-        return np.concatenate([*links, self.model.armature, k.viscous, k.coulomb])
+        out: FloatArray = self.unchecked.parameter_table()[0]
+        return out
 
     def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """Y : (n, 13 n) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``.
@@ -250,10 +284,8 @@ class PinocchioDynamics(CheckedDynamics):
         Pinocchio's joint-torque regressor (which has neither armature nor friction) followed by
         ``diag(qdd)`` (armature), ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb).
         """
-        n = self.n
-        q, qd, qdd = check_vector("q", q, n), check_vector("qd", qd, n), check_vector("qdd", qdd, n)
-        y = pin.computeJointTorqueRegressor(self.model, self.unchecked.data, q, qd, qdd)
-        return np.hstack([y, np.diag(qdd), np.diag(qd), np.diag(np.sign(qd))])
+        q, qd, qdd = check_state(self.n, q, qd, qdd)
+        return self.unchecked.regressor_columns(q, qd, qdd, range(len(self.parameter_names)))
 
     def regressor_columns(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
@@ -265,8 +297,8 @@ class PinocchioDynamics(CheckedDynamics):
             raise ValueError(
                 f"names must be parameter names of this model, got {list(names)}"
             ) from None
-        out: FloatArray = self.regressor(q, qd, qdd)[:, idx]
-        return out
+        q, qd, qdd = check_state(self.n, q, qd, qdd)
+        return self.unchecked.regressor_columns(q, qd, qdd, idx)
 
     def with_parameters(self, theta: ArrayLike) -> PinocchioDynamics:
         """A new backend with parameters ``theta`` (13 n,) in ``parameter_names`` order.

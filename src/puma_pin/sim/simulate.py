@@ -17,7 +17,6 @@ trial while the arm restarts at the start of the path.
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -28,9 +27,11 @@ from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, check_real, check_vector
 from .._io import write_bytes_atomic
-from ..control.base import Controller, ControllerState, Reference, Sensed
-from ..dynamics.interface import Dynamics, DynamicsError
+from ..control.base import Controller, ControllerState
+from ..dynamics.arms import Arms, arms_of
+from ..dynamics.interface import Dynamics
 from ..trajectory.paths import Path as JointPath
+from .engine import Trace, as_array_controller, run
 from .integrators import INTEGRATORS
 
 __all__ = [
@@ -252,6 +253,68 @@ def _steps_per_update(period: float, dt: float) -> int:
     return int(m)
 
 
+@dataclass(frozen=True)
+class _Grid:
+    """A run's time grid and reference, from a path and the settings (validated)."""
+
+    t: FloatArray
+    reference: tuple[FloatArray, FloatArray, FloatArray]
+    m: int
+    limit: FloatArray | None
+
+
+def _grid(path: JointPath, s: SimulationSettings, period: float, n: int) -> _Grid:
+    """Check a run's path, settings and controller period against each other, once."""
+    if not (hasattr(path, "evaluate") and hasattr(path, "duration")):
+        raise TypeError(f"path must be a Path (evaluate, duration), got {type(path).__name__}")
+    m = _steps_per_update(period, s.dt)
+    duration = float(path.duration) if s.duration is None else s.duration
+    steps = max(1, round(duration / s.dt))
+    t: FloatArray = np.arange(steps + 1, dtype=np.float64) * s.dt
+    q_d, qd_d, qdd_d = (np.ascontiguousarray(x) for x in path.evaluate(t))
+    if q_d.shape != (steps + 1, n):
+        raise ValueError(f"path has {q_d.shape[1]} joints, the plant {n}")
+    limit = None
+    if s.torque_limit is not None:
+        lim = np.asarray(s.torque_limit, dtype=np.float64)
+        if lim.ndim == 1 and lim.shape != (n,):
+            raise ValueError(
+                f"settings.torque_limit must be one number or one per joint ({n}), got "
+                f"{len(lim)} values"
+            )
+        limit = np.broadcast_to(lim, (n,)).copy()
+    return _Grid(t, (q_d, qd_d, qdd_d), m, limit)
+
+
+def _engine_run(
+    plant: Arms,
+    controller: Any,
+    grid: _Grid,
+    s: SimulationSettings,
+    q0: FloatArray | None,
+    qd0: FloatArray | None,
+    keep: bool,
+    progress: Callable[[float], None] | None,
+) -> Trace:
+    return run(
+        plant,
+        controller,
+        grid.t,
+        grid.reference,
+        grid.m,
+        dt=s.dt,
+        integrator=s.integrator,
+        q0=q0,
+        qd0=qd0,
+        torque_limit=grid.limit,
+        encoder_resolution=s.sensing.encoder_resolution,
+        differenced=s.sensing.velocity == "differenced",
+        bound=s.divergence,
+        keep=keep,
+        progress=progress,
+    )
+
+
 def simulate(
     plant: Dynamics,
     controller: Controller,
@@ -261,7 +324,8 @@ def simulate(
     qd0: ArrayLike | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> SimulationResult:
-    """Simulate ``plant`` under ``controller`` tracking ``path``.
+    """Simulate ``plant`` under ``controller`` tracking ``path``: the one-arm case of the
+    closed-loop engine (:mod:`.engine`).
 
     Parameters
     ----------
@@ -302,115 +366,37 @@ def simulate(
     n = plant.n
     if controller.n != n:
         raise ValueError(f"controller has {controller.n} joints, the plant {n}")
-    m = _steps_per_update(controller.period, s.dt)
-    duration = float(path.duration) if s.duration is None else s.duration
-    steps = max(1, round(duration / s.dt))
-    t: FloatArray = np.arange(steps + 1, dtype=np.float64) * s.dt
-    q_d, qd_d, qdd_d = (np.ascontiguousarray(x) for x in path.evaluate(t))
-    if q_d.shape != (steps + 1, n):
-        raise ValueError(f"path has {q_d.shape[1]} joints, the plant {n}")
-    q = q_d[0].copy() if q0 is None else check_vector("q0", q0, n).copy()
-    qd = qd_d[0].copy() if qd0 is None else check_vector("qd0", qd0, n).copy()
-    limit = None if s.torque_limit is None else np.broadcast_to(np.asarray(s.torque_limit), (n,))
-
-    out_q, out_qd, out_qdd, out_tau = (np.empty((steps + 1, n)) for _ in range(4))
-    updates = (steps + m - 1) // m
-    rec = np.empty((updates, len(controller.record_names)))
-    step = INTEGRATORS[s.integrator]
-    f = plant.unchecked.forward_dynamics
-    bound2 = s.divergence * s.divergence
-    res, exact = s.sensing.encoder_resolution, s.sensing.exact
-    differenced = s.sensing.velocity == "differenced"
-    every = max(1, updates // 100)
-
-    controller.begin_trial()
-    qdd_last = np.zeros(n)
-    q_sensed_prev: FloatArray | None = None
-    tau = np.zeros(n)
-    held = np.empty((updates, n))
-    dt, k, done = s.dt, 0, 0  # done: the samples recorded in out_q
-    try:
-        for u in range(updates):
-            k0 = u * m
-            if exact:
-                sensed = Sensed(q, qd, qdd_last)
-            else:
-                q_s = np.round(q / res) * res if res > 0.0 else q.copy()
-                if differenced:
-                    prev = q_s if q_sensed_prev is None else q_sensed_prev
-                    sensed = Sensed(q_s, (q_s - prev) / controller.period, qdd_last)
-                    q_sensed_prev = q_s
-                else:
-                    sensed = Sensed(q_s, qd, qdd_last)
-            tau = controller.update(t[k0], sensed, Reference(q_d[k0], qd_d[k0], qdd_d[k0]))
-            if limit is not None:
-                tau = np.clip(tau, -limit, limit)
-            held[u] = tau
-            rec[u] = controller.record()
-            for k in range(k0, min(k0 + m, steps)):  # the plant, the torque held
-                out_q[k], out_qd[k] = q, qd
-                done = k + 1
-                q, qd, qdd_last = step(f, q, qd, tau, dt)
-                out_qdd[k] = qdd_last
-            if not (q @ q < bound2 and qd @ qd < bound2):  # also false for NaN
-                _diverged(t[k + 1], q, qd, s.divergence, q_d[:done] - out_q[:done])
-            if progress is not None and u % every == 0:
-                progress(k0 / steps)
-        out_q[steps], out_qd[steps] = q, qd
-        out_tau[:steps] = np.repeat(held, m, axis=0)[:steps]
-        out_tau[steps] = tau
-        out_qdd[steps] = f(q, qd, tau)
-    except (DynamicsError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        joint = (
-            int(np.argmax(np.abs(qd)))
-            if np.all(np.isfinite(qd))
-            else int(np.argmin(np.isfinite(qd)))
-        )
+    grid = _grid(path, s, controller.period, n)
+    x0 = None if q0 is None else check_vector("q0", q0, n)[None].copy()
+    v0 = None if qd0 is None else check_vector("qd0", qd0, n)[None].copy()
+    law = as_array_controller([controller])
+    tr = _engine_run(arms_of([plant]), law, grid, s, x0, v0, True, progress)
+    assert tr.q is not None and tr.qd is not None and tr.qdd is not None and tr.tau is not None
+    if tr.status[0] != 0:
+        done = int(tr.samples[0])
         raise SimulationDiverged(
-            f"simulation diverged at t = {t[k]:.4f} s (joint {joint + 1}): {exc}",
-            float(t[k]),
-            joint,
-            q,
-            qd,
-            q_d[:done] - out_q[:done],
-        ) from exc
-    if progress is not None:
-        progress(1.0)
+            tr.message[0],
+            float(tr.stop_t[0]),
+            int(tr.joint[0]),
+            tr.q_end[0],
+            tr.qd_end[0],
+            tr.q_d[:done] - tr.q[0, :done],
+        )
     return SimulationResult(
-        t=t,
-        q=out_q,
-        qd=out_qd,
-        qdd=out_qdd,
-        tau=out_tau,
-        q_d=q_d,
-        qd_d=qd_d,
-        qdd_d=qdd_d,
-        record_t=t[::m][:updates].copy(),
-        record=rec,
+        t=tr.t,
+        q=tr.q[0],
+        qd=tr.qd[0],
+        qdd=tr.qdd[0],
+        tau=tr.tau[0],
+        q_d=tr.q_d,
+        qd_d=tr.qd_d,
+        qdd_d=tr.qdd_d,
+        record_t=tr.t[:: grid.m][: tr.record.shape[1]].copy(),
+        record=tr.record[0],
         record_names=tuple(controller.record_names),
         controller=controller.name,
         final_state=controller.snapshot(),
         settings=s,
-    )
-
-
-def _diverged(t: float, q: FloatArray, qd: FloatArray, bound: float, e: FloatArray) -> None:
-    """Raise :class:`SimulationDiverged` naming the first offending joint (1-based in text),
-    with the state ``q``, ``qd`` and the errors ``e`` recorded so far."""
-    bad = ~(np.isfinite(q) & np.isfinite(qd) & (np.abs(q) < bound) & (np.abs(qd) < bound))
-    joint = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(qd)))
-    what = (
-        "is not finite"
-        if not (math.isfinite(q[joint]) and math.isfinite(qd[joint]))
-        else (f"left |q|, |qd| < {bound:g} (q = {q[joint]:.4g} rad, qd = {qd[joint]:.4g} rad/s)")
-    )
-    raise SimulationDiverged(
-        f"simulation diverged at t = {t:.4f} s: joint {joint + 1}'s state {what}",
-        t,
-        joint,
-        q,
-        qd,
-        e,
     )
 
 

@@ -1,0 +1,206 @@
+"""N arms, each with its own parameters: the kernel calls of the closed-loop engine.
+
+:class:`Arms` holds one unchecked kernel per arm (or, for the explicit model, one kernel of N
+arms with per-arm constants) and evaluates every :class:`~.interface.Kernel` method on ``(N, n)``
+rows, row i with arm i's parameters. Parameters can be set in place
+(:meth:`Arms.set_parameters`, an adaptive law's estimates): nothing is rebuilt or validated per
+update. One arm is the case ``N = 1``, evaluated with the kernel's single-state methods (the
+fastest path for one arm, and the same numbers).
+
+================================== ==========================================================
+kernels                            evaluation
+================================== ==========================================================
+all explicit, N > 1                one explicit kernel with (N, 33) constants: array code
+                                   over the arms (NumPy, or numba's compiled rows)
+anything else                      a loop over the arms' kernels
+================================== ==========================================================
+
+:func:`arms_of` takes the kernels as given (sharing them: fine for a plant or a model whose
+parameters never change); :meth:`Arms.fork` makes private copies first (an adaptive law's).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .._checks import FloatArray
+from .explicit import ExplicitKernel
+from .interface import SingularMassMatrix, solve_spd
+
+__all__ = ["Arms", "arms_of", "solve_spd_rows"]
+
+
+def _explicit_arms(kernels: Sequence[ExplicitKernel]) -> ExplicitKernel:
+    """One explicit kernel of N arms from N single-arm explicit kernels (their parameters)."""
+    table = np.vstack([k.parameter_table() for k in kernels])
+    arms = len(kernels)
+    k0 = kernels[0]
+    out = copy_kernel(k0)
+    out.arms = arms
+    out._load(table)
+    return out
+
+
+def copy_kernel(k: Any) -> Any:
+    """A shallow copy of a kernel (its parameters are then replaced by ``_load``)."""
+    out = object.__new__(type(k))
+    out.__dict__.update(k.__dict__)
+    return out
+
+
+class Arms:
+    """The dynamics of N arms, row i of every call with arm i's parameters.
+
+    Parameters
+    ----------
+    kernels : sequence of Kernel
+        One unchecked kernel per arm, all with the same joint count.
+    """
+
+    def __init__(self, kernels: Sequence[Any]) -> None:
+        if not kernels:
+            raise ValueError("kernels must hold at least one arm's kernel")
+        n = {int(k.n) for k in kernels}
+        if len(n) != 1:
+            raise ValueError(f"every arm must have the same joint count, got {sorted(n)}")
+        self.n = n.pop()
+        self.arms = len(kernels)
+        self.kernels = tuple(kernels)
+        kinds = {type(k) for k in kernels}
+        self._merged: ExplicitKernel | None = None
+        if self.arms > 1 and len(kinds) == 1 and issubclass(kinds.pop(), ExplicitKernel):
+            if all(k.arms is None for k in kernels):
+                self._merged = _explicit_arms(kernels)
+        if self.arms == 1:  # the simulator's hot call, without the general dispatch
+            one = kernels[0].forward_dynamics
+
+            def forward(q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+                out: FloatArray = one(q[0], qd[0], tau[0])[None]
+                return out
+
+            self.forward_dynamics = forward  # type: ignore[method-assign]
+
+    # -- construction ----------------------------------------------------------------------------
+    def fork(self) -> Arms:
+        """Private copies of every arm's kernel (parameters set on them stay theirs)."""
+        if self._merged is None:
+            return Arms([k.fork() for k in self.kernels])
+        table, kernels = self._merged.parameter_table(), []
+        for i, k in enumerate(self.kernels):
+            mine = k.fork()
+            mine._load(table[i : i + 1])
+            kernels.append(mine)
+        return Arms(kernels)
+
+    def take(self, index: Sequence[int]) -> Arms:
+        """The arms ``index`` (kernels shared; an explicit batch's copied from its rows)."""
+        if self._merged is None:
+            return Arms([self.kernels[i] for i in index])
+        table, kernels = self._merged.parameter_table(), []
+        for i in index:
+            k = copy_kernel(self.kernels[i])
+            k._load(table[i : i + 1])
+            kernels.append(k)
+        return Arms(kernels)
+
+    @staticmethod
+    def stack(parts: Sequence[Arms]) -> Arms:
+        """The arms of ``parts``, in order, as one :class:`Arms`."""
+        return Arms([k for p in parts for k in p.kernels])
+
+    @property
+    def has_friction(self) -> bool:
+        return any(bool(k.has_friction) for k in self.kernels)
+
+    # -- parameters ------------------------------------------------------------------------------
+    def parameters(self) -> FloatArray:
+        """(N, p): every arm's parameter vector (the backend's ``parameters()`` order)."""
+        if self._merged is not None:
+            return self._merged.parameter_table()
+        return np.vstack([k.parameter_table() for k in self.kernels])
+
+    def set_parameters(self, index: Sequence[int], values: FloatArray) -> None:
+        """Arm i's parameters ``index`` become ``values[i]`` ((N, p)), in place."""
+        if self._merged is not None:
+            self._merged.set_parameters(index, values)
+            return
+        for k, v in zip(self.kernels, values, strict=True):
+            k.set_parameters(index, v)
+
+    # -- the kernel methods over (N, n) rows -----------------------------------------------------
+    def _call(self, name: str, *x: FloatArray) -> FloatArray:
+        if self.arms == 1:
+            out: FloatArray = getattr(self.kernels[0], name)(*(a[0] for a in x))[None]
+            return out
+        if self._merged is not None:
+            out = getattr(self._merged, f"{name}_batch")(*x)
+            return out
+        return np.array([getattr(k, name)(*row) for k, *row in zip(self.kernels, *x, strict=True)])
+
+    def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        return self._call("inverse_dynamics", q, qd, qdd)
+
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
+        return self._call("mass_matrix", q)
+
+    def gravity(self, q: FloatArray) -> FloatArray:
+        return self._call("gravity", q)
+
+    def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        return self._call("bias_torques", q, qd)
+
+    def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        return self._call("forward_dynamics", q, qd, tau)
+
+    def friction(self, qd: FloatArray) -> FloatArray:
+        if self.arms == 1:
+            out: FloatArray = self.kernels[0].friction(qd[0])[None]
+            return out
+        if self._merged is not None:
+            return self._merged.friction(qd)
+        return np.array([k.friction(row) for k, row in zip(self.kernels, qd, strict=True)])
+
+    def coriolis_matrix(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        """(N, n, n); the kernels must provide ``coriolis_matrix`` (Pinocchio's do)."""
+        return np.array(
+            [k.coriolis_matrix(a, b) for k, a, b in zip(self.kernels, q, qd, strict=True)]
+        )
+
+    def regressor_columns(
+        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+    ) -> FloatArray:
+        """(N, n, p): the regressor's columns ``index`` at each arm's state."""
+        if self.arms == 1:
+            out: FloatArray = self.kernels[0].regressor_columns(q[0], qd[0], qdd[0], index)[None]
+            return out
+        if self._merged is not None:
+            return self._merged.regressor_columns_batch(q, qd, qdd, index)
+        return np.array(
+            [
+                k.regressor_columns(a, b, c, index)
+                for k, a, b, c in zip(self.kernels, q, qd, qdd, strict=True)
+            ]
+        )
+
+
+def arms_of(models: Sequence[Any]) -> Arms:
+    """:class:`Arms` of the ``unchecked`` kernels of checked backends (shared, not copied)."""
+    return Arms([m.unchecked for m in models])
+
+
+def solve_spd_rows(m: FloatArray, rhs: FloatArray) -> FloatArray:
+    """``m[i] x[i] = rhs[i]`` for N symmetric positive definite ``m`` (N, n, n), ``rhs`` (N, n):
+    one arm by :func:`~.interface.solve_spd` (LAPACK's ``dposv``), more by a batched Cholesky
+    check and solve; :class:`~.interface.SingularMassMatrix` if one is not positive definite."""
+    if m.shape[0] == 1:
+        out: FloatArray = solve_spd(m[0], rhs[0])[None]
+        return out
+    try:
+        np.linalg.cholesky(m)
+    except np.linalg.LinAlgError as exc:
+        raise SingularMassMatrix(f"a mass matrix is not positive definite: {exc}") from None
+    out = np.linalg.solve(m, rhs[..., None])[..., 0]
+    return out

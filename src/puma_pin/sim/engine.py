@@ -1,0 +1,379 @@
+"""The closed-loop engine: N arms, each its own plant and controller, in lockstep.
+
+This is the one loop of the simulator; :func:`~.simulate.simulate` is its one-arm case and
+:func:`~.batch.simulate_batch` its many-arm front. The plant is an
+:class:`~puma_pin.dynamics.arms.Arms` (row i stepped with arm i's dynamics), the controller an
+:class:`~puma_pin.control.base.ArrayController` of N arms (its law over rows) or, for any other
+controller, :class:`Looped` (one controller object per arm).
+
+Time runs ``t_k = k dt``, ``k = 0..S``. At every control instant (every ``m = period / dt``
+plant steps) the controller sees the sensed state and the reference at ``t_k``; the held torque
+``tau[k]`` acts over ``[t_k, t_k+1)``, ``qdd[k]`` is the plant's acceleration at ``t_k`` under
+it, and the controller is told the acceleration of the step before (zeros at ``t_0``).
+
+An arm whose state leaves the divergence bound (checked after each control period) or whose
+dynamics fail (a mass matrix not positive definite, a non-finite result) stops there: its state,
+time and joint are kept, and the other arms go on unchanged (each row is computed from its own
+arm only). Nothing here validates: the fronts do, once.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import partial
+from typing import Any
+
+import numpy as np
+
+from .._checks import FloatArray
+from ..control.base import ArrayController, Controller, ControllerState, Reference, Sensed
+from ..dynamics.arms import Arms
+from ..dynamics.interface import DynamicsError
+from .integrators import INTEGRATORS
+
+__all__ = ["STATUS", "Looped", "Trace", "as_array_controller", "divergence", "run"]
+
+STATUS = ("ran to the end", "left the divergence bound", "its dynamics failed")
+"""What each arm's ``status`` code means (0, 1, 2)."""
+
+_FAILURES = (DynamicsError, np.linalg.LinAlgError, FloatingPointError, ValueError)
+
+NDArray = np.ndarray[Any, Any]
+
+
+class Looped:
+    """Controllers of any kind as one controller of N arms: each arm's own object, in turn.
+
+    The engine's fallback for a controller class without a law over rows (a user's, say); the
+    numbers are the objects' own.
+    """
+
+    def __init__(self, controllers: Sequence[Controller]) -> None:
+        self.parts = list(controllers)
+        c0 = self.parts[0]
+        self.name, self.n, self.period = c0.name, c0.n, c0.period
+        self.record_names = tuple(c0.record_names)
+        self.arms = len(self.parts)
+
+    def step(self, sensed: Sensed, ref: Reference, t: float = 0.0) -> FloatArray:
+        return np.array(
+            [
+                c.update(t, Sensed(*(x[i] for x in sensed)), Reference(*(x[i] for x in ref)))
+                for i, c in enumerate(self.parts)
+            ]
+        )
+
+    def record_rows(self) -> FloatArray:
+        return np.array([c.record() for c in self.parts]).reshape(self.arms, -1)
+
+    def begin_trial(self) -> None:
+        for c in self.parts:
+            c.begin_trial()
+
+    def take(self, index: NDArray) -> Looped:
+        return Looped([self.parts[i] for i in index])
+
+    def put(self, index: NDArray, part: Looped) -> None:
+        for i, c in zip(index, part.parts, strict=True):
+            self.parts[i] = c
+
+    def arm(self, i: int) -> ControllerState:
+        return self.parts[i].snapshot()
+
+    def save(self) -> list[ControllerState]:
+        return [c.snapshot() for c in self.parts]
+
+    def load(self, saved: list[ControllerState]) -> None:
+        for c, s in zip(self.parts, saved, strict=True):
+            c.restore(s)
+
+
+def as_array_controller(controllers: Sequence[Controller]) -> Any:
+    """One controller of N arms from N controllers (of one class with a law over rows:
+    :meth:`~puma_pin.control.base.ArrayController.stack`, else :class:`Looped`)."""
+    c0 = controllers[0]
+    if isinstance(c0, ArrayController) and all(type(c) is type(c0) for c in controllers):
+        if len(controllers) == 1:
+            return c0
+        return type(c0).stack(controllers)
+    return Looped(controllers)
+
+
+@dataclass
+class Trace:
+    """What :func:`run` records, per arm.
+
+    ================ ============== ======================================================
+    field            shape          meaning
+    ================ ============== ======================================================
+    t                (S+1,)         s
+    q, qd, qdd, tau  (N, S+1, n)    time series (``keep``), else ``None``
+    q_d, qd_d, qdd_d (S+1, n)       the reference
+    record           (N, K, m)      the controller's record after each update
+    max_e, sq_e      (N, n)         ``max |e|`` and ``sum e^2`` over the samples recorded
+    samples          (N,)           how many samples each arm recorded
+    final_e          (N, n)         ``q_d - q`` at the end (or where the arm stopped)
+    q_end, qd_end    (N, n)         the state at the end (or where the arm stopped)
+    status           (N,)           :data:`STATUS` code
+    stop_t           (N,)           s, when each arm stopped (the run's end for status 0)
+    joint            (N,)           the joint (0-based) that diverged, -1 for none
+    message          N str          why each arm stopped ("" for none)
+    ================ ============== ======================================================
+    """
+
+    t: FloatArray
+    q: FloatArray | None
+    qd: FloatArray | None
+    qdd: FloatArray | None
+    tau: FloatArray | None
+    q_d: FloatArray
+    qd_d: FloatArray
+    qdd_d: FloatArray
+    record: FloatArray
+    max_e: FloatArray
+    sq_e: FloatArray
+    samples: NDArray
+    final_e: FloatArray
+    q_end: FloatArray
+    qd_end: FloatArray
+    status: NDArray
+    stop_t: FloatArray
+    joint: NDArray
+    message: list[str]
+    steps_per_update: int
+
+
+def divergence(t: float, q: FloatArray, qd: FloatArray, bound: float) -> tuple[int, str]:
+    """The offending joint (0-based) of a diverged state and the message saying so: the first
+    joint whose state is not finite or outside ``bound``, else the fastest."""
+    bad = ~(np.isfinite(q) & np.isfinite(qd) & (np.abs(q) < bound) & (np.abs(qd) < bound))
+    joint = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(qd)))
+    what = (
+        "is not finite"
+        if not (np.isfinite(q[joint]) and np.isfinite(qd[joint]))
+        else f"left |q|, |qd| < {bound:g} (q = {q[joint]:.4g} rad, qd = {qd[joint]:.4g} rad/s)"
+    )
+    return joint, f"simulation diverged at t = {t:.4f} s: joint {joint + 1}'s state {what}"
+
+
+def run(
+    plant: Arms,
+    controller: Any,
+    t: FloatArray,
+    reference: tuple[FloatArray, FloatArray, FloatArray],
+    steps_per_update: int,
+    *,
+    dt: float,
+    integrator: str = "thesis",
+    q0: FloatArray | None = None,
+    qd0: FloatArray | None = None,
+    torque_limit: FloatArray | None = None,
+    encoder_resolution: float = 0.0,
+    differenced: bool = False,
+    bound: float = 1.0e3,
+    keep: bool = True,
+    progress: Callable[[float], None] | None = None,
+) -> Trace:
+    """Run N arms (``plant.arms == controller.arms``) over the time grid ``t`` (S+1,) on the
+    shared ``reference`` (q_d, qd_d, qdd_d), each (S+1, n); the controller (mutated: its state
+    learns) is updated every ``steps_per_update`` plant steps. ``q0``, ``qd0`` (N, n) default
+    to the reference's start. Validated by the caller."""
+    n_arms, n = plant.arms, plant.n
+    steps, m = len(t) - 1, steps_per_update
+    updates = (steps + m - 1) // m
+    q_d, qd_d, qdd_d = reference
+    q = np.repeat(q_d[:1], n_arms, axis=0) if q0 is None else q0.copy()
+    qd = np.repeat(qd_d[:1], n_arms, axis=0) if qd0 is None else qd0.copy()
+    shape = (n_arms, steps + 1, n) if keep else (0, 0, n)
+    out_q, out_qd, out_qdd, out_tau = (np.zeros(shape) for _ in range(4))
+    record = np.zeros((n_arms, updates, len(controller.record_names)))
+    max_e, sq_e = np.zeros((n_arms, n)), np.zeros((n_arms, n))
+    samples = np.zeros(n_arms, dtype=np.int64)
+    final_e, q_end, qd_end = (np.zeros((n_arms, n)) for _ in range(3))
+    status = np.zeros(n_arms, dtype=np.int64)
+    stop_t = np.full(n_arms, t[-1])
+    joint = np.full(n_arms, -1, dtype=np.int64)
+    message = [""] * n_arms
+
+    step = INTEGRATORS[integrator]
+    bound2 = bound * bound
+    res = encoder_resolution
+    exact = res == 0.0 and not differenced
+    every = max(1, updates // 100)
+    period = m * dt
+
+    live = np.arange(n_arms)  # the arms still running
+    full_ctrl = controller
+    timed = isinstance(controller, Looped)
+    ctrl = controller
+    controller.begin_trial()
+    qdd_last = np.zeros((n_arms, n))
+    q_prev: FloatArray | None = None
+    tau = np.zeros((n_arms, n))
+
+    def stop(bad: NDArray, code: int, t_stop: float, why: str, k_done: int) -> NDArray:
+        """Take the live arms ``bad`` out of the lockstep; returns the kept mask."""
+        nonlocal plant, ctrl
+        rows = live[bad]
+        status[rows], stop_t[rows], samples[rows] = code, t_stop, k_done
+        q_end[rows], qd_end[rows] = q[bad], qd[bad]
+        final_e[rows] = q_d[steps] - q[bad]
+        for r, qi, qdi in zip(rows, q[bad], qd[bad], strict=True):
+            joint[r], message[r] = divergence(t_stop, qi, qdi, bound)
+            if why:
+                message[r] = (
+                    f"simulation diverged at t = {t_stop:.4f} s (joint {joint[r] + 1}): {why}"
+                )
+        kept: NDArray = ~bad
+        _put_back(full_ctrl, ctrl, live)
+        if kept.any():
+            plant = plant.take(np.flatnonzero(kept))
+            ctrl = _take(full_ctrl, live[kept])
+        return kept
+
+    k = 0
+    for u in range(updates):
+        if len(live) == 0:
+            break
+        k0 = u * m
+        if exact:
+            sensed = Sensed(q, qd, qdd_last)
+        else:
+            q_s = np.round(q / res) * res if res > 0.0 else q.copy()
+            if differenced:
+                prev = q_s if q_prev is None else q_prev
+                sensed = Sensed(q_s, (q_s - prev) / period, qdd_last)
+                q_prev = q_s
+            else:
+                sensed = Sensed(q_s, qd, qdd_last)
+        n_live = len(live)
+        ref = (
+            Reference(q_d[k0 : k0 + 1], qd_d[k0 : k0 + 1], qdd_d[k0 : k0 + 1])
+            if n_live == 1
+            else Reference(*(np.broadcast_to(x[k0], (n_live, n)) for x in reference))
+        )
+        saved = _save(ctrl) if n_live > 1 else None
+        try:
+            tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
+        except _FAILURES as exc:
+            if n_live == 1:
+                bad = np.ones(1, dtype=bool)
+            else:
+                _load(ctrl, saved)
+                bad = _failing(partial(_controller_step, ctrl, sensed, ref), n_live)
+                _load(ctrl, saved)
+            kept = stop(bad, 2, float(t[k0]), str(exc), k0)
+            if not kept.any():
+                live = live[kept]
+                break
+            live, q, qd, qdd_last = live[kept], q[kept], qd[kept], qdd_last[kept]
+            sensed = Sensed(*(x[kept] for x in sensed))
+            if q_prev is not None:
+                q_prev = q_prev[kept]
+            ref = Reference(*(x[kept] for x in ref))
+            tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
+        if torque_limit is not None:
+            tau = np.clip(tau, -torque_limit, torque_limit)
+        record[live, u] = ctrl.record_rows()
+        sel = slice(None) if len(live) == n_arms else live
+        for k in range(k0, min(k0 + m, steps)):  # the plant, the torque held
+            if keep:
+                out_q[sel, k], out_qd[sel, k], out_tau[sel, k] = q, qd, tau
+            else:
+                e = q_d[k] - q
+                max_e[sel] = np.maximum(max_e[sel], np.abs(e))
+                sq_e[sel] += e * e
+            try:
+                q_next, qd_next, qdd_last = step(plant.forward_dynamics, q, qd, tau, dt)
+            except _FAILURES as exc:
+                one = partial(_plant_step, step, plant, q, qd, tau, dt)
+                bad = np.ones(1, dtype=bool) if len(live) == 1 else _failing(one, len(live))
+                kept = stop(bad, 2, float(t[k]), str(exc), k + 1)
+                live, q, qd, tau = live[kept], q[kept], qd[kept], tau[kept]
+                if q_prev is not None:
+                    q_prev = q_prev[kept]
+                if len(live) == 0:
+                    break
+                sel = live
+                q_next, qd_next, qdd_last = step(plant.forward_dynamics, q, qd, tau, dt)
+            q, qd = q_next, qd_next
+            if keep:
+                out_qdd[sel, k] = qdd_last
+        if len(live) == 0:
+            break
+        gone = ~((np.einsum("ij,ij->i", q, q) < bound2) & (np.einsum("ij,ij->i", qd, qd) < bound2))
+        if gone.any():
+            kept = stop(gone, 1, float(t[k + 1]), "", k + 1)
+            live, q, qd, qdd_last, tau = live[kept], q[kept], qd[kept], qdd_last[kept], tau[kept]
+            if q_prev is not None:
+                q_prev = q_prev[kept]
+        if progress is not None and u % every == 0:
+            progress(k0 / steps)
+    if len(live):
+        samples[live] = steps + 1
+        final_e[live], q_end[live], qd_end[live] = q_d[steps] - q, q, qd
+        if keep:
+            out_q[live, steps], out_qd[live, steps], out_tau[live, steps] = q, qd, tau
+            out_qdd[live, steps] = plant.forward_dynamics(q, qd, tau)
+        else:
+            e = q_d[steps] - q
+            max_e[live] = np.maximum(max_e[live], np.abs(e))
+            sq_e[live] += e * e
+        _put_back(full_ctrl, ctrl, live)
+    if keep:  # the metrics over each arm's recorded samples
+        for i in range(n_arms):
+            e = q_d[: samples[i]] - out_q[i, : samples[i]]
+            if len(e):
+                max_e[i], sq_e[i] = np.max(np.abs(e), axis=0), np.sum(e * e, axis=0)
+    if progress is not None:
+        progress(1.0)
+    return Trace(
+        t, out_q if keep else None, out_qd if keep else None, out_qdd if keep else None,
+        out_tau if keep else None, q_d, qd_d, qdd_d, record, max_e, sq_e, samples, final_e,
+        q_end, qd_end, status, stop_t, joint, message, m,
+    )  # fmt: skip
+
+
+# -- finding the arms whose own computation fails (only after a batch call raised) --------------
+def _failing(fn: Callable[[NDArray], Any], arms: int) -> NDArray:
+    """Which of ``arms`` rows fail ``fn([i])`` on their own; all of them if none does (the
+    batch failed as a whole)."""
+    bad = np.zeros(arms, dtype=bool)
+    for i in range(arms):
+        try:
+            fn(np.array([i]))
+        except _FAILURES:
+            bad[i] = True
+    if not bad.any():
+        bad[:] = True
+    return bad
+
+
+def _controller_step(ctrl: Any, sensed: Sensed, ref: Reference, idx: NDArray) -> Any:
+    part = ctrl.take(idx)
+    return part.step(Sensed(*(x[idx] for x in sensed)), Reference(*(x[idx] for x in ref)))
+
+
+def _plant_step(
+    step: Any, plant: Arms, q: FloatArray, qd: FloatArray, tau: FloatArray, dt: float, idx: NDArray
+) -> Any:
+    return step(plant.take(idx).forward_dynamics, q[idx], qd[idx], tau[idx], dt)
+
+
+# -- the controller's arms, taken apart and put back (only when an arm stops) -------------------
+def _take(ctrl: Any, index: NDArray) -> Any:
+    return ctrl.take(index)
+
+
+def _put_back(full: Any, part: Any, index: NDArray) -> None:
+    if part is not full:
+        full.put(index, part)
+
+
+def _save(ctrl: Any) -> Any:
+    return ctrl.save()
+
+
+def _load(ctrl: Any, saved: Any) -> None:
+    ctrl.load(saved)
