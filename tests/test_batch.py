@@ -128,8 +128,6 @@ def test_bad_input_raises_named_errors() -> None:
         simulate_batch(plants, control, PATH, method="gpu")
     with pytest.raises(ValueError, match="keep must be"):
         simulate_batch(plants, control, PATH, keep="all")
-    with pytest.raises(ValueError, match="exact sensing"):
-        simulate_batch(plants, control, PATH, SimulationSettings(sensing=Sensing(1e-3)))
     with pytest.raises(ValueError, match="arms"):
         three = BatchControl(stack_arms(models[:3]), Gains.thesis())
         simulate_batch(plants, three, PATH)
@@ -150,3 +148,18 @@ def test_bad_input_raises_named_errors() -> None:
         )
     with pytest.raises(TypeError, match="BatchControl"):
         simulate_batch(plants, ComputedTorque(models[0], Gains.thesis()), PATH)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_quantised_differenced_sensing_batch_equals_each_sequential_run(method: str) -> None:
+    plants, models = _arms(3)
+    s = SimulationSettings(sensing=Sensing(2e-4, "differenced"), integrator="euler")
+    ctrls = [ComputedTorque(m, Gains.thesis()) for m in models]
+    seq = [simulate(p, c, PATH, s) for p, c in zip(plants, ctrls, strict=True)]
+    fresh = [ComputedTorque(m, Gains.thesis()) for m in models]
+    batch = simulate_batch(plants, fresh, PATH, s, keep="trajectories", method=method)
+    assert batch.q is not None and batch.tau is not None
+    for i, r in enumerate(seq):
+        np.testing.assert_allclose(batch.q[i], r.q, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(batch.tau[i], r.tau, rtol=1e-12, atol=1e-10)
+    assert len({float(x) for x in batch.q[:, -1, 0]}) == len(plants)  # the arms differ

@@ -34,7 +34,6 @@ from puma_pin.model.parameters import AKB86
 from puma_pin.sim import batch as batch_module
 from puma_pin.sim.batch import (
     COMPILED_CHUNK,
-    LOOP_BELOW,
     NUMPY_CHUNK,
     BatchControl,
     BatchResult,
@@ -42,7 +41,6 @@ from puma_pin.sim.batch import (
     stack_arms,
 )
 from puma_pin.sim.simulate import (
-    Sensing,
     SimulationDiverged,
     SimulationResult,
     SimulationSettings,
@@ -283,7 +281,11 @@ def test_summary_equals_trajectories_and_chunks_do_not_matter(method: str) -> No
             "estimates",
             "record",
         ):
-            np.testing.assert_array_equal(getattr(part, f), getattr(full, f), err_msg=f)
+            # a chunk of one arm runs the kernels' one-state methods, a larger chunk their
+            # batch methods (another LAPACK solve): equal to rounding, not bit for bit
+            np.testing.assert_allclose(
+                getattr(part, f), getattr(full, f), rtol=1e-12, atol=1e-14, err_msg=f
+            )
         np.testing.assert_array_equal(part.status, full.status)
     with pytest.raises(ValueError, match=r"arm\(\) needs the time series"):
         part.arm(0)
@@ -686,7 +688,7 @@ def test_a_plant_mass_matrix_not_positive_definite_is_status_2(method: str) -> N
     assert res.status.tolist() == [0, 2, 0] and res.stop_t[1] == 0.0
     with pytest.raises(
         ValueError,
-        match="arm 1 did not run to the end: mass matrix not positive definite",
+        match="arm 1 did not run to the end: its dynamics failed",
     ):
         simulate_batch(
             plants,
@@ -701,7 +703,7 @@ def test_a_plant_mass_matrix_not_positive_definite_is_status_2(method: str) -> N
     np.testing.assert_allclose(res.max_abs_e[2], np.abs(seq.e).max(axis=0), rtol=0, atol=1e-12)
     with pytest.raises(
         SimulationDiverged,
-        match=r"^arm 1 diverged at t = 0\.0000 s: mass matrix not positive definite$",
+        match=r"^arm 1 diverged at t = 0\.0000 s: its dynamics failed$",
     ):
         simulate_batch(plants, control, PATH, s, method=method)
 
@@ -743,20 +745,7 @@ def test_progress_reports_arms_done_after_each_chunk(method: str) -> None:
         calls: list[int] = []
         simulate_batch(PLANTS, control, PATH, s, method=method, chunk=chunk, progress=calls.append)
         assert calls == expected, chunk
-    assert NUMPY_CHUNK == 1024 and COMPILED_CHUNK == 256 and LOOP_BELOW == 8
-
-
-def test_auto_runs_a_loop_below_eight_arms_and_numpy_from_eight(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    monkeypatch.setenv("PUMA_PIN_COMPILED", "0")
-    control = BatchControl(MODELS[0], GAINS, period=PERIOD)
-    s = _settings(duration=0.002)
-    seven = stack_arms([_plant(i % N) for i in range(7)])
-    eight = stack_arms([_plant(i % N) for i in range(8)])
-    assert simulate_batch(seven, control, PATH, s).method == "loop"
-    assert simulate_batch(eight, control, PATH, s).method == "numpy"
-    assert simulate_batch(PLANTS[0], control, PATH, s, method="auto").method == "loop"
+    assert NUMPY_CHUNK == 1024 and COMPILED_CHUNK == 256
 
 
 def test_auto_chooses_the_compiled_path_when_enabled(
@@ -766,42 +755,6 @@ def test_auto_chooses_the_compiled_path_when_enabled(
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
     res = simulate_batch(PLANTS, control, PATH, _settings(duration=0.002))
     assert res.method == "compiled"
-
-
-def test_auto_takes_the_fast_path_when_numba_is_enabled_in_its_chunks(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """Which runner runs on which chunks, the runners replaced by recorders (so nothing is
-    compiled): the fast path in chunks of 256 arms, NumPy in chunks of 1024."""
-    calls: dict[str, list[tuple[int, int]]] = {"compiled": [], "numpy": []}
-
-    def recorder(name: str) -> Any:
-        def run(pr: Any, out: Any, lo: int, hi: int, control: BatchControl) -> None:
-            assert len(pr.kp_arms) == hi - lo
-            calls[name].append((lo, hi))
-
-        return run
-
-    monkeypatch.setattr(batch_module, "_run_compiled", recorder("compiled"))
-    monkeypatch.setattr(batch_module, "_run_numpy", recorder("numpy"))
-    monkeypatch.setattr(_compiled, "enabled", lambda: True)
-    monkeypatch.setattr(_compiled, "available", lambda: True)
-    control = BatchControl(MODELS[0], GAINS, period=PERIOD)
-    s = _settings(duration=0.002)
-    many = ExplicitDynamics(np.repeat(PLANTS[0].constants_table, 1100, axis=0), compiled=False)
-    assert simulate_batch(many, control, PATH, s).method == "compiled"
-    assert calls["compiled"] == [
-        (0, 256),
-        (256, 512),
-        (512, 768),
-        (768, 1024),
-        (1024, 1100),
-    ]
-    assert simulate_batch(many, control, PATH, s, method="numpy").method == "numpy"
-    assert calls["numpy"] == [(0, 1024), (1024, 1100)]
-    calls["compiled"].clear()
-    simulate_batch(many, control, PATH, s, method="compiled", chunk=600)
-    assert calls["compiled"] == [(0, 600), (600, 1100)]
 
 
 def test_friction_given_once_for_all_arms_or_per_arm() -> None:
@@ -1250,12 +1203,8 @@ def _refused(**kw: Any) -> None:
         (
             {"control": _ct()[0]},
             TypeError,
-            r"^control must be BatchControl, got ComputedTorque$",
-        ),
-        (
-            {"plant": [PinocchioDynamics(AKB86)]},
-            ValueError,
-            r"^models must be a non-empty sequence",
+            r"^control must be BatchControl or a non-empty sequence of controllers, got "
+            r"ComputedTorque$",
         ),
         (
             {"keep": "all"},
@@ -1271,16 +1220,6 @@ def _refused(**kw: Any) -> None:
             {"on_divergence": "ignore"},
             ValueError,
             r"^on_divergence must be 'raise' or 'mark', got 'ignore'$",
-        ),
-        (
-            {"settings": SimulationSettings(sensing=Sensing(1e-4))},
-            ValueError,
-            r"^simulate_batch models exact sensing only \(settings.sensing\)$",
-        ),
-        (
-            {"settings": SimulationSettings(sensing=Sensing(velocity="differenced"))},
-            ValueError,
-            "exact sensing only",
         ),
         (
             {"control": BatchControl(stack_arms(MODELS[:2]), GAINS)},
@@ -1321,12 +1260,9 @@ def _refused(**kw: Any) -> None:
     ids=[
         "settings",
         "control",
-        "plant",
         "keep",
         "method",
         "on_divergence",
-        "encoder",
-        "differenced",
         "controllers-2",
         "plant-2",
         "chunk-zero",

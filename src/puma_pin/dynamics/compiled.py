@@ -5,9 +5,9 @@ Nothing here holds a formula. :func:`build` is handed the explicit model's own f
 source text of its contraction plans (the code :mod:`.explicit` itself runs in Python); it
 compiles the formula functions unchanged with ``numba.njit`` and generates, from the same plans
 and maps, a small module of drivers: one state, rows of a batch (shared or per-arm constants),
-the mass matrix, gravity, forward dynamics by a 6 x 6 Cholesky solve, and the whole closed loop of
-:func:`puma_pin.sim.batch.simulate_batch` (plant, computed-torque or adaptive controller,
-integrator, zero-order hold).
+the mass matrix, gravity, and forward dynamics by a 6 x 6 Cholesky solve. These are kernels
+only: the closed loop (controllers, integrators, the hold) is :mod:`puma_pin.sim.engine`'s, one
+copy for every path.
 
 Operations are those of the NumPy path in the same order, and numba keeps IEEE semantics (no
 ``fastmath``, no contraction into fused multiply-adds), so inverse dynamics, the mass matrix and
@@ -149,10 +149,9 @@ def _source(
     return "\n".join(lines)
 
 
-# The hand-written drivers: loops over rows and over time, a Cholesky solve, the closed loop. No
-# formula of the model appears here; each line mirrors a line of the NumPy path it replaces
-# (explicit.ExplicitKernel, sim.integrators, sim.simulate.simulate, control.computed_torque,
-# control.adaptive), in the same order of operations.
+# The hand-written drivers: loops over rows and a Cholesky solve. No formula of the model appears
+# here; each line mirrors a line of the NumPy path it replaces (explicit.ExplicitKernel), in the
+# same order of operations.
 _DRIVERS = '''
 @njit(cache=True)
 def cholesky_solve(a, b, x):
@@ -255,167 +254,6 @@ def forward_rows(q, qd, tau, k, v, c, friction):
                             zero, out[r]) and bad < 0:
             bad = r
     return out, bad
-
-
-@njit(cache=True)
-def plant_step(integrator, q, qd, tau, dt, k, v, c, friction, motion, h, a, zero, scr, qdd):
-    """One plant step in place (sim.integrators: 0 thesis, 1 euler, 2 rk4); qdd gets the
-    acceleration at the start of the step; scr: (7, 6) scratch. False: M not SPD."""
-    if not forward_into(q, qd, tau, k, v, c, friction, motion, h, a, zero, qdd):
-        return False
-    if integrator == 0:
-        half = 0.5 * dt * dt
-        for i in range(6):
-            qd[i] = qd[i] + qdd[i] * dt
-            q[i] = q[i] + qd[i] * dt + half * qdd[i]
-        return True
-    if integrator == 1:
-        for i in range(6):
-            qd[i] = qd[i] + qdd[i] * dt
-            q[i] = q[i] + qd[i] * dt
-        return True
-    hh = 0.5 * dt
-    p, v2, v3, v4, a2, a3, a4 = scr[0], scr[1], scr[2], scr[3], scr[4], scr[5], scr[6]
-    for i in range(6):
-        v2[i] = qd[i] + hh * qdd[i]
-        p[i] = q[i] + hh * qd[i]
-    if not forward_into(p, v2, tau, k, v, c, friction, motion, h, a, zero, a2):
-        return False
-    for i in range(6):
-        v3[i] = qd[i] + hh * a2[i]
-        p[i] = q[i] + hh * v2[i]
-    if not forward_into(p, v3, tau, k, v, c, friction, motion, h, a, zero, a3):
-        return False
-    for i in range(6):
-        v4[i] = qd[i] + dt * a3[i]
-        p[i] = q[i] + dt * v3[i]
-    if not forward_into(p, v4, tau, k, v, c, friction, motion, h, a, zero, a4):
-        return False
-    w = dt / 6.0
-    for i in range(6):
-        q[i] = q[i] + w * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i])
-        qd[i] = qd[i] + w * (qdd[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
-    return True
-
-
-@njit(cache=True)
-def closed_loop(kp_arms, vp, cp, fp, kc_arms, vc, cc, fc, adaptive, index, joint, rate,
-                lower, upper, est0, psi, kp, kv, m, steps, dt, integrator, qr, qdr, qddr,
-                limit, has_limit, bound2, keep, out_q, out_qd, out_qdd, out_tau,
-                max_e, final_e, sq_e, record, est_end, q_end, qd_end, status, stop):
-    """Every arm through the whole run (sim.simulate.simulate's loop, one arm after another).
-
-    status: 0 ran to the end, 1 left the divergence bound, 2 a mass matrix not SPD (plant or
-    controller model); stop: the time the arm stopped (the run's end if status 0).
-    """
-    n_arms = kp_arms.shape[0] if kp_arms.shape[0] > 1 else kc_arms.shape[0]
-    n_arms = max(n_arms, est0.shape[0])
-    updates = (steps + m - 1) // m
-    npar = index.shape[0]
-    scr = np.empty((7, 6))
-    motion = np.empty(28)
-    h, a, x, zero = np.empty(6), np.empty((6, 6)), np.empty(6), np.zeros(6)
-    e, ed, cmd, tau, qdd = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
-    for arm in range(n_arms):
-        rp = arm if kp_arms.shape[0] > 1 else 0
-        rpf = arm if vp.shape[0] > 1 else 0
-        rc = arm if kc_arms.shape[0] > 1 else 0
-        rcf = arm if vc.shape[0] > 1 else 0
-        rb = arm if lower.shape[0] > 1 else 0
-        kpl = kp_arms[rp]
-        kc = kc_arms[rc].copy()
-        est = est0[arm if est0.shape[0] > 1 else 0].copy()
-        for j in range(npar):
-            kc[index[j]] = est[j]
-        q = qr[0].copy()
-        qd = qdr[0].copy()
-        qdd_last = np.zeros(6)
-        tau[:] = 0.0
-        for i in range(6):
-            max_e[arm, i] = 0.0
-            sq_e[arm, i] = 0.0
-        status[arm] = 0
-        stop[arm] = steps * dt
-        k = 0
-        for u in range(updates):
-            k0 = u * m
-            if adaptive:
-                for i in range(6):
-                    e[i] = qr[k0, i] - q[i]
-                    ed[i] = qdr[k0, i] - qd[i]
-                    cmd[i] = qddr[k0, i] + kv[i] * ed[i] + kp[i] * e[i]
-                t = trig(q)
-                kk = consts(kc)
-                inverse_into(t, kk, qd, cmd, vc[rcf], cc[rcf], fc, True, motion, tau)
-                mass_into(t, kk, a)
-                for i in range(6):
-                    h[i] = ed[i] + psi[i] * e[i]
-                if not cholesky_solve(a, h, x):
-                    status[arm] = 2
-                    stop[arm] = k0 * dt
-                    break
-                for j in range(npar):
-                    w = qdd_last[joint[j]] * x[joint[j]]
-                    new = est[j] + rate[j] * w
-                    est[j] = min(max(new, lower[rb, j]), upper[rb, j])
-                    kc[index[j]] = est[j]
-            else:
-                for i in range(6):
-                    e[i] = qr[k0, i] - q[i]
-                    cmd[i] = qddr[k0, i] + (kp[i] * e[i] + kv[i] * (qdr[k0, i] - qd[i]))
-                inverse_into(trig(q), consts(kc), qd, cmd, vc[rcf], cc[rcf], fc, True, motion,
-                             tau)
-            if has_limit:
-                for i in range(6):
-                    tau[i] = min(max(tau[i], -limit[i]), limit[i])
-            for j in range(npar):
-                record[arm, u, j] = est[j]
-            failed = False
-            for k in range(k0, min(k0 + m, steps)):
-                for i in range(6):
-                    ei = qr[k, i] - q[i]
-                    if abs(ei) > max_e[arm, i]:
-                        max_e[arm, i] = abs(ei)
-                    sq_e[arm, i] += ei * ei
-                if keep:
-                    out_q[arm, k] = q
-                    out_qd[arm, k] = qd
-                    out_tau[arm, k] = tau
-                if not plant_step(integrator, q, qd, tau, dt, kpl, vp[rpf], cp[rpf], fp, motion,
-                                  h, a, zero, scr, qdd):
-                    status[arm] = 2
-                    stop[arm] = k * dt
-                    failed = True
-                    break
-                qdd_last[:] = qdd
-                if keep:
-                    out_qdd[arm, k] = qdd
-            if failed:
-                break
-            sq, sqd = 0.0, 0.0
-            for i in range(6):
-                sq += q[i] * q[i]
-                sqd += qd[i] * qd[i]
-            if not (sq < bound2 and sqd < bound2):
-                status[arm] = 1
-                stop[arm] = (k + 1) * dt
-                break
-        for i in range(6):
-            ei = qr[steps, i] - q[i]
-            final_e[arm, i] = ei
-            if status[arm] == 0:
-                if abs(ei) > max_e[arm, i]:
-                    max_e[arm, i] = abs(ei)
-                sq_e[arm, i] += ei * ei
-        if keep and status[arm] == 0:
-            out_q[arm, steps] = q
-            out_qd[arm, steps] = qd
-            out_tau[arm, steps] = tau
-            forward_into(q, qd, tau, kpl, vp[rpf], cp[rpf], fp, motion, h, a, zero, qdd)
-            out_qdd[arm, steps] = qdd
-        est_end[arm] = est
-        q_end[arm] = q
-        qd_end[arm] = qd
 '''
 
 
@@ -451,7 +289,7 @@ def build(
     -------
     module
         The generated module (``inverse_one``, ``forward_one``, ``inverse_rows``, ``mass_rows``,
-        ``gravity_rows``, ``forward_rows``, ``closed_loop``); built once per process.
+        ``gravity_rows``, ``forward_rows``); built once per process.
 
     Raises
     ------

@@ -1,32 +1,28 @@
-"""Many arms in lockstep: :func:`simulate_batch`, the batched twin of :func:`~.simulate.simulate`.
+"""Many arms in lockstep: :func:`simulate_batch`, the many-arm front of the closed-loop engine.
 
-N arms follow one path, each with its own plant (explicit-model constants, so its own payload,
-and friction) and its own controller state: computed torque (5.7, full model) or Craig's
-adaptive computed torque (5.20, 6.1) on motor-inertia parameters (``Im1``..``Im6``), each arm with
-its own controller model and estimates. For every arm the result equals what
-:func:`~.simulate.simulate` gives for that arm alone, to rounding (tests: 1e-12): the same
-integrator, the same zero-order hold, the same order of the update (torque with the estimates
-of the period before, then the estimates).
-
-Three paths compute the same thing; ``method="auto"`` chooses by what is installed and by size:
+N arms follow one path, each with its own plant (any backend: explicit-model arms share one
+kernel of N arms), its own controller (any controller of the registry, or a
+:class:`BatchControl` of computed torque or Craig's adaptive law on explicit models) and its own
+state. It is :mod:`.engine`'s loop, the same as :func:`~.simulate.simulate` runs for one arm, so
+each arm equals its own one-arm run (tests: 1e-12): the same integrator, the same zero-order
+hold, the same order of the update.
 
 ========== ==================================================================================
 method     how
 ========== ==================================================================================
-compiled   the whole closed loop compiled (numba, :mod:`puma_pin.dynamics.compiled`), one arm
-           after another, chunk by chunk (each arm's working set is a few kB)
-numpy      the explicit model's per-arm batches (:class:`~puma_pin.dynamics.explicit.
-           ExplicitDynamics` with (N, 33) constants), all arms of a chunk in lockstep; chunks of
-           :data:`NUMPY_CHUNK` arms keep the temporaries in cache
-loop       a plain loop of :func:`~.simulate.simulate` calls, where the batch's fixed cost per
-           step does not pay (fewer than :data:`LOOP_BELOW` arms)
+compiled   explicit-model arms on numba's compiled kernels (the ``fast`` extra)
+numpy      explicit-model arms on NumPy's
+loop       each arm alone through the engine (the reference the lockstep equals)
+auto       compiled where numba is installed, else numpy
 ========== ==================================================================================
 
-Sensing is exact (the plant's state); the adaptive regressor takes the measured acceleration.
+Arms are run in chunks (:data:`NUMPY_CHUNK` / :data:`COMPILED_CHUNK`) that keep the
+temporaries in cache and give the progress callback its granularity.
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -39,14 +35,20 @@ from ..control.adaptive import Adaptation, CraigAdaptive
 from ..control.base import ControllerState, Gains
 from ..control.computed_torque import ComputedTorque
 from ..dynamics import compiled as _compiled
-from ..dynamics.explicit import NAMES, ExplicitDynamics, ExplicitKernel, compiled_functions
-from ..dynamics.interface import DynamicsError
+from ..dynamics.arms import Arms
+from ..dynamics.explicit import NAMES, ExplicitDynamics
+from ..dynamics.interface import Dynamics
 from ..trajectory.paths import Path as JointPath
-from .integrators import INTEGRATORS
-from .simulate import SimulationDiverged, SimulationResult, SimulationSettings, simulate
+from .engine import STATUS, Trace, as_array_controller
+from .simulate import (
+    SimulationDiverged,
+    SimulationResult,
+    SimulationSettings,
+    _engine_run,
+    _grid,
+)
 
 __all__ = [
-    "LOOP_BELOW",
     "METHODS",
     "NUMPY_CHUNK",
     "BatchControl",
@@ -58,17 +60,13 @@ __all__ = [
 METHODS = ("auto", "compiled", "numpy", "loop")
 """The ways :func:`simulate_batch` can run (module docstring)."""
 
-LOOP_BELOW = 8
-"""Without numba, fewer arms than this run as a loop of :func:`~.simulate.simulate` calls."""
-
 NUMPY_CHUNK = 1024
 """Arms per lockstep chunk on the NumPy path."""
 
 COMPILED_CHUNK = 256
-"""Arms per call of the compiled closed loop (the progress callback's granularity)."""
+"""Arms per lockstep chunk on the compiled path."""
 
 _IM = tuple(f"Im{i}" for i in range(1, 7))
-_STATUS = ("ran to the end", "left the divergence bound", "mass matrix not positive definite")
 
 
 def stack_arms(models: Sequence[ExplicitDynamics]) -> ExplicitDynamics:
@@ -216,11 +214,39 @@ class BatchControl:
             )
         raise TypeError(f"no batched form of {type(first).__name__}")
 
+    def controllers(self, arms: int, compiled: bool) -> list[Any]:
+        """The ``arms`` controller objects this describes (rows shared when there is one)."""
+        table = self.model.constants_table
+        k = self.model.unchecked
+        v, c = (np.broadcast_to(x, (len(table), 6)) for x in (k.viscous, k.coulomb))
+        out: list[Any] = []
+        a = self.adaptation
+        for i in range(arms):
+            r = i if len(table) > 1 else 0
+            kc = table[r].copy()
+            if a is None:
+                model = ExplicitDynamics(kc, v[r], c[r], compiled)
+                out.append(ComputedTorque(model, self.gains, period=self.period))
+                continue
+            assert self.estimates is not None and self.lower is not None
+            assert self.upper is not None
+            e, lo, hi = (_arm(x, i) for x in (self.estimates, self.lower, self.upper))
+            kc[[NAMES.index(p) for p in a.parameters]] = e
+            own = Adaptation(a.parameters, a.gamma, lo, hi, a.psi)
+            model = ExplicitDynamics(kc, v[r], c[r], compiled)
+            out.append(CraigAdaptive(model, self.gains, own, self.period))
+        return out
+
 
 def _stack(models: Sequence[Any]) -> ExplicitDynamics:
     if not all(isinstance(m, ExplicitDynamics) for m in models):
         raise TypeError("simulate_batch needs controller models that are ExplicitDynamics")
     return stack_arms(models)
+
+
+def _arm(x: FloatArray, i: int) -> FloatArray:
+    out: FloatArray = x[0] if len(x) == 1 else x[i]
+    return out
 
 
 @dataclass(frozen=True)
@@ -237,11 +263,13 @@ class BatchResult:
     estimates          (N, p)         the estimates at the end (p = 0: computed torque)
     record_t, record   (K,), (N,K,p)  the estimates after each controller update
     q_end, qd_end      (N, 6)         the state at the end (or where the arm stopped)
-    status             (N,)           0 ran to the end, 1 diverged, 2 a mass matrix not SPD
+    status             (N,)           0 ran to the end, 1 diverged, 2 its dynamics failed
     stop_t             (N,)           when each arm stopped (the run's end for status 0)
     q, qd, qdd, tau    (N, S+1, 6)    the time series (``keep="trajectories"``), else None
     q_d, qd_d, qdd_d   (S+1, 6)       the reference
     method             --             the path that ran (:data:`METHODS`)
+    final_states       N states       each arm's controller state at the end
+    message            N str          why each arm stopped ("" if it ran to the end)
     ================== ============== ===================================================
     """
 
@@ -267,6 +295,8 @@ class BatchResult:
     qd: FloatArray | None = None
     qdd: FloatArray | None = None
     tau: FloatArray | None = None
+    final_states: tuple[ControllerState, ...] = ()
+    message: tuple[str, ...] = ()
 
     @property
     def arms(self) -> int:
@@ -285,16 +315,7 @@ class BatchResult:
                 "arm() needs the time series: simulate_batch(..., keep='trajectories')"
             )
         if self.status[i] != 0:
-            raise ValueError(f"arm {i} did not run to the end: {_STATUS[int(self.status[i])]}")
-        state = (
-            {"integral": np.zeros(6)}
-            if self.controller == "computed-torque"
-            else {
-                "estimates": self.estimates[i],
-                "qd_previous": np.zeros(6),
-                "has_previous": np.zeros(1),
-            }
-        )
+            raise ValueError(f"arm {i} did not run to the end: {STATUS[int(self.status[i])]}")
         return SimulationResult(
             t=self.t,
             q=self.q[i],
@@ -308,7 +329,7 @@ class BatchResult:
             record=self.record[i],
             record_names=self.record_names,
             controller=self.controller,
-            final_state=ControllerState(state),
+            final_state=self.final_states[i],
             settings=self.settings,
         )
 
@@ -316,58 +337,31 @@ class BatchResult:
 NDArray = np.ndarray[Any, Any]
 
 
-@dataclass
-class _Problem:
-    """Everything a chunk needs, as arrays (rows: 1 shared, or one per arm)."""
-
-    kp_arms: FloatArray
-    vp: FloatArray
-    cp: FloatArray
-    kc_arms: FloatArray
-    vc: FloatArray
-    cc: FloatArray
-    adaptive: bool
-    index: NDArray
-    rate: FloatArray
-    lower: FloatArray
-    upper: FloatArray
-    est0: FloatArray
-    psi: FloatArray
-    kp: FloatArray
-    kv: FloatArray
-    m: int
-    steps: int
-    dt: float
-    integrator: str
-    q_d: FloatArray
-    qd_d: FloatArray
-    qdd_d: FloatArray
-    limit: FloatArray | None
-    bound2: float
-    path: JointPath
-
-    def take(self, lo: int, hi: int) -> _Problem:
-        """Arms ``lo..hi``: per-arm rows sliced, shared rows kept."""
-
-        def cut(x: FloatArray) -> FloatArray:
-            return x if len(x) == 1 else x[lo:hi]
-
-        d = dict(self.__dict__)
-        for f in ("kp_arms", "vp", "cp", "kc_arms", "vc", "cc", "lower", "upper", "est0"):
-            d[f] = cut(d[f])
-        return _Problem(**d)
-
-
-def _friction_rows(model: ExplicitDynamics) -> tuple[FloatArray, FloatArray]:
-    k = model.unchecked
-    rows = max(np.atleast_2d(k.viscous).shape[0], np.atleast_2d(k.coulomb).shape[0])
-    v, c = (np.ascontiguousarray(np.broadcast_to(x, (rows, 6))) for x in (k.viscous, k.coulomb))
-    return v, c
+def _plant_kernels(plant: Any, compiled: bool | None) -> list[Any]:
+    """One kernel per arm from an explicit model of N arms or a sequence of backends."""
+    if isinstance(plant, ExplicitDynamics):
+        k = plant.unchecked
+        table = plant.constants_table
+        v, c = (np.broadcast_to(x, (len(table), 6)) for x in (k.viscous, k.coulomb))
+        use = plant.compiled if compiled is None else compiled
+        return [
+            ExplicitDynamics(t, vi, ci, use).unchecked
+            for t, vi, ci in zip(table, v, c, strict=True)
+        ]
+    out = []
+    for i, p in enumerate(plant):
+        if not isinstance(p, Dynamics):
+            raise TypeError(f"plant[{i}] must implement Dynamics, got {type(p).__name__}")
+        if isinstance(p, ExplicitDynamics) and compiled is not None and p.compiled != compiled:
+            p = ExplicitDynamics(p.constants_table[0], p.unchecked.viscous, p.unchecked.coulomb,
+                                 compiled)  # fmt: skip
+        out.append(p.unchecked)
+    return out
 
 
 def simulate_batch(
-    plant: ExplicitDynamics | Sequence[ExplicitDynamics],
-    control: BatchControl,
+    plant: ExplicitDynamics | Sequence[Dynamics],
+    control: BatchControl | Sequence[Any],
     path: JointPath,
     settings: SimulationSettings | None = None,
     *,
@@ -381,17 +375,17 @@ def simulate_batch(
 
     Parameters
     ----------
-    plant : ExplicitDynamics (1 or N arms) or sequence of N single-arm ExplicitDynamics
-        The true arms.
-    control : BatchControl
-        The N controllers (:meth:`BatchControl.from_controllers` builds it from controller
-        objects). N is the larger of the plant's and the controllers' arm counts; the other
-        must be N or 1 (shared).
+    plant : ExplicitDynamics (1 or N arms) or sequence of N backends
+        The true arms (any :class:`~puma_pin.dynamics.interface.Dynamics`).
+    control : BatchControl or sequence of N controllers
+        The controllers: a :class:`BatchControl`, or controller objects of one class (any of
+        the registry, each with its own model; they are copied, not changed). N is the larger
+        of the plant's and the controllers' arm counts; the other must be N or 1 (shared).
     path : Path
     settings : SimulationSettings, optional
-        Exact sensing only; any integrator, torque limit, duration.
+        Any integrator, sensing, torque limit, duration.
     keep : ``"summary"`` or ``"trajectories"``
-        Whether to keep the (N, S+1, 6) time series (memory: 4 x 8 x 6 (S+1) bytes per arm).
+        Whether to keep the (N, S+1, n) time series (memory: 4 x 8 x n (S+1) bytes per arm).
     method : one of :data:`METHODS`
     chunk : int, optional
         Arms per chunk; default :data:`NUMPY_CHUNK` or :data:`COMPILED_CHUNK`.
@@ -404,324 +398,172 @@ def simulate_batch(
     Raises
     ------
     ValueError, TypeError
-        For arm counts that do not match, an unknown method or option, inexact sensing.
+        For arm counts that do not match, an unknown method or option.
     SimulationDiverged
         With ``on_divergence="raise"``, naming the arm.
     """
     s = SimulationSettings() if settings is None else settings
     if not isinstance(s, SimulationSettings):
         raise TypeError(f"settings must be SimulationSettings, got {type(s).__name__}")
-    if not isinstance(control, BatchControl):
-        raise TypeError(f"control must be BatchControl, got {type(control).__name__}")
-    if not isinstance(plant, ExplicitDynamics):
-        plant = stack_arms(list(plant))
     if keep not in ("summary", "trajectories"):
         raise ValueError(f"keep must be 'summary' or 'trajectories', got {keep!r}")
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if on_divergence not in ("raise", "mark"):
         raise ValueError(f"on_divergence must be 'raise' or 'mark', got {on_divergence!r}")
-    if not s.sensing.exact:
-        raise ValueError("simulate_batch models exact sensing only (settings.sensing)")
-    counts = {plant.arms or 1, control.arms}
-    n_arms = max(counts)
-    if not counts <= {1, n_arms}:
-        raise ValueError(f"the plant holds {plant.arms or 1} arms, the controllers {control.arms}")
     if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1):
         raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
-    m = round(control.period / s.dt)
-    if m < 1 or abs(m * s.dt - control.period) > 1e-9 * control.period:
-        raise ValueError(
-            f"the controller's period ({control.period:g} s) must be a whole multiple of dt "
-            f"({s.dt:g} s)"
-        )
     if method == "auto":
-        method = "compiled" if _compiled.enabled() else "loop" if n_arms < LOOP_BELOW else "numpy"
+        method = "compiled" if _compiled.enabled() else "numpy"
     if method == "compiled" and not _compiled.available():
         raise _compiled.CompiledPathUnavailable("method='compiled' needs numba (extra 'fast')")
-
-    duration = float(path.duration) if s.duration is None else s.duration
-    steps = max(1, round(duration / s.dt))
-    t: FloatArray = np.arange(steps + 1, dtype=np.float64) * s.dt
-    q_d, qd_d, qdd_d = (np.ascontiguousarray(x) for x in path.evaluate(t))
-    if q_d.shape != (steps + 1, 6):
-        raise ValueError(f"path has {q_d.shape[1]} joints, the plant 6")
-    a = control.adaptation
-    index = np.array([NAMES.index(p) for p in a.parameters] if a else [], dtype=np.int64)
-    p = len(index)
-    empty = np.zeros((1, p))
-    vp, cp = _friction_rows(plant)
-    vc, cc = _friction_rows(control.model)
-    prob = _Problem(
-        kp_arms=np.ascontiguousarray(plant.constants_table),
-        vp=vp,
-        cp=cp,
-        kc_arms=np.ascontiguousarray(control.model.constants_table),
-        vc=vc,
-        cc=cc,
-        adaptive=a is not None,
-        index=index,
-        rate=control.period * a.gamma if a else np.zeros(0),
-        lower=empty if control.lower is None else control.lower,
-        upper=empty if control.upper is None else control.upper,
-        est0=empty if control.estimates is None else control.estimates,
-        psi=np.broadcast_to(np.asarray(a.psi if a else 1.0, dtype=np.float64), (6,)).copy(),
-        kp=control.gains.kp,
-        kv=control.gains.kv,
-        m=m,
-        steps=steps,
-        dt=s.dt,
-        integrator=s.integrator,
-        q_d=q_d,
-        qd_d=qd_d,
-        qdd_d=qdd_d,
-        limit=None
-        if s.torque_limit is None
-        else np.broadcast_to(np.asarray(s.torque_limit, dtype=np.float64), (6,)).copy(),
-        bound2=s.divergence * s.divergence,
-        path=path,
-    )
-    updates = (steps + m - 1) // m
-    trajectories = keep == "trajectories"
-    out = _Out(n_arms, steps, updates, p, trajectories)
+    compiled = None if method == "loop" else method == "compiled"
+    if isinstance(plant, Dynamics) and not isinstance(plant, ExplicitDynamics):
+        plant = [plant]
+    if not isinstance(plant, ExplicitDynamics) and (
+        isinstance(plant, (str, bytes)) or not isinstance(plant, Sequence) or not plant
+    ):
+        raise TypeError(
+            "plant must be ExplicitDynamics or a non-empty sequence of backends, got "
+            f"{type(plant).__name__}"
+        )
+    kernels = _plant_kernels(plant, compiled)
+    if isinstance(control, BatchControl):
+        arms = max(len(kernels), control.arms)
+        if not {len(kernels), control.arms} <= {1, arms}:
+            raise ValueError(f"the plant holds {len(kernels)} arms, the controllers {control.arms}")
+        ctrls = control.controllers(control.arms, bool(compiled))
+    elif isinstance(control, Sequence) and control and not isinstance(control, (str, bytes)):
+        ctrls = [_copy_controller(c) for c in control]
+        arms = max(len(kernels), len(ctrls))
+    else:
+        raise TypeError(
+            f"control must be BatchControl or a non-empty sequence of controllers, got "
+            f"{type(control).__name__}"
+        )
+    if not {len(kernels), len(ctrls)} <= {1, arms}:
+        raise ValueError(f"the plant holds {len(kernels)} arms, the controllers {len(ctrls)}")
+    c0 = ctrls[0]
+    if any(c.period != c0.period or c.n != c0.n for c in ctrls):
+        raise ValueError("controllers must share their period and joint count")
+    n = kernels[0].n
+    if c0.n != n:
+        raise ValueError(f"the controllers have {c0.n} joints, the plant {n}")
+    grid = _grid(path, s, c0.period, n)
+    steps = len(grid.t) - 1
+    updates = (steps + grid.m - 1) // grid.m
     size = chunk or (COMPILED_CHUNK if method == "compiled" else NUMPY_CHUNK)
-    runner = {"compiled": _run_compiled, "numpy": _run_numpy, "loop": _run_loop}[method]
-    for lo in range(0, n_arms, size):
-        hi = min(n_arms, lo + size)
-        runner(prob.take(lo, hi) if n_arms > 1 else prob, out, lo, hi, control)
-        if on_divergence == "raise" and np.any(out.status[lo:hi]):
-            i = lo + int(np.argmax(out.status[lo:hi] != 0))
+    p = len(c0.record_names)
+    trajectories = keep == "trajectories"
+    shape = (arms, steps + 1, n) if trajectories else (0,)
+    q_all, qd_all, qdd_all, tau_all = (np.zeros(shape) for _ in range(4))
+    max_e, final_e, rms_e, q_end, qd_end = (np.zeros((arms, n)) for _ in range(5))
+    record = np.zeros((arms, updates, p))
+    status, stop_t = np.zeros(arms, dtype=np.int64), np.zeros(arms)
+    states: list[ControllerState] = []
+    message: list[str] = []
+    for lo in range(0, arms, size):
+        hi = min(arms, lo + size)
+        idx = range(lo, hi)
+        part_k = [kernels[i if len(kernels) > 1 else 0] for i in idx]
+        part_c = [ctrls[i] if len(ctrls) > 1 else _copy_controller(ctrls[0]) for i in idx]
+        if method == "loop":  # each arm alone, then as one chunk's trace
+            laws = [as_array_controller([c]) for c in part_c]
+            traces = [
+                _engine_run(Arms([k]), w, grid, s, None, None, trajectories, None)
+                for k, w in zip(part_k, laws, strict=True)
+            ]
+            law, tr = _Joined(laws), _joined(traces)
+        else:
+            law = as_array_controller(part_c)
+            tr = _engine_run(Arms(part_k), law, grid, s, None, None, trajectories, None)
+        sl = slice(lo, hi)
+        max_e[sl], final_e[sl] = tr.max_e, tr.final_e
+        rms_e[sl] = np.sqrt(tr.sq_e / np.maximum(tr.samples, 1)[:, None])
+        q_end[sl], qd_end[sl], record[sl] = tr.q_end, tr.qd_end, tr.record
+        status[sl], stop_t[sl] = tr.status, tr.stop_t
+        if trajectories:
+            assert tr.q is not None and tr.qd is not None
+            assert tr.qdd is not None and tr.tau is not None
+            q_all[sl], qd_all[sl], qdd_all[sl], tau_all[sl] = tr.q, tr.qd, tr.qdd, tr.tau
+        states += [law.arm(i) for i in range(hi - lo)]
+        message += tr.message
+        if on_divergence == "raise" and np.any(tr.status):
+            i = lo + int(np.argmax(tr.status != 0))
             raise SimulationDiverged(
-                f"arm {i} diverged at t = {out.stop[i]:.4f} s: {_STATUS[int(out.status[i])]}",
-                float(out.stop[i]),
-                int(np.argmax(np.abs(out.qd_end[i]))),
+                f"arm {i} diverged at t = {stop_t[i]:.4f} s: {STATUS[int(status[i])]}",
+                float(stop_t[i]),
+                int(tr.joint[i - lo]),
+                q_end[i],
+                qd_end[i],
             )
         if progress is not None:
             progress(hi)
-    counts_e = np.where(out.status == 0, steps + 1, np.maximum(1, np.rint(out.stop / s.dt)))
     return BatchResult(
-        t=t,
-        max_abs_e=out.max_e,
-        final_e=out.final_e,
-        rms_e=np.sqrt(out.sq_e / counts_e[:, None]),
-        estimates=out.est_end,
-        record_t=t[::m][:updates].copy(),
-        record=out.record,
-        record_names=tuple(a.parameters) if a else (),
-        q_end=out.q_end,
-        qd_end=out.qd_end,
-        status=out.status,
-        stop_t=out.stop,
-        q_d=q_d,
-        qd_d=qd_d,
-        qdd_d=qdd_d,
-        controller=control.name,
+        t=grid.t,
+        max_abs_e=max_e,
+        final_e=final_e,
+        rms_e=rms_e,
+        estimates=record[:, -1] if updates else np.zeros((arms, p)),
+        record_t=grid.t[:: grid.m][:updates].copy(),
+        record=record,
+        record_names=tuple(c0.record_names),
+        q_end=q_end,
+        qd_end=qd_end,
+        status=status,
+        stop_t=stop_t,
+        q_d=grid.reference[0],
+        qd_d=grid.reference[1],
+        qdd_d=grid.reference[2],
+        controller=c0.name,
         method=method,
         settings=s,
-        q=out.q if trajectories else None,
-        qd=out.qd if trajectories else None,
-        qdd=out.qdd if trajectories else None,
-        tau=out.tau if trajectories else None,
+        q=q_all if trajectories else None,
+        qd=qd_all if trajectories else None,
+        qdd=qdd_all if trajectories else None,
+        tau=tau_all if trajectories else None,
+        final_states=tuple(states),
+        message=tuple(message),
     )
 
 
-class _Out:
-    """The preallocated outputs of all arms; chunks write their slices."""
+class _Joined:
+    """One-arm controllers, each run alone, seen as the arms of one (for their states)."""
 
-    def __init__(self, n: int, steps: int, updates: int, p: int, trajectories: bool) -> None:
-        self.max_e, self.final_e, self.sq_e = (np.zeros((n, 6)) for _ in range(3))
-        self.q_end, self.qd_end = np.zeros((n, 6)), np.zeros((n, 6))
-        self.est_end, self.record = np.zeros((n, p)), np.zeros((n, updates, p))
-        self.status, self.stop = np.zeros(n, dtype=np.int64), np.zeros(n)
-        shape = (n, steps + 1, 6) if trajectories else (1, 1, 6)
-        self.q, self.qd, self.qdd, self.tau = (np.zeros(shape) for _ in range(4))
-        self.keep = trajectories
+    def __init__(self, laws: list[Any]) -> None:
+        self.laws = laws
+
+    def arm(self, i: int) -> ControllerState:
+        out: ControllerState = self.laws[i].arm(0)
+        return out
 
 
-_INTEGRATOR_CODE = {"thesis": 0, "euler": 1, "rk4": 2}
+def _joined(traces: list[Trace]) -> Trace:
+    """The traces of one-arm runs as the trace of their arms (same grid)."""
+    t0 = traces[0]
 
+    def cat(name: str) -> Any:
+        parts = [getattr(x, name) for x in traces]
+        return None if parts[0] is None else np.concatenate(parts)
 
-def _run_compiled(pr: _Problem, out: _Out, lo: int, hi: int, control: BatchControl) -> None:
-    fn = compiled_functions()
-    sl = slice(lo, hi) if out.keep else slice(0, 1)
-    fn.closed_loop(
-        pr.kp_arms, pr.vp, pr.cp, bool(np.any(pr.vp) or np.any(pr.cp)),
-        pr.kc_arms, pr.vc, pr.cc, bool(np.any(pr.vc) or np.any(pr.cc)),
-        pr.adaptive, pr.index, pr.index - NAMES.index("Im1"), pr.rate,
-        pr.lower, pr.upper, pr.est0, pr.psi, pr.kp, pr.kv, pr.m, pr.steps, pr.dt,
-        _INTEGRATOR_CODE[pr.integrator], pr.q_d, pr.qd_d, pr.qdd_d,
-        np.zeros(6) if pr.limit is None else pr.limit, pr.limit is not None, pr.bound2,
-        out.keep, out.q[sl], out.qd[sl], out.qdd[sl], out.tau[sl],
-        out.max_e[lo:hi], out.final_e[lo:hi], out.sq_e[lo:hi], out.record[lo:hi],
-        out.est_end[lo:hi], out.q_end[lo:hi], out.qd_end[lo:hi], out.status[lo:hi],
-        out.stop[lo:hi],
+    fields = {f: cat(f) for f in ("q", "qd", "qdd", "tau", "record", "max_e", "sq_e",
+                                  "samples", "final_e", "q_end", "qd_end", "status", "stop_t",
+                                  "joint")}  # fmt: skip
+    return Trace(
+        t=t0.t, q_d=t0.q_d, qd_d=t0.qd_d, qdd_d=t0.qdd_d,
+        message=[m for x in traces for m in x.message],
+        steps_per_update=t0.steps_per_update, **fields,
     )  # fmt: skip
 
 
-def _row(x: FloatArray, i: int) -> FloatArray:
-    out: FloatArray = x[0] if len(x) == 1 else x[i]
-    return out
-
-
-def _run_loop(pr: _Problem, out: _Out, lo: int, hi: int, control: BatchControl) -> None:
-    """One :func:`simulate` call per arm (NumPy kernels): the reference the others equal."""
-    settings = SimulationSettings(
-        dt=pr.dt,
-        integrator=pr.integrator,
-        duration=pr.steps * pr.dt,
-        torque_limit=None if pr.limit is None else tuple(pr.limit.tolist()),
-        divergence=float(np.sqrt(pr.bound2)),
-    )
-    a = control.adaptation
-    for i in range(hi - lo):
-        plant = ExplicitDynamics(_row(pr.kp_arms, i), _row(pr.vp, i), _row(pr.cp, i), False)
-        kc = _row(pr.kc_arms, i).copy()
-        model = ExplicitDynamics(kc, _row(pr.vc, i), _row(pr.cc, i), False)
-        ctrl: Any
-        if a is None:
-            ctrl = ComputedTorque(model, control.gains, period=control.period)
-        else:
-            kc[pr.index] = _row(pr.est0, i)
-            base = ExplicitDynamics(kc, _row(pr.vc, i), _row(pr.cc, i), False)
-            own = Adaptation(a.parameters, a.gamma, _row(pr.lower, i), _row(pr.upper, i), a.psi)
-            ctrl = CraigAdaptive(base, control.gains, own, control.period)
-        j = lo + i
-        try:
-            res = simulate(plant, ctrl, pr.path, settings)
-        except SimulationDiverged as exc:  # where it stopped, as the lockstep paths report
-            singular = isinstance(exc.__cause__, DynamicsError)
-            out.status[j], out.stop[j] = (2 if singular else 1), exc.t
-            assert exc.q is not None and exc.qd is not None and exc.e is not None
-            out.q_end[j], out.qd_end[j] = exc.q, exc.qd
-            out.final_e[j] = pr.q_d[pr.steps] - exc.q
-            if len(exc.e):
-                out.max_e[j], out.sq_e[j] = np.max(np.abs(exc.e), axis=0), np.sum(exc.e**2, 0)
-            continue
-        out.stop[j] = pr.steps * pr.dt
-        e = res.e
-        out.max_e[j], out.final_e[j] = np.max(np.abs(e), axis=0), e[-1]
-        out.sq_e[j] = np.sum(e * e, axis=0)
-        out.q_end[j], out.qd_end[j] = res.q[-1], res.qd[-1]
-        if a is not None:
-            out.est_end[j], out.record[j] = ctrl.state["estimates"], res.record
-        if out.keep:
-            out.q[j], out.qd[j], out.qdd[j], out.tau[j] = res.q, res.qd, res.qdd, res.tau
-
-
-def _kernel(k: FloatArray, v: FloatArray, c: FloatArray, n: int) -> ExplicitKernel:
-    """The NumPy explicit kernel of ``n`` arms (rows broadcast when shared)."""
-    k = np.broadcast_to(k, (n, k.shape[1]))
-    cols = tuple(np.ascontiguousarray(k.T))
-    return ExplicitKernel(cols, np.broadcast_to(v, (n, 6)), np.broadcast_to(c, (n, 6)), n)
-
-
-def _run_numpy(pr: _Problem, out: _Out, lo: int, hi: int, control: BatchControl) -> None:
-    """All arms of the chunk in lockstep on the explicit model's per-arm batches.
-
-    Arms that stop (diverged, or a mass matrix not positive definite) leave the lockstep; the
-    others go on unchanged (each row is computed independently of the others).
-    """
-    n = hi - lo
-    live = np.arange(n)  # chunk rows still running
-    kp_all = np.broadcast_to(pr.kp_arms, (n, 33))
-    vp_all, cp_all = np.broadcast_to(pr.vp, (n, 6)), np.broadcast_to(pr.cp, (n, 6))
-    kc_all = np.broadcast_to(pr.kc_arms, (n, 33)).copy()
-    vc_all, cc_all = np.broadcast_to(pr.vc, (n, 6)), np.broadcast_to(pr.cc, (n, 6))
-    est = np.broadcast_to(pr.est0, (n, pr.est0.shape[1])).copy()
-    lower = np.broadcast_to(pr.lower, est.shape)
-    upper = np.broadcast_to(pr.upper, est.shape)
-    joint = pr.index - NAMES.index("Im1")
-    if pr.adaptive:
-        kc_all[:, pr.index] = est
-    q = np.repeat(pr.q_d[:1], n, axis=0)
-    qd = np.repeat(pr.qd_d[:1], n, axis=0)
-    qdd_last = np.zeros((n, 6))
-    step = INTEGRATORS[pr.integrator]
-    max_e, sq_e = np.zeros((n, 6)), np.zeros((n, 6))
-    status, stop = np.zeros(n, dtype=np.int64), np.full(n, pr.steps * pr.dt)
-    record = np.zeros((n, out.record.shape[1], est.shape[1]))
-    keep = out.keep
-    plant = _kernel(kp_all, vp_all, cp_all, n)
-    tau = np.zeros((n, 6))
-
-    def drop(bad: NDArray, code: int, t_stop: float) -> NDArray:
-        """Take the chunk rows ``live[bad]`` out of the lockstep; the kept mask."""
-        nonlocal plant
-        rows = live[bad]
-        status[rows], stop[rows] = code, t_stop
-        out.q_end[lo + rows], out.qd_end[lo + rows] = q[bad], qd[bad]
-        out.final_e[lo + rows] = pr.q_d[pr.steps] - q[bad]
-        kept: NDArray = ~bad
-        plant = _kernel(kp_all[live[kept]], vp_all[live[kept]], cp_all[live[kept]], int(kept.sum()))
-        return kept
-
-    for u in range((pr.steps + pr.m - 1) // pr.m):
-        if len(live) == 0:
-            break
-        k0 = u * pr.m
-        ctrl = _kernel(kc_all[live], vc_all[live], cc_all[live], len(live))
-        if pr.adaptive:
-            e, ed = pr.q_d[k0] - q, pr.qd_d[k0] - qd
-            tau = ctrl.inverse_dynamics_batch(q, qd, pr.qdd_d[k0] + pr.kv * ed + pr.kp * e)
-            mass = ctrl.mass_matrix_batch(q)
-            bad = ~_positive_definite(mass)
-            if np.any(bad):
-                kept = drop(bad, 2, k0 * pr.dt)
-                live, q, qd, qdd_last, tau = (
-                    live[kept],
-                    q[kept],
-                    qd[kept],
-                    qdd_last[kept],
-                    tau[kept],
-                )
-                mass, e, ed = mass[kept], e[kept], ed[kept]
-            x = np.linalg.solve(mass, (ed + pr.psi * e)[..., None])[..., 0]
-            w = qdd_last[:, joint] * x[:, joint]
-            est[live] = np.clip(est[live] + pr.rate * w, lower[live], upper[live])
-            kc_all[live[:, None], pr.index] = est[live]
-        else:
-            e = pr.q_d[k0] - q
-            cmd = pr.qdd_d[k0] + (pr.kp * e + pr.kv * (pr.qd_d[k0] - qd))
-            tau = ctrl.inverse_dynamics_batch(q, qd, cmd)
-        if pr.limit is not None:
-            tau = np.clip(tau, -pr.limit, pr.limit)
-        record[live, u] = est[live]
-        k = k0
-        for k in range(k0, min(k0 + pr.m, pr.steps)):
-            e = pr.q_d[k] - q
-            max_e[live] = np.maximum(max_e[live], np.abs(e))
-            sq_e[live] += e * e
-            if keep:
-                out.q[lo + live, k], out.qd[lo + live, k], out.tau[lo + live, k] = q, qd, tau
-            try:
-                q_next, qd_next, qdd_last = step(plant.forward_dynamics_batch, q, qd, tau, pr.dt)
-            except (DynamicsError, np.linalg.LinAlgError):
-                bad = ~_positive_definite(plant.mass_matrix_batch(q))
-                kept = drop(bad, 2, k * pr.dt)
-                live, q, qd, tau = live[kept], q[kept], qd[kept], tau[kept]
-                q_next, qd_next, qdd_last = step(plant.forward_dynamics_batch, q, qd, tau, pr.dt)
-            q, qd = q_next, qd_next
-            if keep:
-                out.qdd[lo + live, k] = qdd_last
-        gone = ~((np.sum(q * q, axis=1) < pr.bound2) & (np.sum(qd * qd, axis=1) < pr.bound2))
-        if np.any(gone):
-            kept = drop(gone, 1, (k + 1) * pr.dt)
-            live, q, qd, qdd_last, tau = live[kept], q[kept], qd[kept], qdd_last[kept], tau[kept]
-    e = pr.q_d[pr.steps] - q
-    max_e[live] = np.maximum(max_e[live], np.abs(e))
-    sq_e[live] += e * e
-    out.final_e[lo + live] = e
-    out.q_end[lo + live], out.qd_end[lo + live] = q, qd
-    if keep and len(live):
-        out.q[lo + live, pr.steps], out.qd[lo + live, pr.steps] = q, qd
-        out.tau[lo + live, pr.steps] = tau
-        out.qdd[lo + live, pr.steps] = plant.forward_dynamics_batch(q, qd, tau)
-    out.max_e[lo:hi], out.sq_e[lo:hi] = max_e, sq_e
-    out.status[lo:hi], out.stop[lo:hi] = status, stop
-    out.est_end[lo:hi], out.record[lo:hi] = est, record
-
-
-def _positive_definite(m: FloatArray) -> NDArray:
-    """(N,) bool: which of the (N, 6, 6) symmetric matrices are positive definite."""
-    ok: NDArray = np.all(np.linalg.eigvalsh(m) > 0.0, axis=-1)
-    return ok
+def _copy_controller(c: Any) -> Any:
+    """A controller in the same state as ``c`` that ``c`` does not share (the batch leaves the
+    caller's controllers as they are)."""
+    out = copy.copy(c)
+    if hasattr(c, "_rows"):
+        out._rows = {k: v.copy() for k, v in c._rows.items()}
+        for attr in getattr(c, "models", ()):
+            if getattr(c, "private_models", False) and getattr(c, attr) is not None:
+                setattr(out, attr, getattr(c, attr).fork())
+        return out
+    return copy.deepcopy(c)
