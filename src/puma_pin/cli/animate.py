@@ -14,7 +14,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-from .arguments import UsageError, nonnegative_real, writable_destination
+from .arguments import MAX_PAYLOAD, UsageError, payload, writable_destination
 
 __all__ = ["add_parser", "run"]
 
@@ -35,14 +35,23 @@ def _positive(text: str) -> float:
     return value
 
 
-def _real(text: str) -> float:
+MAX_OFFSET = 10.0
+"""The largest ``--payload-com`` coordinate accepted, m: ten times the arm's reach (0.86 m)."""
+
+
+def _offset(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
         value = math.nan
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number (m), got {text!r}")
+    if not (math.isfinite(value) and abs(value) <= MAX_OFFSET):
+        raise argparse.ArgumentTypeError(
+            f"expected a finite number in [-{MAX_OFFSET:g}, {MAX_OFFSET:g}] (m), got {text!r}"
+        )
     return value
+
+
+SAVED = "a .npz written by SimulationResult.save or puma-pin study --save-runs"
 
 
 def add_parser(sub: Any) -> None:
@@ -56,14 +65,14 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--payload",
-        type=nonnegative_real("kg"),
+        type=payload,
         default=0.0,
         metavar="KG",
-        help="a load drawn at the flange, kg (default 0)",
+        help=f"a load drawn at the flange, kg, at most {MAX_PAYLOAD:g} (default 0)",
     )
     p.add_argument(
         "--payload-com",
-        type=_real,
+        type=_offset,
         nargs=3,
         default=None,
         metavar=("X", "Y", "Z"),
@@ -75,6 +84,20 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--title", default="", help="shown on the page (default: the arm's name)")
 
 
+def _load(path: Path) -> Any:
+    """The saved result in ``path``; a usage error naming it if it is not one."""
+    from ..sim.simulate import SimulationResult
+
+    if not zipfile.is_zipfile(path):  # np.load would try a pickle and advise allow_pickle
+        raise UsageError("RESULT", f"{path} is not a saved result; expected {SAVED}")
+    try:
+        return SimulationResult.load(path)
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+        raise UsageError(
+            "RESULT", f"{path} is not a saved result ({exc}); expected {SAVED}"
+        ) from exc
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``puma-pin animate``; usage errors (and a missing ``viz`` extra) are exit 2."""
     from ..report.animation import VizUnavailable, animate, require_viz
@@ -83,19 +106,19 @@ def run(args: argparse.Namespace) -> int:
         require_viz()  # before any work is done
     except VizUnavailable as exc:
         raise UsageError("viz extra", str(exc)) from exc
-    from ..sim.simulate import SimulationResult
 
     for p in args.results:
+        if p.is_dir():
+            raise UsageError("RESULT", f"{p} is a folder; expected {SAVED}")
         if not p.is_file():
             raise UsageError("RESULT", f"no such file: {p}")
     labels = args.labels if args.labels is not None else [p.stem for p in args.results]
     if len(labels) != len(args.results):
-        raise UsageError("--labels", f"expected {len(args.results)} labels, got {len(labels)}")
+        raise UsageError(
+            "--labels", f"expected one label per result ({len(args.results)}), got {len(labels)}"
+        )
     out = writable_destination(args.out, "animation.html")
-    try:
-        results = [SimulationResult.load(p) for p in args.results]
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-        raise UsageError("RESULT", f"not a saved SimulationResult: {exc}") from exc
+    results = [_load(p) for p in args.results]
     print(
         animate(
             results,

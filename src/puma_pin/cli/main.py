@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .._io import OutputError, write_text_atomic
 from ..model.parameters import AKB86, ArmParameters
-from .arguments import Parser, UsageError, count, nonnegative_real, writable_destination
+from .arguments import MAX_PAYLOAD, Parser, UsageError, count, payload, writable_destination
 
 __all__ = ["main"]
 
@@ -48,10 +48,13 @@ def _version() -> str:
 def _add_arm_options(p: argparse.ArgumentParser, physical_flag: bool = True) -> None:
     p.add_argument(
         "--payload",
-        type=nonnegative_real("kg"),
+        type=payload,
         default=None,
         metavar="KG",
-        help="a load of KG kg at link 6's centre of mass (thesis half load 1.15, full 2.3)",
+        help=(
+            "a load of KG kg at link 6's centre of mass (thesis half load 1.15, full 2.3; "
+            f"at most {MAX_PAYLOAD:g})"
+        ),
     )
     p.add_argument(
         "--friction",

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
-from pathlib import Path
 from typing import Any
 
-from .arguments import UsageError, count, nonnegative_real
+from .arguments import MAX_PAYLOAD, UsageError, count, payload, writable_folder
 
 __all__ = ["add_parser", "run"]
 
@@ -34,6 +34,22 @@ def _spread(text: str) -> float | str:
             f"expected a relative spread in [0, 1) or {SPREAD_AKB86!r}, got {text!r}"
         )
     return value
+
+
+FILES = ("table.md", "histograms.png")
+"""What ``robustness`` writes into ``--out``."""
+
+_ADDRESS = re.compile(r"([a-z][a-z0-9+.-]*://)?([^\s/:\[\]]+|\[[0-9a-fA-F:.]+\]):(\d{1,5})")
+
+
+def _address(text: str) -> str:
+    """Parser of ``--scheduler``: ``HOST:PORT``, optionally with a scheme (``tcp://``)."""
+    match = _ADDRESS.fullmatch(text.strip())
+    if match is None or not 0 < int(match[3]) < 65536:
+        raise argparse.ArgumentTypeError(
+            f"expected a Dask scheduler address HOST:PORT or SCHEME://HOST:PORT, got {text!r}"
+        )
+    return text.strip()
 
 
 DESCRIPTION = """\
@@ -69,10 +85,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--payload",
-        type=nonnegative_real("kg"),
+        type=payload,
         default=0.0,
         metavar="KG",
-        help="load on link 6 (default 0)",
+        help=f"load on link 6, at most {MAX_PAYLOAD:g} (default 0)",
     )
     p.add_argument(
         "--chunk", type=count(1), default=500, metavar="K", help="arms per task (default 500)"
@@ -85,7 +101,11 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         help="local processes (default: the CPUs; 0: serial)",
     )
     p.add_argument(
-        "--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler's address"
+        "--scheduler",
+        type=_address,
+        default=None,
+        metavar="ADDRESS",
+        help="a Dask scheduler's address, HOST:PORT or tcp://HOST:PORT",
     )
     p.add_argument(
         "--out", default="robustness", metavar="DIR", help="output folder (default %(default)s)"
@@ -119,14 +139,12 @@ def _executor(args: argparse.Namespace) -> tuple[Executor | None, Callable[[], A
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep, print the table, write ``table.md`` and ``histograms.png``."""
-    from .._io import OutputError, write_text_atomic
+    from .._io import OutputError, atomic_output, write_text_atomic
     from ..report.robustness import format_robustness, robustness_figure
     from ..study.robustness import RobustnessSettings, run_robustness
     from .progress import progress_bar
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError("--out", f"{out} exists and is not a folder")
+    out = writable_folder(args.out, "--out", files=FILES)  # before the work, not after
     settings = RobustnessSettings(
         samples=args.samples,
         spread=args.spread,
@@ -145,7 +163,9 @@ def run(args: argparse.Namespace) -> int:
     print(table, end="")
     try:
         write_text_atomic(out / "table.md", table)
-        print(robustness_figure(result, out / "histograms.png"), file=sys.stderr)
+        with atomic_output(out / "histograms.png") as tmp:
+            robustness_figure(result, tmp)
+        print(out / "histograms.png", file=sys.stderr)
     except OutputError as exc:
         raise UsageError("--out", str(exc)) from exc
     return 0

@@ -6,10 +6,9 @@ import argparse
 import os
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
-from pathlib import Path
 
 from .._io import OutputError
-from .arguments import UsageError, count
+from .arguments import UsageError, count, writable_folder
 
 __all__ = ["add_parser", "run", "specs"]
 
@@ -100,13 +99,11 @@ def _command(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report.study import write_study
+    from ..report.study import FILES, FOLDERS, write_study
     from ..study.run import run_study
     from .progress import progress_bar
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError("--out", f"{out} exists and is not a folder")
+    out = writable_folder(args.out, "--out", files=FILES, folders=FOLDERS)  # before the work
     if args.animate:
         from ..report.animation import VizUnavailable, require_viz
 

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .._io import OutputError
+from .._io import OutputError, move_into_place, output_target
 from .._table import format_table, num
 from ..study.controllers import (
     CHAPTER5_SETTINGS,
@@ -39,6 +39,8 @@ from . import figures
 
 __all__ = [
     "ESTIMATE_COLUMNS",
+    "FILES",
+    "FOLDERS",
     "TABLE_COLUMNS",
     "controllers_markdown",
     "estimates_csv",
@@ -736,6 +738,21 @@ def _animations(study: StudyResult, folder: Path) -> list[str]:
     return names
 
 
+FILES = (
+    "REPORT.md",
+    "SUMMARY.md",
+    "RANKING.md",
+    "table.csv",
+    "estimates.csv",
+    "table.md",
+    "results.json",
+)
+"""The files :func:`write_study` writes at the top of its folder (RANKING.md with chapter 5's
+comparison)."""
+FOLDERS = ("figures", "runs", "animations")
+"""The folders it writes into (with figures, saved runs, animations)."""
+
+
 def write_study(
     study: StudyResult,
     out: str | Path,
@@ -765,7 +782,8 @@ def write_study(
     Raises
     ------
     OutputError
-        If ``out`` cannot be written; the previous files are then untouched.
+        If ``out`` cannot be written, or a file it would replace is a folder, device, FIFO or
+        socket (checked before any file is moved); the previous files are then untouched.
     """
     target = Path(out)
     try:
@@ -792,16 +810,18 @@ def write_study(
             for r in study.results:
                 for run in r.runs:
                     run.result.save(staging / "runs" / run_file_name(r, run.controller, run.trial))
-        written = []
         mask = os.umask(0)
         os.umask(mask)
-        for src in sorted(p for p in staging.rglob("*") if p.is_file()):
-            dest = target / src.relative_to(staging)
-            dest.parent.mkdir(parents=True, exist_ok=True)
+        sources = sorted(p for p in staging.rglob("*") if p.is_file())
+        written = [target / src.relative_to(staging) for src in sources]
+        for dest in written:
+            output_target(dest)  # a FIFO, device or folder in the way: refused before any move
+        for src, dest in zip(sources, written, strict=True):
             os.chmod(src, 0o666 & ~mask)
-            os.replace(src, dest)
-            written.append(dest)
+            move_into_place(src, dest)
         return written
+    except OutputError:
+        raise
     except OSError as exc:
         raise OutputError(target, exc.strerror or str(exc)) from exc
     finally:
