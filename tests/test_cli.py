@@ -340,3 +340,42 @@ def test_out_that_is_a_file_is_refused_before_the_work(
     status, out, err = run(capsys, command, *extra, "--quiet", "--out", str(blocker))
     assert status == 2 and out == ""
     assert_one_line_error(err, "--out", "not a folder")
+
+
+# --- animate's inputs ---------------------------------------------------------------------------
+
+
+def test_animate_names_a_file_that_is_not_a_saved_result(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = tmp_path / "notes.txt"
+    text.write_text("not an array\n", encoding="utf-8")
+    status, out, err = run(capsys, "animate", str(text), "--out", str(tmp_path / "a.html"))
+    assert status == 2 and out == ""
+    assert_one_line_error(err, "RESULT", f"{text} is not a saved result", "expected a .npz")
+    assert "pickle" not in err  # NumPy's advice to load it unsafely is not for this user
+    assert not (tmp_path / "a.html").exists()
+
+
+def test_animate_names_a_folder_as_a_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, _, err = run(capsys, "animate", str(tmp_path), "--out", str(tmp_path / "a.html"))
+    assert status == 2
+    assert_one_line_error(err, "RESULT", f"{tmp_path} is a folder", "expected a .npz")
+    assert "no such file" not in err
+
+
+@pytest.mark.parametrize(("results", "labels"), [(1, 2), (2, 1)])
+def test_animate_wants_one_label_per_result(
+    results: int, labels: int, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    files = [tmp_path / f"r{i}.npz" for i in range(results)]
+    for f in files:
+        f.write_bytes(b"")
+    argv = ["animate", *map(str, files), "--labels", *"ab"[:labels], "--out", str(tmp_path)]
+    status, _, err = run(capsys, *argv)
+    assert status == 2
+    assert_one_line_error(
+        err, "--labels", f"expected one label per result ({results}), got {labels}"
+    )
