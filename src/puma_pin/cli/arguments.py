@@ -33,10 +33,17 @@ WIDTH = 100
 
 
 class UsageError(Exception):
-    """A user error found after parsing (an unwritable ``--out``): one line, exit status 2."""
+    """A user error found after parsing (an unwritable ``--out``): one line, exit status 2.
+
+    Characters that would break the line (a newline in a file name) are shown escaped.
+
+    >>> print(UsageError("RESULT", "no such file: a\\nb"))
+    RESULT: no such file: a\\nb
+    """
 
     def __init__(self, option: str, message: str) -> None:
-        super().__init__(f"{option}: {message}")
+        text = f"{option}: {message}"
+        super().__init__("".join(c if c.isprintable() else repr(c)[1:-1] for c in text))
 
 
 def _formatter(prog: str) -> argparse.HelpFormatter:
