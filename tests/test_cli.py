@@ -97,15 +97,24 @@ BAD_VALUES = [
     (["validate", "--seed", "1.5"], "--seed", "integer >= 0"),
     (["validate", "--samples", "0"], "--samples", "integer >= 1"),
     (["validate", "--samples", "many"], "--samples", "integer >= 1"),
-    (["validate", "--payload", "-2"], "--payload", ">= 0 (kg)"),
+    (["validate", "--payload", "-2"], "--payload", ">= 0 and <= 100 (kg)"),
     (["validate", "--payload", "nan"], "--payload", "finite"),
     (["validate", "--payload", "inf"], "--payload", "finite"),
-    (["validate", "--payload", "two"], "--payload", ">= 0 (kg)"),
-    (["describe", "--payload", "-1"], "--payload", ">= 0 (kg)"),
-    (["urdf", "--payload", "x"], "--payload", ">= 0 (kg)"),
-    (["mjcf", "--payload", "-0.5"], "--payload", ">= 0 (kg)"),
+    (["validate", "--payload", "two"], "--payload", ">= 0 and <= 100 (kg)"),
+    (["describe", "--payload", "-1"], "--payload", ">= 0 and <= 100 (kg)"),
+    (["urdf", "--payload", "x"], "--payload", ">= 0 and <= 100 (kg)"),
+    (["mjcf", "--payload", "-0.5"], "--payload", ">= 0 and <= 100 (kg)"),
     (["validate", "--bogus"], "--bogus", "unrecognized"),
-    (["mjcf", "--physical"], "--physical", "unrecognized"),  # mjcf is always physical
+    (["mjcf", "--physical"], "puma-pin mjcf: error: unrecognized", "--physical"),  # always
+    (["urdf", "--out", "x", "extra"], "puma-pin urdf: error: unrecognized", "extra"),
+    (["describe", "--payload", "1e308"], "--payload", "<= 100 (kg)"),
+    (["robustness", "--payload", "1e308"], "--payload", "<= 100 (kg)"),
+    (["animate", "--payload", "101", "a.npz", "--out", "x.html"], "--payload", "<= 100 (kg)"),
+    (["animate", "--payload-com", "0", "0", "1e308", "a", "--out", "x"], "--payload-com", "(m)"),
+    (["robustness", "--scheduler", "localhost"], "--scheduler", "HOST:PORT"),
+    (["robustness", "--scheduler", ""], "--scheduler", "HOST:PORT"),
+    (["robustness", "--out", ""], "--out", "expected a folder name, got ''"),
+    (["study", "--out", ""], "--out", "expected a folder name, got ''"),
     (["frobnicate"], "frobnicate", "invalid choice"),
     ([], "COMMAND", "required"),
     (["urdf", "--out", ""], "--out", "expected a file or folder name"),
@@ -116,7 +125,7 @@ BAD_VALUES = [
     (["robustness", "--samples", "0"], "--samples", "integer >= 1"),
     (["robustness", "--spread", "1.5"], "--spread", "[0, 1)"),
     (["robustness", "--spread", "akb"], "--spread", "'akb86'"),
-    (["robustness", "--payload", "-1"], "--payload", ">= 0 (kg)"),
+    (["robustness", "--payload", "-1"], "--payload", ">= 0 and <= 100 (kg)"),
     (["robustness", "--workers", "-1"], "--workers", "integer >= 0"),
     (["bench", "--repeat", "0"], "--repeat", "integer >= 1"),
     (["animate", "nope.npz", "--out", "x.html"], "RESULT", "no such file"),
@@ -331,3 +340,42 @@ def test_out_that_is_a_file_is_refused_before_the_work(
     status, out, err = run(capsys, command, *extra, "--quiet", "--out", str(blocker))
     assert status == 2 and out == ""
     assert_one_line_error(err, "--out", "not a folder")
+
+
+# --- animate's inputs ---------------------------------------------------------------------------
+
+
+def test_animate_names_a_file_that_is_not_a_saved_result(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = tmp_path / "notes.txt"
+    text.write_text("not an array\n", encoding="utf-8")
+    status, out, err = run(capsys, "animate", str(text), "--out", str(tmp_path / "a.html"))
+    assert status == 2 and out == ""
+    assert_one_line_error(err, "RESULT", f"{text} is not a saved result", "expected a .npz")
+    assert "pickle" not in err  # NumPy's advice to load it unsafely is not for this user
+    assert not (tmp_path / "a.html").exists()
+
+
+def test_animate_names_a_folder_as_a_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, _, err = run(capsys, "animate", str(tmp_path), "--out", str(tmp_path / "a.html"))
+    assert status == 2
+    assert_one_line_error(err, "RESULT", f"{tmp_path} is a folder", "expected a .npz")
+    assert "no such file" not in err
+
+
+@pytest.mark.parametrize(("results", "labels"), [(1, 2), (2, 1)])
+def test_animate_wants_one_label_per_result(
+    results: int, labels: int, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    files = [tmp_path / f"r{i}.npz" for i in range(results)]
+    for f in files:
+        f.write_bytes(b"")
+    argv = ["animate", *map(str, files), "--labels", *"ab"[:labels], "--out", str(tmp_path)]
+    status, _, err = run(capsys, *argv)
+    assert status == 2
+    assert_one_line_error(
+        err, "--labels", f"expected one label per result ({results}), got {labels}"
+    )
