@@ -13,6 +13,7 @@ from pathlib import Path
 from .._io import OutputError, write_text_atomic
 from ..model.parameters import AKB86, ArmParameters
 from .arguments import Parser, UsageError, count, nonnegative_real, writable_destination
+from .workers import Terminated
 
 __all__ = ["main"]
 
@@ -236,6 +237,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"puma-pin {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:  # SIGTERM while workers run (.workers): the same clean stop as Ctrl-C
+        print(f"puma-pin {args.command}: terminated", file=sys.stderr)
+        return Terminated.status
     except KeyboardInterrupt:  # Ctrl-C: one line; outputs are written atomically, none half-done
         print(f"puma-pin {args.command}: interrupted", file=sys.stderr)
         return 130
