@@ -10,12 +10,14 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Callable
-from concurrent.futures import Executor, ProcessPoolExecutor
+from collections.abc import Iterator
+from concurrent.futures import Executor
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from .arguments import UsageError, count, nonnegative_real
+from .workers import process_pool
 
 __all__ = ["add_parser", "run"]
 
@@ -95,8 +97,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _executor(args: argparse.Namespace) -> tuple[Executor | None, Callable[[], Any]]:
-    """(executor or None for serial, what closes it afterwards)."""
+@contextmanager
+def _executor(args: argparse.Namespace) -> Iterator[Executor | None]:
+    """The executor of the chunks: a Dask cluster's, local processes, or None (serial)."""
     if args.scheduler:
         try:
             from distributed import Client
@@ -108,13 +111,13 @@ def _executor(args: argparse.Namespace) -> tuple[Executor | None, Callable[[], A
             client = Client(args.scheduler, timeout=10)  # type: ignore[no-untyped-call]
         except (OSError, TimeoutError) as exc:
             raise UsageError("--scheduler", f"cannot reach {args.scheduler}: {exc}") from exc
-        executor: Executor = client.get_executor()  # type: ignore[no-untyped-call]
-        return executor, client.close  # the cluster itself stays up
-    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
-    if workers == 0:
-        return None, lambda: None
-    pool = ProcessPoolExecutor(max_workers=workers)
-    return pool, pool.shutdown
+        try:
+            yield client.get_executor()  # type: ignore[no-untyped-call]
+        finally:
+            client.close()  # type: ignore[no-untyped-call]  # its tasks go; the cluster stays
+        return
+    with process_pool((os.cpu_count() or 1) if args.workers is None else args.workers) as pool:
+        yield pool
 
 
 def run(args: argparse.Namespace) -> int:
@@ -135,12 +138,11 @@ def run(args: argparse.Namespace) -> int:
         payload=args.payload,
         chunk=args.chunk,
     )
-    executor, close = _executor(args)
-    try:
-        with progress_bar(settings.samples, "robustness", quiet=args.quiet, unit="arm") as bar:
-            result = run_robustness(settings, executor, lambda done: bar("arms", done))
-    finally:
-        close()
+    with (
+        _executor(args) as executor,
+        progress_bar(settings.samples, "robustness", quiet=args.quiet, unit="arm") as bar,
+    ):
+        result = run_robustness(settings, executor, lambda done: bar("arms", done))
     table = format_robustness(result)
     print(table, end="")
     try:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import os
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 
 from .._io import OutputError
@@ -103,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
     from ..report.study import write_study
     from ..study.run import run_study
     from .progress import progress_bar
+    from .workers import process_pool
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -117,19 +117,17 @@ def run(args: argparse.Namespace) -> int:
     todo = specs(args.scenario, not args.no_sensitivity)
     overrides = {} if args.trials is None else {"trials": args.trials}
     start = time.perf_counter()
-    executor: Executor | None = ProcessPoolExecutor(args.jobs) if args.jobs > 1 else None
-    try:
-        with progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress:
-            done = [0]
+    with (
+        process_pool(args.jobs if args.jobs > 1 else 0) as executor,
+        progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress,
+    ):
+        done = [0]
 
-            def tick(result: object) -> None:
-                done[0] += 1
-                progress("scenarios", done[0])
+        def tick(result: object) -> None:
+            done[0] += 1
+            progress("scenarios", done[0])
 
-            study = run_study(todo, executor, tick, **overrides)
-    finally:
-        if executor is not None:
-            executor.shutdown()
+        study = run_study(todo, executor, tick, **overrides)
     computed = time.perf_counter() - start
     try:
         written = write_study(
