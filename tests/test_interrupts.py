@@ -179,14 +179,15 @@ def test_one_interrupt_stops_the_command_and_its_workers(
     assert _snapshot(previous) == before  # nothing written, nothing left half-written
 
 
-def test_a_second_interrupt_one_second_later_does_not_hang(
-    start: Callable[..., Command], previous: Path
+@pytest.mark.parametrize("gap", [1.0, 0.05], ids=["1s-later", "during-the-stop"])
+def test_a_second_interrupt_does_not_hang(
+    start: Callable[..., Command], previous: Path, gap: float
 ) -> None:
     before = _snapshot(previous)
     run = start(*STUDY, "--out", str(previous))
     run.wait_for_workers(2)
     run.signal(signal.SIGINT, group=True)
-    time.sleep(1.0)
+    time.sleep(gap)
     if run.proc.poll() is None:  # the first one may have ended it already
         run.signal(signal.SIGINT, group=True)
     assert run.wait() == 130
@@ -261,3 +262,19 @@ def test_an_error_in_the_body_cancels_the_work_and_ends_the_workers() -> None:
     _until(lambda: all(f.done() for f in queued))  # none waited for: cancelled or failed
     assert any(f.cancelled() for f in queued)
     assert all(f.exception() is not None for f in queued if not f.cancelled())
+
+
+def test_a_stop_by_interrupt_keeps_ignoring_signals_until_the_exit() -> None:
+    handlers = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)]
+    try:
+        with pytest.raises(KeyboardInterrupt), process_pool(2) as pool:
+            assert pool is not None
+            assert pool.submit(abs, -1).result() == 1
+            workers = multiprocessing.active_children()
+            raise KeyboardInterrupt
+        assert len(workers) == 2 and not any(p.is_alive() for p in workers)
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+        assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN
+    finally:
+        for s, handler in zip((signal.SIGINT, signal.SIGTERM), handlers, strict=True):
+            signal.signal(s, handler)

@@ -7,8 +7,8 @@
   :class:`Terminated`, a ``KeyboardInterrupt`` whose exit status is 143. On either, and on any
   error, the queued work is cancelled and the workers are terminated (SIGTERM, then SIGKILL
   after a second) before the exception goes on to :func:`puma_pin.cli.main.main`, which prints
-  one line. Signals that arrive during that stop are ignored: a second Ctrl-C cannot interrupt
-  it, and the stop is bounded.
+  one line. Signals that arrive from then until the exit are ignored: a second Ctrl-C cannot
+  interrupt the stop, which is bounded, nor the exit.
 * Workers ignore SIGINT (a terminal sends Ctrl-C to the whole process group; only the main
   process acts on it) and die with the main process, even one killed by SIGKILL: on Linux the
   kernel sends them SIGKILL (``prctl(PR_SET_PDEATHSIG)``); elsewhere a thread in each worker
@@ -98,7 +98,8 @@ def process_pool(processes: int) -> Iterator[ProcessPoolExecutor | None]:
 
     On a normal exit the pool is shut down after its work; on Ctrl-C, SIGTERM (raised here as
     :class:`Terminated`) or any error, the queued work is cancelled, the workers are ended, and
-    the exception propagates.
+    the exception propagates. The previous SIGINT and SIGTERM handlers are restored, except
+    after a stop by one of these signals: the command is then ending, and they stay ignored.
     """
     if processes == 0:
         yield None
@@ -114,9 +115,9 @@ def process_pool(processes: int) -> Iterator[ProcessPoolExecutor | None]:
         raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
     handled = (signal.SIGINT, signal.SIGTERM)
-    in_main_thread = threading.current_thread() is threading.main_thread()
+    restore = threading.current_thread() is threading.main_thread()
     previous = {s: signal.getsignal(s) for s in handled}
-    if in_main_thread:  # signal handlers can only be set there
+    if restore:  # signal handlers can only be set in the main thread
         for s in handled:
             signal.signal(s, on_signal)
     try:
@@ -129,14 +130,16 @@ def process_pool(processes: int) -> Iterator[ProcessPoolExecutor | None]:
         try:
             yield pool
             pool.shutdown()
-        except BaseException:
-            if in_main_thread:  # nothing interrupts the stop
+        except BaseException as exc:
+            if restore:  # nothing interrupts the stop
                 for s in handled:
                     signal.signal(s, signal.SIG_IGN)
             _stop(pool, before)
+            # Stopped by a signal, the command is ending: a second one must not interrupt that.
+            restore = restore and not isinstance(exc, KeyboardInterrupt)
             raise
     finally:
-        if in_main_thread:
+        if restore:
             for s, handler in previous.items():
                 if handler is not None:  # None: a handler not set from Python, left alone
                     signal.signal(s, handler)
