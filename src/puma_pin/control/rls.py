@@ -25,7 +25,7 @@ import numpy as np
 
 from .._checks import FloatArray, check_real
 
-__all__ = ["RLSSettings", "rls_update"]
+__all__ = ["RLSSettings", "rls_update", "rls_update_arms"]
 
 
 @dataclass(frozen=True)
@@ -56,7 +56,7 @@ def rls_update(
     p: FloatArray,
     phi: FloatArray,
     y: FloatArray,
-    forgetting: float,
+    forgetting: float | FloatArray,
     trace_max: FloatArray,
 ) -> tuple[FloatArray, FloatArray]:
     """One RLS step for ``n`` regressions at once.
@@ -71,8 +71,8 @@ def rls_update(
         Regressors.
     y : (n,) float
         Observations.
-    forgetting : float
-        ``lambda`` in (0, 1].
+    forgetting : float or (n,) float
+        ``lambda`` in (0, 1], one for all or one per regression.
     trace_max : (n,) float
         Largest allowed ``trace(P)`` after the step.
 
@@ -87,14 +87,39 @@ def rls_update(
     >>> np.round(theta, 4).tolist()
     [[2.0, -3.0]]
     """
+    lam = np.asarray(forgetting, dtype=np.float64)
     pphi = np.einsum("nij,nj->ni", p, phi)
-    denom = forgetting + np.einsum("ni,ni->n", phi, pphi)
+    denom = lam + np.einsum("ni,ni->n", phi, pphi)
     gain = pphi / denom[:, None]
     residual = y - np.einsum("ni,ni->n", phi, theta)
     theta_new: FloatArray = theta + gain * residual[:, None]
-    p_new = (p - np.einsum("ni,nj->nij", gain, pphi)) / forgetting
+    p_new = (p - np.einsum("ni,nj->nij", gain, pphi)) / lam[..., None, None]
     p_new = 0.5 * (p_new + np.swapaxes(p_new, 1, 2))  # keep it symmetric against round-off
     trace = np.einsum("nii->n", p_new)
     scale = np.where(trace > trace_max, trace_max / np.maximum(trace, 1e-300), 1.0)
     out: FloatArray = p_new * scale[:, None, None]
     return theta_new, out
+
+
+def rls_update_arms(
+    theta: FloatArray,
+    p: FloatArray,
+    phi: FloatArray,
+    y: FloatArray,
+    forgetting: FloatArray,
+    trace_max: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`rls_update` of N arms' ``n`` regressions each: ``theta`` (N, n, k), ``p`` (N, n,
+    k, k), ``phi`` (N, n, k), ``y`` (N, n), ``forgetting`` (N, 1) (one per arm) or (N, n),
+    ``trace_max`` (N, n); as the N n regressions of one step, so each arm's numbers are those
+    of its own step."""
+    arms, n, k = theta.shape
+    theta_new, p_new = rls_update(
+        theta.reshape(arms * n, k),
+        p.reshape(arms * n, k, k),
+        phi.reshape(arms * n, k),
+        y.reshape(arms * n),
+        np.broadcast_to(forgetting, (arms, n)).reshape(arms * n),
+        trace_max.reshape(arms * n),
+    )
+    return theta_new.reshape(arms, n, k), p_new.reshape(arms, n, k, k)
