@@ -50,9 +50,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import FloatArray, check_real, check_vector
+from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
-from ._joint import Q_NOMINAL, effective_inertia
-from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
+from ._joint import Q_NOMINAL, by_arm, effective_inertia
+from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period
 
 __all__ = ["MRAC", "MRACSettings"]
 
@@ -92,7 +93,7 @@ class MRACSettings:
             raise TypeError(f"MRACSettings.gravity must be a bool, got {self.gravity!r}")
 
 
-class MRAC(StatefulController):
+class MRAC(ArrayController):
     """Dubowsky & DesForges' gradient MRAC: per-joint PD gains adapted to a reference model.
 
     Parameters
@@ -106,10 +107,13 @@ class MRAC(StatefulController):
     period : float, s
 
     The adapted gains ``kp``, ``kv`` (N m/rad, N m s/rad) are learned state (they carry over
-    between trials) and are the controller's record.
+    between trials) and are the controller's record. ``a``, ``b``, ``gamma``, ``kp_bounds`` and
+    ``kv_bounds`` are one arm's (n,) numbers, (N, n) rows for a controller of N arms.
     """
 
     name = "mrac"
+    per_arm = ("_a", "_b", "_gamma", "_mu", "_kp_lo", "_kp_hi", "_kv_lo", "_kv_hi")
+    models = ("_gravity",)
 
     def __init__(
         self,
@@ -123,24 +127,51 @@ class MRAC(StatefulController):
         if not isinstance(s, MRACSettings):
             raise TypeError(f"settings must be MRACSettings, got {type(s).__name__}")
         self.n, self.period, self.settings = gains.n, check_period(period), s
-        self.a, self.b = 1.0 / gains.kp, gains.kv / gains.kp  # (5.13)
-        self.gamma = s.rate * np.sqrt(gains.kp)
+        a, b = 1.0 / gains.kp, gains.kv / gains.kp  # (5.13)
+        self._a, self._b = a[None], b[None]
+        self._gamma = (s.rate * np.sqrt(gains.kp))[None]
+        self._mu = np.full((1, 1), s.mu)
         mass = effective_inertia(model, s.q_nominal)
-        kp0 = mass / self.a
-        self.kp_bounds = (s.gain_bounds[0] * kp0, s.gain_bounds[1] * kp0)
-        kv0 = self.b * kp0
-        self.kv_bounds = (s.gain_bounds[0] * kv0, s.gain_bounds[1] * kv0)
-        self._gravity = model.unchecked if s.gravity else None
+        kp0 = mass / a
+        kv0 = b * kp0
+        self._kp_lo, self._kp_hi = (s.gain_bounds[0] * kp0)[None], (s.gain_bounds[1] * kp0)[None]
+        self._kv_lo, self._kv_hi = (s.gain_bounds[0] * kv0)[None], (s.gain_bounds[1] * kv0)[None]
+        self._gravity = arms_of([model]) if s.gravity else None
         self.record_names = tuple(f"kp{i + 1}" for i in range(self.n)) + tuple(
             f"kv{i + 1}" for i in range(self.n)
         )
         self._init_state({"kp": kp0, "kv": kv0})
 
-    def record(self) -> FloatArray:
-        return np.concatenate([self.state["kp"], self.state["kv"]])
+    @property
+    def a(self) -> FloatArray:
+        """``a = 1 / kp`` of the reference model (5.13), s^2."""
+        return by_arm(self._a, self.arms)
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        a, b, kp, kv = self.a, self.b, self.state["kp"], self.state["kv"]
+    @property
+    def b(self) -> FloatArray:
+        """``b = kv / kp`` of the reference model (5.13), s."""
+        return by_arm(self._b, self.arms)
+
+    @property
+    def gamma(self) -> FloatArray:
+        """The adaptation rate ``gamma = rate sqrt(kp)``, 1/s."""
+        return by_arm(self._gamma, self.arms)
+
+    @property
+    def kp_bounds(self) -> tuple[FloatArray, FloatArray]:
+        """``(low, high)`` of the adapted ``kp``, N m/rad."""
+        return by_arm(self._kp_lo, self.arms), by_arm(self._kp_hi, self.arms)
+
+    @property
+    def kv_bounds(self) -> tuple[FloatArray, FloatArray]:
+        """``(low, high)`` of the adapted ``kv``, N m s/rad."""
+        return by_arm(self._kv_lo, self.arms), by_arm(self._kv_hi, self.arms)
+
+    def record_rows(self) -> FloatArray:
+        return np.concatenate([self._rows["kp"], self._rows["kv"]], axis=1)
+
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        a, b, kp, kv = self._a, self._b, self._rows["kp"], self._rows["kv"]
         e, ed, edd = ref.q - sensed.q, ref.qd - sensed.qd, ref.qdd - sensed.qdd
         r = a * ref.qdd + b * ref.qd + ref.q  # the reference model's output is q_d
         tau: FloatArray = kp * (r - sensed.q) - kv * sensed.qd
@@ -149,11 +180,11 @@ class MRAC(StatefulController):
         # gradient (MIT rule, normalised) on alpha = M / kp, beta = (kv + d) / kp
         eps = a * edd + b * ed + e
         x1, x2 = sensed.qd, sensed.qdd
-        step = self.gamma * self.period * eps / (self.settings.mu + x2 * x2 + x1 * x1)
+        step = self._gamma * self.period * eps / (self._mu + x2 * x2 + x1 * x1)
         d_alpha, d_beta = -step * x2, -step * x1
         d_kp = -(kp / a) * d_alpha  # alpha approximated by a (Dubowsky & DesForges)
-        new_kp = np.clip(kp + d_kp, *self.kp_bounds)
+        new_kp = np.clip(kp + d_kp, self._kp_lo, self._kp_hi)
         d_kp = new_kp - kp
-        new_kv = np.clip(kv + kp * d_beta + b * d_kp, *self.kv_bounds)
-        self.state["kp"], self.state["kv"] = new_kp, new_kv
+        new_kv = np.clip(kv + kp * d_beta + b * d_kp, self._kv_lo, self._kv_hi)
+        self._rows["kp"], self._rows["kv"] = new_kp, new_kv
         return tau
