@@ -52,10 +52,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import FloatArray, check_real, check_vector
+from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
-from ._joint import Q_NOMINAL, effective_inertia
-from .base import Gains, Reference, Sensed, StatefulController, check_model_gains, check_period
-from .rls import RLSSettings, rls_update
+from ._joint import Q_NOMINAL, by_arm, effective_inertia, where_arms
+from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period
+from .rls import RLSSettings, rls_update_arms
 
 __all__ = ["SelfTuning", "SelfTuningSettings", "place_poles"]
 
@@ -130,7 +131,7 @@ def place_poles(theta: FloatArray, closed: FloatArray) -> tuple[FloatArray, Floa
     return out, ok
 
 
-class SelfTuning(StatefulController):
+class SelfTuning(ArrayController):
     """Indirect self-tuning pole-placement regulator per joint (5.16; module docstring).
 
     Parameters
@@ -145,11 +146,14 @@ class SelfTuning(StatefulController):
 
     Learned state (carried between trials): ``theta`` (n, 4) in scaled units (``b`` times
     ``u_ref``), ``P`` (n, 4, 4), the regulator ``rst`` (n, 3). The record is ``theta``, row by
-    row, in SI units (``b`` in rad/(N m)).
+    row, in SI units (``b`` in rad/(N m)). ``u_ref`` and ``closed`` are one arm's numbers,
+    rows for a controller of N arms.
     """
 
     name = "str"
     transient = ("y1", "y2", "u1", "u2", "ufb1", "e1", "count")
+    per_arm = ("_u_ref", "_closed", "_tmax", "_forgetting")
+    models = ("_gravity",)
 
     def __init__(
         self,
@@ -165,7 +169,7 @@ class SelfTuning(StatefulController):
         n, T = gains.n, check_period(period)
         self.n, self.period, self.settings = n, T, s
         mass = effective_inertia(model, s.q_nominal)
-        self.u_ref = 2.0 * mass / T**2  # N m/rad: the prior's b1 = b2 = 1 in scaled units
+        u_ref = 2.0 * mass / T**2  # N m/rad: the prior's b1 = b2 = 1 in scaled units
         wn = np.sqrt(gains.kp)
         zeta = gains.kv / (2.0 * wn)
         # the sampled poles of s^2 + kv s + kp: z = exp(s T); a double pole for kv = 2 sqrt(kp)
@@ -176,14 +180,16 @@ class SelfTuning(StatefulController):
         z = np.exp(roots * T)
         am1, am2 = -(z[:, 0] + z[:, 1]).real, (z[:, 0] * z[:, 1]).real  # z^2 + am1 z + am2
         po = np.exp(-s.observer * wn * T)
-        self.closed = np.stack([am1 - po, am2 - am1 * po, -am2 * po], axis=1)
+        closed = np.stack([am1 - po, am2 - am1 * po, -am2 * po], axis=1)
         theta0 = np.tile([-2.0, 1.0, 1.0, 1.0], (n, 1))
         p0 = np.tile(np.diag([1e-4, 1e-4, 1.0, 1.0]) / s.sigma**2, (n, 1, 1))
-        self._trace_max = s.rls.trace_limit * np.einsum("nii->n", p0)
-        rst0, ok = place_poles(theta0, self.closed)
+        self._u_ref, self._closed = u_ref[None], closed[None]
+        self._tmax = (s.rls.trace_limit * np.einsum("nii->n", p0))[None]
+        self._forgetting = np.full((1, 1), s.rls.forgetting)
+        rst0, ok = place_poles(theta0, closed)
         if not ok.all():  # pragma: no cover - the prior is a double integrator: always coprime
             raise ValueError("the prior model admits no pole placement")
-        self._gravity = model.unchecked if s.gravity else None
+        self._gravity = arms_of([model]) if s.gravity else None
         self.record_names = tuple(
             f"{c}{i + 1}" for i in range(n) for c in ("a1_", "a2_", "b1_", "b2_")
         )
@@ -196,35 +202,60 @@ class SelfTuning(StatefulController):
             }
         )  # fmt: skip
 
-    def record(self) -> FloatArray:
-        theta = self.state["theta"].copy()
-        theta[:, 2:] /= self.u_ref[:, None]
-        out: FloatArray = theta.ravel()
+    @property
+    def u_ref(self) -> FloatArray:
+        """The torque scale ``2 D^_ii / T^2`` of the regressor, N m/rad."""
+        return by_arm(self._u_ref, self.arms)
+
+    @property
+    def closed(self) -> FloatArray:
+        """``[c1, c2, c3]`` of each joint's placed polynomial ``A_c`` (n, 3)."""
+        return by_arm(self._closed, self.arms)
+
+    @property
+    def _trace_max(self) -> FloatArray:
+        """The covariance bound, the largest ``trace(P)`` of each joint."""
+        return by_arm(self._tmax, self.arms)
+
+    def record_rows(self) -> FloatArray:
+        theta = self._rows["theta"].copy()
+        theta[..., 2:] /= self._u_ref[..., None]
+        out: FloatArray = theta.reshape(self.arms, -1)
         return out
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        st, T = self.state, self.period
+    def _estimate(self, y: FloatArray) -> None:
+        """The estimation and controller steps, on the arms with two samples before."""
+        st, (arms, n) = self._rows, y.shape
+        learn = st["count"][:, 0] >= 2.0
+        if not learn.any():
+            return
+        phi = np.stack([-st["y1"], -st["y2"], st["u1"], st["u2"]], axis=-1)
+        theta, p = rls_update_arms(st["theta"], st["P"], phi, y, self._forgetting, self._tmax)
+        # controller step: a joint whose estimates admit no placement keeps its regulator
+        rst, ok = place_poles(theta.reshape(arms * n, 4), self._closed.reshape(arms * n, 3))
+        rst = np.where(ok[:, None], rst, st["rst"].reshape(arms * n, 3))
+        new = {"theta": theta, "P": p, "rst": rst.reshape(arms, n, 3)}
+        for k, v in new.items():
+            st[k] = where_arms(learn, v, st[k])
+
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        st, T = self._rows, self.period
         y = sensed.q
-        if st["count"][0] >= 2:  # estimation step: y(k) against the two samples before
-            phi = np.stack([-st["y1"], -st["y2"], st["u1"], st["u2"]], axis=1)
-            st["theta"], st["P"] = rls_update(
-                st["theta"], st["P"], phi, y, self.settings.rls.forgetting, self._trace_max
-            )
-            rst, ok = place_poles(st["theta"], self.closed)  # controller step
-            st["rst"] = np.where(ok[:, None], rst, st["rst"])
-        a1, a2, b1, b2 = st["theta"].T
-        r1, s0, s1 = st["rst"].T
+        self._estimate(y)  # y(k) against the two samples before
+        theta, rst = st["theta"], st["rst"]
+        a1, a2, b1, b2 = (theta[..., i] for i in range(4))
+        r1, s0, s1 = (rst[..., i] for i in range(3))
         e = ref.q - y
         u_fb = -r1 * st["ufb1"] + s0 * e + s1 * st["e1"]
         ay = (1.0 + a1 + a2) * ref.q + T * (1.0 - a2) * ref.qd + 0.5 * T**2 * (1.0 + a2) * ref.qdd
         b = b1 + b2
-        u_ff = np.divide(ay, b, out=np.zeros(self.n), where=b > 0.0)  # scaled units
+        u_ff = np.divide(ay, b, out=np.zeros_like(ay), where=b > 0.0)  # scaled units
         u = u_ff + u_fb  # scaled: u / u_ref
         st["y2"], st["y1"] = st["y1"], y.copy()
         st["u2"], st["u1"] = st["u1"], u
         st["ufb1"], st["e1"] = u_fb, e
         st["count"] = st["count"] + 1.0
-        tau: FloatArray = u * self.u_ref
+        tau: FloatArray = u * self._u_ref
         if self._gravity is not None:
             tau += self._gravity.gravity(y)
         return tau
