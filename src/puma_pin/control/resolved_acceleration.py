@@ -48,11 +48,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import FloatArray, check_real
+from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
 from ..kinematics.forward import link_transforms
 from ..kinematics.jacobian import jacobians
 from ..model.parameters import AKB86, ArmParameters
-from .base import Gains, Reference, Sensed, StatefulController, check_period
+from .base import ArrayController, Gains, Reference, Sensed, check_period, rows
 
 __all__ = ["ResolvedAcceleration", "ResolvedAccelerationSettings", "damped_solve", "pose_error"]
 
@@ -112,7 +113,7 @@ def pose_error(t_d: FloatArray, t: FloatArray) -> FloatArray:
     return np.concatenate([t_d[:3, 3] - t[:3, 3], e_o])
 
 
-class ResolvedAcceleration(StatefulController):
+class ResolvedAcceleration(ArrayController):
     """Luh, Walker & Paul's resolved-acceleration control of the flange (module docstring).
 
     Parameters
@@ -128,10 +129,14 @@ class ResolvedAcceleration(StatefulController):
     period : float, s
 
     The record is the damping ``lambda`` used at each update (0 away from singularities).
+    With N arms, the kinematics (each arm its own ``params`` and settings) are evaluated arm by
+    arm, the model's inverse dynamics for all the arms at once.
     """
 
     name = "resolved-acceleration"
     record_names: tuple[str, ...] = ("lambda",)
+    per_arm = ("_kp", "_kv", "_params", "_limits")
+    models = ("_kernel",)
 
     def __init__(
         self,
@@ -152,29 +157,40 @@ class ResolvedAcceleration(StatefulController):
             )
         self.model, self.gains, self.params, self.settings = model, gains, params, s
         self.n, self.period = 6, check_period(period)
-        self._kernel = model.unchecked
+        self._kp, self._kv = gains.kp[None], gains.kv[None]
+        self._params = np.empty(1, dtype=object)  # each arm's kinematics
+        self._params[0] = params
+        self._limits = np.array([[s.epsilon, s.lambda_max]])
+        self._kernel = arms_of([model])
         self._init_state({"lambda": np.zeros(1)})
 
-    def record(self) -> FloatArray:
-        out: FloatArray = self.state["lambda"].copy()
+    def record_rows(self) -> FloatArray:
+        out: FloatArray = self._rows["lambda"]
         return out
 
     def command_acceleration(self, sensed: Sensed, ref: Reference) -> FloatArray:
-        """``qdd_cmd`` (6,) rad/s^2; records the damping used."""
-        q, qd = sensed.q, sensed.qd
-        ts, ts_d = link_transforms(q, self.params), link_transforms(ref.q, self.params)
-        j, j_dot = jacobians(ts, qd, ts[-1][:3, 3])
-        j_d, j_d_dot = jacobians(ts_d, ref.qd, ts_d[-1][:3, 3])
-        xd_d = j_d @ ref.qd
-        xdd_d = j_d @ ref.qdd + j_d_dot @ ref.qd
-        e = pose_error(ts_d[-1], ts[-1])
-        a = xdd_d + self.gains.kv * (xd_d - j @ qd) + self.gains.kp * e
-        rhs = a - j_dot @ qd
-        qdd, lam = damped_solve(j, rhs, self.settings.epsilon, self.settings.lambda_max)
-        self.state["lambda"] = np.array([lam])
+        """``qdd_cmd`` rad/s^2, (6,) for one arm's ``sensed`` and ``ref`` (or (N, 6) for
+        rows); records the damping used."""
+        if np.ndim(sensed.q) == 1:
+            out: FloatArray = self._command(rows(sensed), rows(ref))[0]
+            return out
+        return self._command(sensed, ref)
+
+    def _command(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        qdd, lam = np.empty_like(sensed.q), np.empty((len(sensed.q), 1))
+        for i, params in enumerate(self._params):  # the kinematics, arm by arm
+            q, qd, q_d, qd_d, qdd_d = sensed.q[i], sensed.qd[i], ref.q[i], ref.qd[i], ref.qdd[i]
+            ts, ts_d = link_transforms(q, params), link_transforms(q_d, params)
+            j, j_dot = jacobians(ts, qd, ts[-1][:3, 3])
+            j_d, j_d_dot = jacobians(ts_d, qd_d, ts_d[-1][:3, 3])
+            xd_d = j_d @ qd_d
+            xdd_d = j_d @ qdd_d + j_d_dot @ qd_d
+            e = pose_error(ts_d[-1], ts[-1])
+            a = xdd_d + self._kv[i] * (xd_d - j @ qd) + self._kp[i] * e
+            rhs = a - j_dot @ qd
+            qdd[i], lam[i, 0] = damped_solve(j, rhs, *self._limits[i])
+        self._rows["lambda"] = lam
         return qdd
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        qdd = self.command_acceleration(sensed, ref)
-        tau: FloatArray = self._kernel.inverse_dynamics(sensed.q, sensed.qd, qdd)
-        return tau
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        return self._kernel.inverse_dynamics(sensed.q, sensed.qd, self._command(sensed, ref))
