@@ -203,3 +203,36 @@ def test_resolved_acceleration_arms_keep_their_own_kinematics_and_settings() -> 
         np.testing.assert_allclose(tau[i], want, rtol=1e-12, atol=1e-12)
         np.testing.assert_array_equal(law.record_rows()[i], c.record())
     assert law.record_rows()[0, 0] == 0.0 < law.record_rows()[1, 0]  # only arm 1 damped
+
+
+@pytest.mark.parametrize("name", ["str", "lpac", "lpac-pd"])
+def test_arms_at_different_samples_estimate_only_when_each_can(name: str) -> None:
+    """Stacked mid-trial: an arm without its previous samples does not estimate, the others do,
+    each as it would alone."""
+    rng = np.random.default_rng(7)
+    q0 = np.array([_q0(i) for i in range(ARMS)])
+    samples = [
+        (Sensed(q0 + rng.normal(0, 0.01, q0.shape), rng.normal(0, 0.1, q0.shape),
+                rng.normal(0, 1.0, q0.shape)),
+         Reference(q0 + rng.normal(0, 0.01, q0.shape), rng.normal(0, 0.1, q0.shape),
+                   rng.normal(0, 1.0, q0.shape)))
+        for _ in range(4)
+    ]  # fmt: skip
+
+    def one(s: Any, i: int) -> tuple[Sensed, Reference]:
+        return Sensed(*(x[i] for x in s[0])), Reference(*(x[i] for x in s[1]))
+
+    parts = [_controller(name, i) for i in range(ARMS)]
+    for k in range(2):  # arm 0 has seen two samples, arm 1 one, arm 2 none
+        for i in range(ARMS - 1 - k):
+            parts[i].update(0.0, *one(samples[k], i))
+    law = as_array_controller(parts)
+    for s in samples[2:]:
+        tau = law.step(*s)
+        for i, c in enumerate(parts):
+            np.testing.assert_allclose(tau[i], c.update(0.0, *one(s, i)), rtol=1e-12, atol=1e-12)
+    for i, c in enumerate(parts):
+        for k, v in c.snapshot().values.items():
+            np.testing.assert_allclose(law.arm(i)[k], v, rtol=1e-12, atol=1e-12, err_msg=k)
+    counts = [law.arm(i)["count"][0] for i in range(ARMS)]
+    assert counts == [4.0, 3.0, 2.0]
