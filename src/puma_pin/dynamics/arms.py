@@ -10,10 +10,16 @@ fastest path for one arm, and the same numbers).
 ================================== ==========================================================
 kernels                            evaluation
 ================================== ==========================================================
-all explicit, N > 1                one explicit kernel with (N, 33) constants: array code
-                                   over the arms (NumPy, or numba's compiled rows)
+all explicit, compiled, N > 1      one explicit kernel with (N, 33) constants: numba's
+                                   compiled rows
+all explicit, NumPy, N >= 24       the same on NumPy: array code over the arms
+                                   (:data:`MERGE_FROM`)
 anything else                      a loop over the arms' kernels
 ================================== ==========================================================
+
+Either way row i is computed from arm i alone, and the same numbers as the arm's own
+one-state call (bit for bit: the explicit batch evaluates the same contractions and solves
+each row with the same LAPACK call), so a run does not depend on which arms share its batch.
 
 :func:`arms_of` takes the kernels as given (sharing them: fine for a plant or a model whose
 parameters never change); :meth:`Arms.fork` makes private copies first (an adaptive law's).
@@ -27,10 +33,17 @@ from typing import Any
 import numpy as np
 
 from .._checks import FloatArray
-from .explicit import ExplicitKernel
-from .interface import SingularMassMatrix, solve_spd
+from .explicit import CompiledExplicitKernel, ExplicitKernel
+from .interface import solve_spd_rows
 
-__all__ = ["Arms", "arms_of", "solve_spd_rows"]
+__all__ = ["MERGE_FROM", "Arms", "arms_of", "solve_spd_rows"]
+
+MERGE_FROM = 24
+"""From this many explicit-model arms on, NumPy evaluates them as one kernel of N arms (array
+code over the arms); below it, arm by arm. Each NumPy operation costs about a microsecond
+whatever its length, so the batch pays only for enough arms: measured here (forward dynamics,
+2 cores under load, one run), a batch of 32 arms cost 0.64 of 32 single calls, one of 16 arms
+1.25, one of 128 arms 0.16. Compiled kernels have no such cost: two arms already merge."""
 
 
 def _explicit_arms(kernels: Sequence[ExplicitKernel]) -> ExplicitKernel:
@@ -71,8 +84,10 @@ class Arms:
         self.kernels = tuple(kernels)
         kinds = {type(k) for k in kernels}
         self._merged: ExplicitKernel | None = None
-        if self.arms > 1 and len(kinds) == 1 and issubclass(kinds.pop(), ExplicitKernel):
-            if all(k.arms is None for k in kernels):
+        kind = kinds.pop() if len(kinds) == 1 else None
+        if kind is not None and issubclass(kind, ExplicitKernel):
+            least = 2 if issubclass(kind, CompiledExplicitKernel) else MERGE_FROM
+            if self.arms >= least and all(k.arms is None for k in kernels):
                 self._merged = _explicit_arms(kernels)
         if self.arms == 1:  # the simulator's hot call, without the general dispatch
             one = kernels[0].forward_dynamics
@@ -189,18 +204,3 @@ class Arms:
 def arms_of(models: Sequence[Any]) -> Arms:
     """:class:`Arms` of the ``unchecked`` kernels of checked backends (shared, not copied)."""
     return Arms([m.unchecked for m in models])
-
-
-def solve_spd_rows(m: FloatArray, rhs: FloatArray) -> FloatArray:
-    """``m[i] x[i] = rhs[i]`` for N symmetric positive definite ``m`` (N, n, n), ``rhs`` (N, n):
-    one arm by :func:`~.interface.solve_spd` (LAPACK's ``dposv``), more by a batched Cholesky
-    check and solve; :class:`~.interface.SingularMassMatrix` if one is not positive definite."""
-    if m.shape[0] == 1:
-        out: FloatArray = solve_spd(m[0], rhs[0])[None]
-        return out
-    try:
-        np.linalg.cholesky(m)
-    except np.linalg.LinAlgError as exc:
-        raise SingularMassMatrix(f"a mass matrix is not positive definite: {exc}") from None
-    out = np.linalg.solve(m, rhs[..., None])[..., 0]
-    return out

@@ -53,6 +53,7 @@ from .interface import (
     friction_names,
     friction_torque,
     solve_spd,
+    solve_spd_rows,
 )
 
 __all__ = [
@@ -754,19 +755,6 @@ def _mass_one(t: tuple[Any, ...], k: tuple[Any, ...]) -> FloatArray:
     return flat.reshape(6, 6)
 
 
-def _cho_solve_many(m: FloatArray, rhs: FloatArray) -> FloatArray:
-    """Solve ``m[n] x[n] = rhs[n]`` for SPD (N, 6, 6): Cholesky proves each ``m[n]`` positive
-    definite (else :class:`SingularMassMatrix`), a batched LAPACK solve does the rest."""
-    try:
-        np.linalg.cholesky(m)
-    except np.linalg.LinAlgError as exc:
-        raise SingularMassMatrix(
-            f"a mass matrix of the batch is not positive definite: {exc}"
-        ) from None
-    out: FloatArray = np.asarray(np.linalg.solve(m, rhs[..., None])[..., 0], dtype=np.float64)
-    return out
-
-
 _ZERO6 = np.zeros(6)
 
 
@@ -941,15 +929,13 @@ class ExplicitKernel(KernelBase):
         return self._inverse_dynamics(t, qd, np.zeros_like(qd), shape, with_mass=False)
 
     def forward_dynamics_batch(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        """Row by row the single call's numbers, bit for bit: the bias by the same contraction,
+        the mass matrix's same entries, the same LAPACK solve per row (so a run of N arms does
+        not depend on which arms share its batch)."""
         t, shape = self._batch(q)
-        a, b, c, g = _matrices(t, self._k, shape)
-        h = (
-            np.einsum("nij,nj->ni", b, velocity_products(qd))
-            + np.einsum("nij,nj->ni", c, qd * qd)
-            + g
-            + friction_torque(self.viscous, self.coulomb, qd)
-        )
-        return _cho_solve_many(a, tau - h)
+        h = self._inverse_dynamics(t, qd, np.zeros_like(qd), shape, with_mass=False)
+        m = _fill(shape, _mass_entries(t, self._k), A_MAP)["A"]
+        return solve_spd_rows(m, tau - h)
 
 
 PARAMETER_NAMES: tuple[str, ...] = (*NAMES, *friction_names(6))

@@ -67,6 +67,7 @@ __all__ = [
     "kinetic_energy",
     "mass_matrix_from_inverse",
     "solve_spd",
+    "solve_spd_rows",
 ]
 
 
@@ -215,6 +216,20 @@ def solve_spd(m: FloatArray, rhs: FloatArray) -> FloatArray:
             f"mass matrix is not positive definite (leading minor {info} is not positive)"
         )
     out: FloatArray = x
+    return out
+
+
+def solve_spd_rows(m: FloatArray, rhs: FloatArray) -> FloatArray:
+    """``m[i] x[i] = rhs[i]`` for N symmetric positive definite ``m`` (N, n, n), ``rhs`` (N, n),
+    each row by :func:`solve_spd` (LAPACK's ``dposv``): a row's solution does not
+    depend on the others (a batched solve's would, to rounding, on the batch's size);
+    :class:`SingularMassMatrix` names the first row that is not positive definite."""
+    out = np.empty(rhs.shape)
+    for i in range(len(m)):
+        try:
+            out[i] = solve_spd(m[i], rhs[i])
+        except SingularMassMatrix as exc:
+            raise SingularMassMatrix(f"row {i} of the batch: {exc}") from None
     return out
 
 

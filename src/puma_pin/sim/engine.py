@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
+from time import perf_counter
 from typing import Any
 
 import numpy as np
@@ -32,7 +33,7 @@ from ..dynamics.arms import Arms
 from ..dynamics.interface import DynamicsError
 from .integrators import INTEGRATORS
 
-__all__ = ["STATUS", "Looped", "Trace", "as_array_controller", "divergence", "run"]
+__all__ = ["STATUS", "Looped", "Mixed", "Trace", "as_array_controller", "divergence", "run"]
 
 STATUS = ("ran to the end", "left the divergence bound", "its dynamics failed")
 """What each arm's ``status`` code means (0, 1, 2)."""
@@ -89,6 +90,87 @@ class Looped:
             c.restore(s)
 
 
+class Mixed:
+    """Controllers of several kinds as one controller of N arms: each part (an
+    :class:`~puma_pin.control.base.ArrayController` of some arms, or :class:`Looped`) steps its
+    own arms' rows. The plant's arms are then one batch whatever their controllers. Records
+    are padded with NaN to the widest part's; each part's law time is kept in ``seconds``."""
+
+    def __init__(
+        self,
+        parts: Sequence[Any],
+        index: Sequence[NDArray],
+        labels: Sequence[Any] | None = None,
+        seconds: dict[Any, float] | None = None,
+    ) -> None:
+        self.parts, self.index = list(parts), [np.asarray(i) for i in index]
+        self.labels = list(range(len(self.parts))) if labels is None else list(labels)
+        self.arms = sum(len(i) for i in self.index)
+        p0 = self.parts[0]
+        self.name, self.n, self.period = "mixed", p0.n, p0.period
+        width = max(len(p.record_names) for p in self.parts)
+        self.record_names = tuple(f"record{j}" for j in range(width))
+        self.seconds = dict.fromkeys(self.labels, 0.0) if seconds is None else seconds
+        """Label -> wall-clock time in that part's law, s (shared by :meth:`take`'s parts)."""
+
+    def step(self, sensed: Sensed, ref: Reference, t: float = 0.0) -> FloatArray:
+        tau = np.empty((self.arms, self.n))
+        for part, idx, label in zip(self.parts, self.index, self.labels, strict=True):
+            s = Sensed(*(x[idx] for x in sensed))
+            r = Reference(*(x[idx] for x in ref))
+            tick = perf_counter()
+            tau[idx] = part.step(s, r, t) if isinstance(part, Looped) else part.step(s, r)
+            self.seconds[label] += perf_counter() - tick
+        return tau
+
+    def record_rows(self) -> FloatArray:
+        out = np.full((self.arms, len(self.record_names)), np.nan)
+        for part, idx in zip(self.parts, self.index, strict=True):
+            rows = part.record_rows()
+            out[idx, : rows.shape[1]] = rows
+        return out
+
+    def begin_trial(self) -> None:
+        for part in self.parts:
+            part.begin_trial()
+
+    def _where(self, i: int) -> tuple[int, int]:
+        for j, idx in enumerate(self.index):
+            hit = np.flatnonzero(idx == i)
+            if len(hit):
+                return j, int(hit[0])
+        raise IndexError(f"no arm {i}")
+
+    def take(self, index: Sequence[int]) -> Mixed:
+        parts, where, labels = [], [], []
+        new = {int(i): pos for pos, i in enumerate(index)}
+        for part, idx, label in zip(self.parts, self.index, self.labels, strict=True):
+            local = [k for k, i in enumerate(idx) if int(i) in new]
+            if local:
+                parts.append(part.take(np.array(local)))
+                where.append(np.array([new[int(idx[k])] for k in local]))
+                labels.append(label)
+        return Mixed(parts, where, labels, self.seconds)
+
+    def put(self, index: Sequence[int], part: Mixed) -> None:
+        for sub, idx in zip(part.parts, part.index, strict=True):
+            arms = [self._where(int(index[k])) for k in idx]
+            j = arms[0][0]
+            self.parts[j].put(np.array([a[1] for a in arms]), sub)
+
+    def arm(self, i: int) -> ControllerState:
+        j, k = self._where(i)
+        out: ControllerState = self.parts[j].arm(k)
+        return out
+
+    def save(self) -> list[Any]:
+        return [p.save() for p in self.parts]
+
+    def load(self, saved: list[Any]) -> None:
+        for p, s in zip(self.parts, saved, strict=True):
+            p.load(s)
+
+
 def as_array_controller(controllers: Sequence[Controller]) -> Any:
     """One controller of N arms from N controllers (of one class with a law over rows:
     :meth:`~puma_pin.control.base.ArrayController.stack`, else :class:`Looped`)."""
@@ -142,6 +224,8 @@ class Trace:
     joint: NDArray
     message: list[str]
     steps_per_update: int
+    step_seconds: float = 0.0
+    """Wall-clock time in the controller's law over the run (all arms), s."""
 
 
 def divergence(t: float, q: FloatArray, qd: FloatArray, bound: float) -> tuple[int, str]:
@@ -205,7 +289,7 @@ def run(
 
     live = np.arange(n_arms)  # the arms still running
     full_ctrl = controller
-    timed = isinstance(controller, Looped)
+    timed = isinstance(controller, (Looped, Mixed))
     ctrl = controller
     controller.begin_trial()
     qdd_last = np.zeros((n_arms, n))
@@ -232,7 +316,7 @@ def run(
             ctrl = _take(full_ctrl, live[kept])
         return kept
 
-    k = 0
+    k, step_seconds = 0, 0.0
     for u in range(updates):
         if len(live) == 0:
             break
@@ -254,8 +338,10 @@ def run(
             else Reference(*(np.broadcast_to(x[k0], (n_live, n)) for x in reference))
         )
         saved = _save(ctrl) if n_live > 1 else None
+        tick = perf_counter()
         try:
             tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
+            step_seconds += perf_counter() - tick
         except _FAILURES as exc:
             if n_live == 1:
                 bad = np.ones(1, dtype=bool)
@@ -331,7 +417,7 @@ def run(
     return Trace(
         t, out_q if keep else None, out_qd if keep else None, out_qdd if keep else None,
         out_tau if keep else None, q_d, qd_d, qdd_d, record, max_e, sq_e, samples, final_e,
-        q_end, qd_end, status, stop_t, joint, message, m,
+        q_end, qd_end, status, stop_t, joint, message, m, step_seconds,
     )  # fmt: skip
 
 

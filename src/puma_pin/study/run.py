@@ -20,26 +20,28 @@ import numpy as np
 
 from .._checks import FloatArray
 from ..control.adaptive import Adaptation, CraigAdaptive
-from ..control.base import Controller, ControllerState, Gains, Reference, Sensed
+from ..control.base import Controller, Gains
 from ..control.computed_torque import ComputedTorque
 from ..control.mrac import MRAC
 from ..control.perturbation import GuoAngeles, LeeChung
 from ..control.pid import PD, PID
 from ..control.self_tuning import SelfTuning
 from ..control.slotine_li import SlotineLi
+from ..dynamics.arms import Arms
 from ..dynamics.explicit import NAMES, QUOTED_AKB86, ExplicitConstants, ExplicitDynamics
 from ..dynamics.interface import Dynamics
 from ..dynamics.pinocchio_backend import PinocchioDynamics
 from ..dynamics.recursive import NewtonEulerDynamics
 from ..model.parameters import AKB86, ArmParameters
+from ..sim.engine import Mixed, as_array_controller
 from ..sim.metrics import final_error, max_abs_error, rms_error
 from ..sim.simulate import (
     Sensing,
     SimulationDiverged,
     SimulationResult,
     SimulationSettings,
-    run_trials,
-    simulate,
+    _engine_run,
+    _grid,
 )
 from ..trajectory.paths import Path, ViaPath, thesis_path
 from .scenarios import Scenario, scenario
@@ -51,7 +53,6 @@ __all__ = [
     "ScenarioResult",
     "Setup",
     "StudyResult",
-    "Timed",
     "build",
     "compared_controllers",
     "excitation_path",
@@ -224,44 +225,6 @@ class Divergence:
     message: str
 
 
-class Timed:
-    """A controller wrapped to measure the wall-clock time of its updates (the comparison's
-    cost per update); it is the controller in every other respect."""
-
-    def __init__(self, inner: Controller) -> None:
-        self.inner = inner
-        self.name, self.n, self.period = inner.name, inner.n, inner.period
-        self.record_names = inner.record_names
-        self.seconds, self.updates = 0.0, 0
-
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
-        start = time.perf_counter()
-        tau = self.inner.update(t, sensed, ref)
-        self.seconds += time.perf_counter() - start
-        self.updates += 1
-        return tau
-
-    def begin_trial(self) -> None:
-        self.inner.begin_trial()
-
-    def reset(self) -> None:
-        self.inner.reset()
-
-    def snapshot(self) -> ControllerState:
-        return self.inner.snapshot()
-
-    def restore(self, state: ControllerState) -> None:
-        self.inner.restore(state)
-
-    def record(self) -> FloatArray:
-        return self.inner.record()
-
-    @property
-    def microseconds(self) -> float:
-        """Mean cost of one update so far, us (nan before the first)."""
-        return 1e6 * self.seconds / self.updates if self.updates else float("nan")
-
-
 def compared_controllers(s: Scenario) -> dict[str, Controller]:
     """Every controller of :data:`~puma_pin.study.scenarios.COMPARED` for scenario ``s``.
 
@@ -297,31 +260,6 @@ def compared_controllers(s: Scenario) -> dict[str, Controller]:
         "slotine-li": build(s.with_(scheme="slotine-li")).adaptive,
     }
     return out
-
-
-def _run_comparison(s: Scenario, setup: Setup) -> ScenarioResult:
-    """Every compared controller over ``s.trials`` repeated trials (estimates carry over)."""
-    start = time.perf_counter()
-    runs, diverged, costs = [], [], []
-    for name, controller in compared_controllers(s).items():
-        timed = Timed(controller)
-        timed.reset()
-        # a controller that learns nothing from trial to trial (PD, PID, computed torque) runs
-        # once, as trial 0 (SPEC section 10: the non-adaptive run); the others trials 1..N
-        learned = set(controller.snapshot().values) - set(getattr(controller, "transient", ()))
-        for trial in range(1, s.trials + 1) if learned else (0,):
-            try:
-                res = simulate(setup.plant, timed, setup.path, setup.settings)
-            except SimulationDiverged as exc:
-                diverged.append(Divergence(name, trial, exc.t, exc.joint + 1, str(exc)))
-                break
-            runs.append(Run(name, trial, res))
-        costs.append((name, timed.microseconds))
-    empty = np.empty(0)
-    return ScenarioResult(
-        s, tuple(runs), (), empty, empty, empty, empty, time.perf_counter() - start,
-        tuple(diverged), tuple(costs),
-    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -460,30 +398,161 @@ def run_scenario(
         if isinstance(name, Scenario)
         else scenario(name, variant, **overrides)
     )
+    return _run_batch([s], progress)[0]
+
+
+# -- the study on the engine: runs that share a path, settings and a controller class go through
+# -- it together, as the arms of one batch (each arm its own plant, controller and state) -------
+@dataclass
+class _Job:
+    """The trials of one controller in one scenario: a row of a batch."""
+
+    scenario: int
+    label: str  # Run.controller
+    plant: Any
+    controller: Any
+    path: Path
+    settings: SimulationSettings
+    trials: tuple[int, ...]  # the trial numbers, in order: (0,) or (1, ..., T)
+    record_divergence: bool  # the controllers family: a diverged run is a result, not an error
+
+
+def _jobs(index: int, s: Scenario, setup: Setup) -> list[_Job]:
+    adaptive = tuple(range(1, s.trials + 1))
+    if s.scheme != "comparison":
+        return [
+            _Job(index, "computed-torque", setup.plant, setup.baseline, setup.path,
+                 setup.settings, (0,), False),
+            _Job(index, setup.adaptive_name, setup.plant, setup.adaptive, setup.path,
+                 setup.settings, adaptive, False),
+        ]  # fmt: skip
+    out = []
+    for name, c in compared_controllers(s).items():
+        # a controller that learns nothing from trial to trial (PD, PID, computed torque) runs
+        # once, as trial 0 (the non-adaptive run of the table); the others trials 1..N
+        learned = set(c.snapshot().values) - set(getattr(c, "transient", ()))
+        trials = adaptive if learned else (0,)
+        out.append(_Job(index, name, setup.plant, c, setup.path, setup.settings, trials, True))
+    return out
+
+
+def _grid_key(job: _Job, grid: Any) -> tuple[Any, ...]:
+    """Jobs with equal keys step their plants as the arms of one batch."""
+    reference = b"".join(x.tobytes() for x in grid.reference)
+    return (job.controller.n, job.controller.period, job.settings, reference)
+
+
+def _law_key(job: _Job) -> tuple[Any, ...]:
+    """Jobs of a batch with equal keys share one controller law over their rows."""
+    c = job.controller
+    structure = tuple(repr(getattr(c, a)) for a in getattr(c, "shared", ()))
+    models = tuple(getattr(c, m) is None for m in getattr(c, "models", ()))
+    return (type(c).__name__, structure, models)
+
+
+def _result(tr: Any, pos: int, law: Any, job: _Job, m: int) -> SimulationResult:
+    assert tr.q is not None and tr.qd is not None and tr.qdd is not None and tr.tau is not None
+    c = job.controller
+    return SimulationResult(
+        t=tr.t, q=tr.q[pos], qd=tr.qd[pos], qdd=tr.qdd[pos], tau=tr.tau[pos], q_d=tr.q_d,
+        qd_d=tr.qd_d, qdd_d=tr.qdd_d, record_t=tr.t[::m][: tr.record.shape[1]].copy(),
+        record=tr.record[pos, :, : len(c.record_names)].copy(),
+        record_names=tuple(c.record_names), controller=c.name,
+        final_state=law.arm(pos), settings=job.settings,
+    )  # fmt: skip
+
+
+def _run_group(
+    jobs: list[_Job], grid: Any
+) -> tuple[dict[int, list[Run]], dict[int, Divergence], dict[int, float]]:
+    """Run the jobs' trials as the arms of one batch: trial r of every job at once (a job with
+    fewer trials, or whose run diverged, leaves the batch), the plants in one batch and each
+    kind of controller's law over its own rows. Returns each job's runs, its divergence and
+    its law's mean time per update (us, over every arm and update of that law)."""
+    laws: dict[tuple[Any, ...], list[int]] = {}
+    for i, job in enumerate(jobs):
+        laws.setdefault(_law_key(job), []).append(i)
+    members = list(laws.values())
+    order = [i for m in members for i in m]  # the batch's arms, grouped by law
+    parts = [as_array_controller([jobs[i].controller for i in m]) for m in members]
+    index, start = [], 0
+    for m in members:
+        index.append(np.arange(start, start + len(m)))
+        start += len(m)
+    label_of = {i: g for g, m in enumerate(members) for i in m}
+    law = Mixed(parts, index, list(range(len(members))))
+    plant = Arms([jobs[i].plant.unchecked for i in order])
+    rows = order  # job numbers of the batch's arms
+    runs: dict[int, list[Run]] = {i: [] for i in rows}
+    diverged: dict[int, Divergence] = {}
+    updates = dict.fromkeys(range(len(members)), 0)
+    s = jobs[0].settings
+    for r in range(max(len(j.trials) for j in jobs)):
+        want = [i for i in rows if len(jobs[i].trials) > r and i not in diverged]
+        if not want:
+            break
+        if want != rows:
+            keep = np.array([rows.index(i) for i in want])
+            law, plant, rows = law.take(keep), plant.take(keep), want
+        tr = _engine_run(plant, law, grid, s, None, None, True, None)
+        for pos, i in enumerate(rows):
+            job, trial = jobs[i], jobs[i].trials[r]
+            updates[label_of[i]] += max(1, -(-int(tr.samples[pos]) // grid.m))
+            if tr.status[pos] == 0:
+                runs[i].append(Run(job.label, trial, _result(tr, pos, law, job, grid.m)))
+                continue
+            if not job.record_divergence:
+                done = int(tr.samples[pos])
+                raise SimulationDiverged(
+                    tr.message[pos], float(tr.stop_t[pos]), int(tr.joint[pos]),
+                    tr.q_end[pos], tr.qd_end[pos], tr.q_d[:done] - tr.q[pos, :done],
+                )  # fmt: skip
+            diverged[i] = Divergence(
+                job.label, trial, float(tr.stop_t[pos]), int(tr.joint[pos]) + 1, tr.message[pos]
+            )
+    seconds = law.seconds
+    us = {i: 1e6 * seconds[label_of[i]] / max(1, updates[label_of[i]]) for i in order}
+    return runs, diverged, us
+
+
+def _run_batch(
+    scenarios: Sequence[Scenario], progress: Callable[[int, float], None] | None = None
+) -> list[ScenarioResult]:
+    """Every scenario's runs, grouped into batches on the engine, as scenario results."""
     start = time.perf_counter()
-    setup = build(s)
-    if s.scheme == "comparison":
-        return _run_comparison(s, setup)
-    cb0 = None if progress is None else (lambda f: progress(0, f))
-    runs = [
-        Run(
-            "computed-torque",
-            0,
-            simulate(setup.plant, setup.baseline, setup.path, setup.settings, progress=cb0),
-        )
-    ]
-    trials = run_trials(s.trials, setup.plant, setup.adaptive, setup.path, setup.settings, progress)
-    runs += [Run(setup.adaptive_name, i, r) for i, r in enumerate(trials, start=1)]
-    return ScenarioResult(
-        s,
-        tuple(runs),
-        setup.parameters,
-        setup.truth,
-        setup.initial,
-        setup.lower,
-        setup.upper,
-        time.perf_counter() - start,
-    )
+    setups = [build(s) for s in scenarios]
+    jobs = [j for i, (s, setup) in enumerate(zip(scenarios, setups, strict=True))
+            for j in _jobs(i, s, setup)]  # fmt: skip
+    groups: dict[tuple[Any, ...], tuple[Any, list[int]]] = {}
+    for k, job in enumerate(jobs):
+        grid = _grid(job.path, job.settings, job.controller.period, job.plant.n)
+        groups.setdefault(_grid_key(job, grid), (grid, []))[1].append(k)
+    runs: dict[int, list[Run]] = {}
+    diverged: dict[int, Divergence] = {}
+    us: dict[int, float] = {}
+    for done, (grid, members) in enumerate(groups.values()):
+        r, d, c = _run_group([jobs[k] for k in members], grid)
+        for pos, k in enumerate(members):
+            runs[k] = r[pos]
+            if pos in d:
+                diverged[k] = d[pos]
+            us[k] = c[pos]
+        if progress is not None:
+            progress(0, (done + 1) / len(groups))
+    share = (time.perf_counter() - start) / max(1, len(scenarios))
+    out = []
+    empty = np.empty(0)
+    for i, (s, p) in enumerate(zip(scenarios, setups, strict=True)):
+        mine = [k for k, job in enumerate(jobs) if job.scenario == i]
+        found = tuple(run for k in mine for run in runs[k])
+        if s.scheme == "comparison":
+            lost = tuple(diverged[k] for k in mine if k in diverged)
+            costs = tuple((jobs[k].label, us[k]) for k in mine)
+            out.append(ScenarioResult(s, found, (), empty, empty, empty, empty, share, lost, costs))
+        else:
+            bounds = (p.truth, p.initial, p.lower, p.upper)
+            out.append(ScenarioResult(s, found, p.parameters, *bounds, share))
+    return out
 
 
 @dataclass(frozen=True)
@@ -506,9 +575,9 @@ class StudyResult:
         return sum(r.seconds for r in self.results)
 
 
-def _run_spec(spec: tuple[str, str, dict[str, Any]]) -> ScenarioResult:
-    name, variant, overrides = spec
-    return run_scenario(name, variant, **overrides)
+def _run_specs(specs: Sequence[tuple[str, str, dict[str, Any]]]) -> list[ScenarioResult]:
+    """A task for an executor: some scenarios, batched (a pure function of its input)."""
+    return _run_batch([scenario(name, variant, **o) for name, variant, o in specs])
 
 
 def run_study(
@@ -520,8 +589,14 @@ def run_study(
     """Run scenarios ``(name, variant)``, serially or on ``executor`` (threads, processes, a
     Dask client's executor, ...); the result is the same, in the order of ``specs``.
 
-    ``progress(result)`` is called as each scenario finishes; ``overrides`` apply to every
-    scenario (e.g. ``trials=2`` for a reduced run; a scenario keeps fewer trials if it has).
+    The runs go through the closed-loop engine in batches: runs that share a path, settings
+    and a controller class are the arms of one batch (each arm computed from its own plant,
+    controller and state only, so a batch's numbers do not depend on which runs share it). On
+    an executor the scenarios are dealt into as many tasks as it has workers.
+
+    ``progress(result)`` is called as each scenario's result is ready; ``overrides`` apply to
+    every scenario (e.g. ``trials=2`` for a reduced run; a scenario keeps fewer trials if it
+    has).
     """
     tasks = []
     for name, variant in specs:
@@ -531,16 +606,18 @@ def run_study(
             o["trials"] = min(o["trials"], s.trials)
         tasks.append((name, variant, o))
     if executor is None:
-        results = []
-        for t in tasks:
-            results.append(_run_spec(t))
-            if progress is not None:
-                progress(results[-1])
-        return StudyResult(tuple(results))
-    futures = [executor.submit(_run_spec, t) for t in tasks]
-    done: list[ScenarioResult] = []
-    for f in futures:
-        done.append(f.result())
+        results = _run_specs(tasks)
         if progress is not None:
-            progress(done[-1])
-    return StudyResult(tuple(done))
+            for r in results:
+                progress(r)
+        return StudyResult(tuple(results))
+    workers = max(1, int(getattr(executor, "_max_workers", 2)))
+    parts = [tasks[w::workers] for w in range(workers)]
+    futures = [executor.submit(_run_specs, p) for p in parts if p]
+    by_spec: dict[int, ScenarioResult] = {}
+    for w, f in enumerate(futures):
+        for j, r in enumerate(f.result()):
+            by_spec[w + j * workers] = r
+            if progress is not None:
+                progress(r)
+    return StudyResult(tuple(by_spec[i] for i in range(len(tasks))))
