@@ -1,32 +1,24 @@
 """A wheel (not an editable install) carries the models and runs from any folder.
 
 Builds the wheel once from a copy of the sources (so no stale ``build/`` folder can leak into
-it), installs it with ``--no-deps`` into a fresh venv that sees the system's packages (numpy,
-Pinocchio, ...), and runs the command line from an unrelated folder. About 15 s.
+it), installs it with ``--no-deps`` into a fresh venv that sees the running interpreter's
+packages (numpy, Pinocchio, ...; :mod:`venvs`: the tests may themselves run in a venv), and runs
+the command line from an unrelated folder. About 15 s.
 """
 
 from __future__ import annotations
 
-import os
 import shutil
-import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
 import pytest
 
+from venvs import make_venv, run
+
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("puma560.urdf", "puma560_physical.urdf", "puma560.xml")
-
-
-def _run(*cmd: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    proc = subprocess.run(
-        [str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, check=False
-    )
-    assert proc.returncode == 0, (cmd, proc.stdout[-2000:], proc.stderr[-2000:])
-    return proc
 
 
 @pytest.fixture(scope="module")
@@ -39,13 +31,12 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Pat
     )
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(ROOT / name, tree / name)
-    _run(
+    run(
         sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", tree, "-w", work / "dist", cwd=work
     )
     (wheel,) = (work / "dist").glob("puma_pin-*.whl")
-    _run(sys.executable, "-m", "venv", "--system-site-packages", work / "venv", cwd=work)
-    bin_dir = work / "venv" / "bin"
-    _run(
+    bin_dir = make_venv(work / "venv")
+    run(
         bin_dir / "python", "-m", "pip", "install", "-q", "--no-deps", "--no-index", wheel, cwd=work
     )
     elsewhere = work / "elsewhere"
@@ -69,7 +60,7 @@ def test_installed_package_is_the_wheel_not_a_checkout(installed: tuple[Path, Pa
         "print(pathlib.Path(puma_pin.__file__).resolve()); print(urdf_path().is_file(),"
         " urdf_path(True).is_file(), mjcf_path().is_file())"
     )
-    where, found = _run(bin_dir / "python", "-c", code, cwd=elsewhere).stdout.splitlines()
+    where, found = run(bin_dir / "python", "-c", code, cwd=elsewhere).stdout.splitlines()
     assert Path(where).is_relative_to(bin_dir.parent.resolve()), where
     assert found == "True True True"
 
@@ -79,10 +70,10 @@ def test_installed_command_line_runs_from_another_folder(
 ) -> None:
     _, bin_dir, elsewhere = installed
     puma_pin = bin_dir / "puma-pin"
-    assert "PUMA 560 (AKB86)" in _run(puma_pin, "describe", cwd=elsewhere).stdout
-    assert "PASSED" in _run(puma_pin, "validate", "--samples", "5", cwd=elsewhere).stdout
-    _run(puma_pin, "urdf", "--out", "X.urdf", cwd=elsewhere)
-    _run(puma_pin, "mjcf", "--out", ".", cwd=elsewhere)
+    assert "PUMA 560 (AKB86)" in run(puma_pin, "describe", cwd=elsewhere).stdout
+    assert "PASSED" in run(puma_pin, "validate", "--samples", "5", cwd=elsewhere).stdout
+    run(puma_pin, "urdf", "--out", "X.urdf", cwd=elsewhere)
+    run(puma_pin, "mjcf", "--out", ".", cwd=elsewhere)
     assert sorted(p.name for p in elsewhere.iterdir()) == ["X.urdf", "puma560.xml"]
     assert "tool0" in (elsewhere / "X.urdf").read_text(encoding="utf-8")
     site = bin_dir.parent / "lib"
