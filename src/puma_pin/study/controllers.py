@@ -18,8 +18,10 @@ diverged          the trial, time and joint where the simulator stopped a run
 
 Controllers are ranked per case by max |e| (a diverged controller last), and overall by
 their mean rank over the cases. The claims' verdicts follow rules stated in each check, in the
-vocabulary of :mod:`~puma_pin.study.findings`; the two that rest on timings are kept apart
-(:data:`TIMED_CLAIMS`), since timings differ between runs and machines.
+vocabulary of :mod:`~puma_pin.study.findings`. No verdict rests on a wall-clock time, which
+varies with the machine and its load: a cost is judged, if at all, on a ratio of two costs
+timed in the same process (C4, kept apart in :data:`TIMED_CLAIMS`, since even a ratio varies a
+little from run to run), and a time in microseconds is only ever reported as a figure (C5).
 
 References
 ----------
@@ -55,8 +57,12 @@ REVIEWED = ("mrac", "str", "lpac", "lpac-pd")
 """The schemes chapter 5 reviews whose stability proofs rest on decoupled or linearised
 models (Dubowsky & DesForges; Koivo & Guo, Walters & Bayoumi; Lee & Chung; Guo & Angeles)."""
 
-TIMED_CLAIMS = ("C4 Guo & Angeles cheaper", "C5 real-time rates")
-"""Claims whose verdicts rest on the measured update cost (not in the README's summary)."""
+TIMED_CLAIMS = ("C4 Guo & Angeles cheaper",)
+"""Claims whose verdicts rest on the measured update cost, as a ratio of two costs timed in the
+same process (not in the README's summary: a ratio still varies a little from run to run)."""
+
+ADAPTIVE = ("adaptive", "slotine-li", *REVIEWED)
+"""The compared controllers that adapt (the others, PD, PID and computed torque, learn nothing)."""
 
 ARM = slice(0, 3)
 
@@ -259,7 +265,7 @@ def chapter5_claims(study: StudyResult) -> list[Finding]:
         )
     )
 
-    # C4, C5: timings of this run
+    # C4: a ratio of two costs timed in the same process (a case runs in one process)
     cost = [dict(r.update_us) for r in results]
     ga = [c.get("lpac-pd", np.nan) / c.get("lpac", np.nan) for c in cost]
     parts = [bool(x < 1.0) for x in ga]
@@ -273,15 +279,45 @@ def chapter5_claims(study: StudyResult) -> list[Finding]:
             "in this run, so the numbers vary from run to run).",
         )
     )
-    period_us = 1e6 * results[0].scenario.period
-    slowest = max((us, name) for c in cost for name, us in c.items())
-    out.append(
-        Finding(
-            *claims[4],
-            verdict=AGREES if slowest[0] < period_us else DISAGREES,
-            measured=f"the slowest update: {slowest[1]}, {slowest[0]:.0f} us, against the "
-            f"{period_us:.0f} us controller period (in Python, on this machine)",
-            reason="rule: agrees if every controller's mean update fits in the controller period.",
-        )
-    )
+    out.append(_real_time_rates(claims[4], results, cost))
     return out
+
+
+def _real_time_rates(
+    claim: tuple[str, str], results: list[ScenarioResult], cost: list[dict[str, float]]
+) -> Finding:
+    """C5, judged on what does not depend on the machine: the results at the thesis's update
+    rate. The cost of an update on this machine is reported beside it, as figures."""
+    period = results[0].scenario.period
+    dt = next((run.result.settings.dt for r in results for run in r.runs), period)
+    steps = round(period / dt)
+    failed = []
+    for r in results:
+        ct = _runs(r, "computed-torque")
+        for name in ADAPTIVE:
+            e = _runs(r, name)
+            if any(d.controller == name for d in r.diverged):
+                failed.append(f"{name} on {r.scenario.variant} (diverged)")
+            elif not e or not ct or e[-1] > 2.0 * ct[0]:
+                x = e[-1] / ct[0] if e and ct else np.inf
+                failed.append(f"{name} on {r.scenario.variant} ({x:.2f} x)")
+    pairs = len(results) * len(ADAPTIVE)
+    verdict = AGREES if not failed else (PART if len(failed) < pairs else DISAGREES)
+    slowest_us, slowest = max((us, name) for c in cost for name, us in c.items())
+    return Finding(
+        *claim,
+        verdict=verdict,
+        measured=f"at one update per {steps} plant steps ({1e3 * period:g} ms), adaptive "
+        "schemes whose last trial's max |e| j1-3 exceeds twice computed torque's, or that "
+        "diverge: "
+        + ("; ".join(failed) if failed else "none")
+        + f" (of {pairs} scheme-case pairs). Figures of this machine, not part of the verdict: "
+        f"the slowest update, {slowest}'s, {slowest_us:.0f} us against the "
+        f"{1e6 * period:.0f} us period (the mean wall-clock cost of one update in Python)",
+        reason="rule: the update rate is the thesis's (200 Hz, a fifth of the 1 ms plant rate); "
+        "agrees if at that rate every adaptive scheme (Craig, Slotine & Li, MRAC, STR, LPAC, "
+        "LPAC-PD) completes every case and ends its last trial within twice the max |e| of "
+        "computed torque at the same rate (C1's bound); in part if some scheme-case pairs fail "
+        "(named above). Whether an update fits in 5 ms depends on the processor, its load and "
+        "the language, so the measured cost is given as figures and decides nothing.",
+    )
