@@ -46,6 +46,15 @@ def _verdict(parts: list[bool]) -> str:
     return AGREES if all(parts) else (PART if any(parts) else DISAGREES)
 
 
+def _judged(parts: dict[str, bool], measured: str, reason: str) -> tuple[str, str, str]:
+    """(verdict, measured, reason) of a rule's named parts; for a verdict in part, ``reason``
+    ends naming the parts that failed."""
+    verdict = _verdict(list(parts.values()))
+    if verdict == PART:
+        reason += " Not met: " + "; ".join(k for k, ok in parts.items() if not ok) + "."
+    return verdict, measured, reason
+
+
 def _pick(study: StudyResult, name: str, variant: str) -> ScenarioResult | None:
     """The scenario under ``variant``, or under the thesis's settings if the variant leaves it."""
     return study.get(name, variant) or study.get(name, "thesis")
@@ -71,7 +80,11 @@ def convergence(study: StudyResult, variant: str = "thesis") -> Finding:
         f"{_fmt(100 * removed, 0)} % of the initial error removed; the change per trial falls "
         f"from {step[0]:.4f} to {step[-1]:.4f}"
     )
-    parts = [bool(np.all(removed > 0.0)), bool(np.all(rel < 0.05)), bool(np.all(rel > 1e-3))]
+    parts = {
+        "every estimate moved toward the truth": bool(np.all(removed > 0.0)),
+        "within 5 % of the truth": bool(np.all(rel < 0.05)),
+        "not on the truth": bool(np.all(rel > 1e-3)),
+    }
     reason = (
         "rule: agrees if every estimate moved toward the truth and ends within 5 % of it but not "
         "on it. "
@@ -91,7 +104,7 @@ def convergence(study: StudyResult, variant: str = "thesis") -> Finding:
             f" Started on the truth, the estimates end {_fmt(100 * rel_e, 1)} % away from it "
             f"after {len(exact.adaptive)} trials: the hold alone moves them."
         )
-    return Finding("1 convergence", claim, _verdict(parts), measured, reason)
+    return Finding("1 convergence", claim, *_judged(parts, measured, reason))
 
 
 def _trial_max(r: ScenarioResult) -> FloatArray:
@@ -139,9 +152,11 @@ def no_load(study: StudyResult, variant: str = "thesis") -> Finding:
             "-10 % bound allows to offset the other constants' excess; joint 1's error then "
             "stalls."
         )
-    return Finding(
-        "2 no load", claim, _verdict([bool(monotone.all()), bool(beats.all())]), measured, reason
-    )
+    parts = {
+        "max |e| never grows on every joint": bool(monotone.all()),
+        "the last trial beats computed torque": bool(beats.all()),
+    }
+    return Finding("2 no load", claim, *_judged(parts, measured, reason))
 
 
 def loads(study: StudyResult, variant: str = "thesis") -> Finding:
@@ -153,20 +168,23 @@ def loads(study: StudyResult, variant: str = "thesis") -> Finding:
     half, full, free = (_pick(study, n, variant) for n in ("half-load", "full-load", "no-load"))
     if half is None or full is None or free is None:
         return Finding("3 loads", claim, NOT_RUN, "", "")
-    parts, lines = [], []
+    parts, lines = {}, []
     base = _trial_max(free)[0]
     for r in (half, full):
         m, est = _trial_max(r), r.estimates()
         poor = bool(m[0].max() > 3 * base.max() and m[-1].max() > 3 * base.max())
         at_upper = np.isclose(est[-1][1:3], r.upper[1:3], rtol=1e-9)
         worse = bool(m[-1][1] > m[0][1] and np.all(np.diff(m[1:, 1]) > 0))
-        parts += [poor, bool(at_upper.all()), worse]
+        name = r.scenario.name
+        parts[f"{name}: both poor"] = poor
+        parts[f"{name}: Im2^ and Im3^ saturated"] = bool(at_upper.all())
+        parts[f"{name}: joint 2 worse every trial"] = worse
         lines.append(
             f"{r.scenario.name}: max |e| computed torque {_fmt(m[0])}, last trial {_fmt(m[-1])} "
             f"deg; Im2^, Im3^ end at {_fmt(est[-1][1:3], 3)} (upper {_fmt(r.upper[1:3], 3)})"
         )
     final3 = _trial_final(full)[:, 2]
-    parts.append(bool(np.all(final3[1:] < -8.5)))
+    parts["full-load: joint 3 ends below -8.5 deg"] = bool(np.all(final3[1:] < -8.5))
     lines.append(f"full load, joint 3 final e per trial: {_fmt(final3)} deg")
     reason = (
         "rule: per load, poor = max |e| over 3x the no-load computed torque's for both "
@@ -176,7 +194,7 @@ def loads(study: StudyResult, variant: str = "thesis") -> Finding:
         "motor inertias cannot represent it, so where they drift depends on how the path's "
         "acceleration correlates with that error, not on the load's inertia."
     )
-    return Finding("3 loads", claim, _verdict(parts), "; ".join(lines), reason)
+    return Finding("3 loads", claim, *_judged(parts, "; ".join(lines), reason))
 
 
 def friction(study: StudyResult, variant: str = "thesis") -> Finding:
@@ -190,11 +208,11 @@ def friction(study: StudyResult, variant: str = "thesis") -> Finding:
     m, f = _trial_max(r), np.abs(_trial_final(r))
     m0 = _trial_max(free)
     ratio = m[0] / m0[0]
-    parts = [
-        bool(np.all(np.abs(ratio - 1.0) < 0.25)),
-        bool(np.all(m[-1] < m[0])),
-        bool(np.all(f[-1] < f[0])),
-    ]
+    parts = {
+        "not drastically different": bool(np.all(np.abs(ratio - 1.0) < 0.25)),
+        "max |e| reduced": bool(np.all(m[-1] < m[0])),
+        "final |e| reduced": bool(np.all(f[-1] < f[0])),
+    }
     measured = (
         f"computed torque max |e| {_fmt(m[0])} deg, {_fmt(ratio)} x the frictionless run's; "
         f"last adaptive trial max {_fmt(m[-1])}, |final| {_fmt(f[-1])} against {_fmt(f[0])}"
@@ -204,7 +222,7 @@ def friction(study: StudyResult, variant: str = "thesis") -> Finding:
         "run on joints 1-3; the "
         "last adaptive trial's max and final |e| below computed torque's on each."
     )
-    return Finding("4 friction", claim, _verdict(parts), measured, reason)
+    return Finding("4 friction", claim, *_judged(parts, measured, reason))
 
 
 def inaccurate_load(study: StudyResult, variant: str = "thesis") -> Finding:
@@ -217,7 +235,12 @@ def inaccurate_load(study: StudyResult, variant: str = "thesis") -> Finding:
         return Finding("5 inaccurate load", claim, NOT_RUN, "", "")
     m, f = _trial_max(r), np.abs(_trial_final(r))
     grows = 1.0 < m[-1][2] / m[0][2] < 1.25
-    parts = [bool(np.all(m[-1] <= m[0])), bool(grows), bool(f[-1][2] < 0.5 * f[0][2])]
+    better = bool(np.all(m[-1][:2] <= m[0][:2]) and (m[-1][2] <= m[0][2] or grows))
+    parts = {
+        "better": better,
+        "joint 3's max |e| grows slightly": bool(grows),
+        "joint 3's final |e| much better": bool(f[-1][2] < 0.5 * f[0][2]),
+    }
     measured = (
         f"max |e| computed torque {_fmt(m[0])}, last trial {_fmt(m[-1])} deg; joint 3 |final| "
         f"{f[0][2]:.3f} -> {f[-1][2]:.3f} deg"
@@ -226,14 +249,13 @@ def inaccurate_load(study: StudyResult, variant: str = "thesis") -> Finding:
         "rule: better = last trial's max |e| no larger on joints 1-3 (joint 3 excepted if it grows "
         "by under 25 %); much better = joint 3's |final| under half computed torque's."
     )
-    parts[0] = bool(np.all(m[-1][:2] <= m[0][:2]) and (m[-1][2] <= m[0][2] or grows))
     reason += (
         f" Here joint 3's maximum error falls ({m[0][2]:.3f} -> {m[-1][2]:.3f} deg) instead of "
         f"growing, and its final error falls by {100 * (1 - f[-1][2] / f[0][2]):.0f} %: better, "
         "but short of the rule's half. The 0.15 kg the model lacks is small beside the 10 % "
         "inertia error, which the adaptation corrects as in the no-load case."
     )
-    return Finding("5 inaccurate load", claim, _verdict(parts), measured, reason)
+    return Finding("5 inaccurate load", claim, *_judged(parts, measured, reason))
 
 
 MAIN: tuple[Check, ...] = (convergence, no_load, loads, friction, inaccurate_load)
@@ -270,18 +292,16 @@ def quintic_extremes(study: StudyResult, variant: str = "thesis") -> Finding:
     qdd = path.evaluate(t)[2][:, 0]
     i, j = int(np.argmax(qdd)), int(np.argmin(qdd))
     ti, tj = t[i] / path.duration, t[j] / path.duration
-    parts = [abs(ti - 0.25) < 0.02 and abs(tj - 0.75) < 0.02, abs(qdd[i] + qdd[j]) < 1e-6 * qdd[i]]
+    parts = {
+        "the times": abs(ti - 0.25) < 0.02 and abs(tj - 0.75) < 0.02,
+        "equal magnitudes": bool(abs(qdd[i] + qdd[j]) < 1e-6 * qdd[i]),
+    }
     measured = (
         f"extremes at {ti:.4f} T and {tj:.4f} T (exactly (3 -+ sqrt 3) / 6), {qdd[i]:.3f} and "
         f"{qdd[j]:.3f} rad/s^2"
     )
-    return Finding(
-        "7 quintic extremes",
-        claim,
-        _verdict(parts),
-        measured,
-        "rule: the times within 0.02 T of T/4 and 3T/4; the magnitudes equal.",
-    )
+    reason = "rule: the times within 0.02 T of T/4 and 3T/4; the magnitudes equal."
+    return Finding("7 quintic extremes", claim, *_judged(parts, measured, reason))
 
 
 def excitation_gramian(r: ScenarioResult) -> FloatArray:
@@ -309,7 +329,10 @@ def excitation(study: StudyResult, variant: str = "thesis") -> Finding:
     lam = [float(np.linalg.eigvalsh(excitation_gramian(r))[0]) for r in rs]
     moved = [float(np.mean(np.abs(r.estimates()[-1] - r.estimates()[0]) / r.truth)) for r in rs]
     durations = [r.scenario.path_duration for r in rs]
-    parts = [bool(np.all(np.diff(lam) < 0)), bool(np.all(np.diff(moved) < 0))]
+    parts = {
+        "excitation falls with T": bool(np.all(np.diff(lam) < 0)),
+        "the change of the estimates falls with T": bool(np.all(np.diff(moved) < 0)),
+    }
     measured = (
         f"T = {durations} s: smallest eigenvalue of int W^T W dt {_fmt(np.array(lam), 1)} "
         f"rad^2/s^3; mean relative change of the estimates over the trials "
@@ -324,7 +347,7 @@ def excitation(study: StudyResult, variant: str = "thesis") -> Finding:
         "error drives the discrete update (6.1) too and stops the estimates short of the truth "
         "(finding 1), so more excitation does not mean faster or closer adaptation here."
     )
-    return Finding("8 excitation", claim, _verdict(parts), measured, reason)
+    return Finding("8 excitation", claim, *_judged(parts, measured, reason))
 
 
 def _load_gamma_effect(study: StudyResult, variant: str = "thesis") -> Finding:
@@ -398,7 +421,10 @@ def _joint1_smaller(study: StudyResult, variant: str = "thesis") -> Finding:
     if r is None:
         return Finding("11 joint 1 under load", claim, NOT_RUN, "", "")
     m = _trial_max(r)
-    parts = [bool(np.all(m[:, 0] < m[:, 1])), bool(np.all(m[:, 0] < m[:, 2]))]
+    parts = {
+        "joint 1 below joint 2": bool(np.all(m[:, 0] < m[:, 1])),
+        "joint 1 below joint 3": bool(np.all(m[:, 0] < m[:, 2])),
+    }
     grow = _diagonal_growth(r.scenario.payload)
     measured = (
         f"full load max |e| joints 1, 2, 3 per trial: {'; '.join(_fmt(row) for row in m)} deg; "
@@ -417,7 +443,7 @@ def _joint1_smaller(study: StudyResult, variant: str = "thesis") -> Finding:
         "gravitational, and joint 1, turning about the vertical, carries no gravity torque at "
         "all; why joint 2's error stays below joint 1's is not analysed here."
     )
-    return Finding("11 joint 1 under load", claim, _verdict(parts), measured, reason)
+    return Finding("11 joint 1 under load", claim, *_judged(parts, measured, reason))
 
 
 def _diagonal_growth(payload: float) -> FloatArray:
@@ -439,27 +465,24 @@ def _friction_loads(study: StudyResult, variant: str = "thesis") -> Finding:
     ]
     if any(a is None or b is None for a, b in pairs):
         return Finding("12 loads with friction", claim, NOT_RUN, "", "")
-    parts, lines = [], []
+    parts, lines = {}, []
     for a, b in pairs:
         assert a is not None and b is not None
         fa, fb = _trial_final(a), _trial_final(b)
         change = np.abs(fb - fa)
         similar = bool(np.all((change <= 0.2 * np.abs(fa)) | (change <= 0.1)))
-        parts.append(similar)
+        parts[f"{a.scenario.name} similar"] = similar
         k = np.unravel_index(np.argmax(change / np.maximum(np.abs(fa), 1e-9)), change.shape)
         lines.append(
             f"{a.scenario.name}: final e (joints 1-3, every trial) changes by at most "
             f"{change.max():.3f} deg; the largest relative change {fa[k]:+.3f} -> {fb[k]:+.3f} "
             f"deg (trial {k[0]}, joint {k[1] + 1})"
         )
-    return Finding(
-        "12 loads with friction",
-        claim,
-        _verdict(parts),
-        "; ".join(lines),
+    reason = (
         "rule: similar = every final error within 20 % or 0.1 deg of the frictionless run's, "
-        "per load.",
+        "per load."
     )
+    return Finding("12 loads with friction", claim, *_judged(parts, "; ".join(lines), reason))
 
 
 def _link_inertias(study: StudyResult, variant: str = "thesis") -> Finding:
