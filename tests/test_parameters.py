@@ -130,7 +130,7 @@ def test_str_prints_a_parameter_table_with_units() -> None:
     assert "[kg m^2]" in text and "[m]" in text and "[deg]" in text and "[N m s/rad]" in text
     assert "17.4" in text and "0.4318" in text and "link 3:" in text  # the waiver is shown
     assert max(len(line) for line in text.splitlines()) <= 100
-    assert repr(AKB86).startswith("ArmParameters(")  # repr stays the dataclass's
+    assert repr(AKB86) == "AKB86"  # a named set by its name (tests/test_report_cleanups.py)
 
 
 def test_physical_variant_is_a_rigid_body_and_nearest() -> None:

@@ -119,10 +119,17 @@ _PUBLIC: dict[str, str] = {
 
 _ALIASES = {"make_backend": "make"}
 
+_SUBPACKAGES = (
+    "model", "kinematics", "dynamics", "trajectory", "control", "sim", "study", "report", "cli",
+)  # fmt: skip
+"""The layers, bottom up; each is imported on first use as an attribute too."""
+
 __all__ = ["__version__", *sorted(_PUBLIC)]
 
 
 def __getattr__(name: str) -> Any:
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f".{name}", __name__)
     try:
         module = _PUBLIC[name]
     except KeyError:
@@ -133,7 +140,9 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted({*globals(), *_PUBLIC})
+    """The public names and subpackages (``dir(puma_pin)``, tab completion), not this file's
+    helpers and imports."""
+    return sorted({*__all__, *_SUBPACKAGES})
 
 
 if TYPE_CHECKING:  # static checkers see the names eagerly

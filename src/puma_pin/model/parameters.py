@@ -44,7 +44,7 @@ from __future__ import annotations
 import math
 import textwrap
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -410,6 +410,15 @@ class ArmParameters:
                 links[i] = replace(links[i], mass=m1)
         return self.with_links(links, "physical")
 
+    def __repr__(self) -> str:
+        """A named set's constant (``AKB86``: so ``help()`` shows ``params=AKB86``, not three
+        thousand characters); any other set field by field, as the dataclass would."""
+        for name, named in _NAMED.items():
+            if self == named:
+                return name
+        items = ", ".join(f"{f.name}={getattr(self, f.name)!r}" for f in fields(self))
+        return f"{type(self).__name__}({items})"
+
     def __str__(self) -> str:
         """The parameter table with units (links numbered 1..n as in AKB86)."""
         k_head = ["link", "alpha\n[deg]", "a\n[m]", "d\n[m]", "theta\n[deg]"]
@@ -466,6 +475,9 @@ _AKB86_LINK3_WAIVER = (
     "exceeds Ixx3 + Iyy3 by 0.0075 kg m^2. Each moment was measured separately; the set is kept "
     "as published (Corke's 0.066 repeats Ixx3 and gives I6 = 0.314)."
 )
+
+_NAMED: dict[str, ArmParameters] = {}
+"""The named sets by their constant's name (``repr`` shows the name)."""
 
 AKB86 = ArmParameters(
     name="PUMA 560 (AKB86)",
@@ -551,6 +563,7 @@ AKB86 = ArmParameters(
 """The AKB86 PUMA 560 (Armstrong, Khatib & Burdick 1986); provenance in ``AKB86.source``."""
 
 AKB86_PHYSICAL = AKB86.physical()
+_NAMED.update(AKB86=AKB86, AKB86_PHYSICAL=AKB86_PHYSICAL)
 """AKB86 made acceptable to every rigid-body engine (:meth:`ArmParameters.physical`): link 3's
 inertia (0.066, 0.0125, 0.086) becomes (0.0685, 0.015, 0.0835) kg m^2, link 1 gets 1 kg on its
 axis. Used by the MJCF export and ``models/puma560_physical.urdf``; AKB86 stays the default."""

@@ -1,0 +1,91 @@
+"""What a user reads: short defaults in ``help()``, public names in ``dir()``, CSV numbers
+without binary noise, no references to files a user does not have, verdicts in part that say
+which part failed."""
+
+from __future__ import annotations
+
+import csv
+import io
+import pydoc
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+import puma_pin
+from puma_pin import AKB86, AKB86_PHYSICAL, ArmParameters, Link, jacobian, straight_line, tool_pose
+from puma_pin.report import study as report
+from puma_pin.study.findings import AGREES, PART, quintic_extremes
+from puma_pin.study.run import StudyResult, run_study
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("function", [tool_pose, jacobian, straight_line])
+def test_help_shows_the_default_parameter_set_by_name(function: object) -> None:
+    signature = pydoc.render_doc(function, renderer=pydoc.plaintext).splitlines()[2]
+    assert "params: 'ArmParameters' = AKB86," in signature
+    assert "Link(" not in signature and len(signature) < 200
+
+
+def test_named_sets_repr_by_name_others_field_by_field() -> None:
+    assert (repr(AKB86), repr(AKB86_PHYSICAL)) == ("AKB86", "AKB86_PHYSICAL")
+    copy = replace(AKB86)
+    assert copy == AKB86 and copy is not AKB86 and repr(copy) == "AKB86"  # equal: the same set
+    loaded = AKB86.with_payload(1.0)
+    text = repr(loaded)
+    assert text.startswith(f"ArmParameters(name={loaded.name!r}, links=(Link(")
+    assert eval(text, {"ArmParameters": ArmParameters, "Link": Link}) == loaded  # faithful
+    assert replace(AKB86, gravity=9.8) != AKB86 and repr(replace(AKB86, gravity=9.8)) != "AKB86"
+
+
+def test_dir_lists_public_names_only() -> None:
+    names = set(dir(puma_pin))
+    packages = {p.parent.name for p in Path(puma_pin.__file__).parent.glob("*/__init__.py")}
+    assert names == set(puma_pin.__all__) | packages
+    assert not names & {"Any", "TYPE_CHECKING", "importlib", "metadata", "annotations"}
+    assert not [n for n in names if n.startswith("_") and n != "__version__"]
+    for name in names:
+        getattr(puma_pin, name)  # each one is there
+
+
+@pytest.fixture(scope="module")
+def tiny() -> StudyResult:
+    return run_study([("no-load", "thesis")], trials=1)
+
+
+def test_csv_numbers_are_the_rounded_values_in_shortest_form(tiny: StudyResult) -> None:
+    text = report.estimates_csv(tiny) + report.table_csv(tiny)
+    assert "1.311," in text or "1.311\n" in text  # Im1's upper bound, 1.15 x 1.14
+    assert "1.3109999999999997" not in text
+    numbers = [
+        v for row in csv.reader(io.StringIO(text)) for v in row if re.fullmatch(r"-?\d.*\.\d.*", v)
+    ]
+    assert numbers
+    for v in numbers:
+        digits = v.lstrip("-").split("e")[0].replace(".", "").strip("0")
+        assert len(digits) <= report.CSV_DIGITS, v
+        assert repr(float(f"{float(v):.{report.CSV_DIGITS}g}")) == v  # shortest, round trip
+
+
+def test_no_reference_to_the_spec_a_user_does_not_have(tiny: StudyResult, tmp_path: Path) -> None:
+    report.write_study(tiny, tmp_path, with_figures=False)
+    for path in [ROOT / "README.md", *sorted(tmp_path.glob("*.md"))]:
+        assert "SPEC" not in path.read_text(encoding="utf-8"), path.name
+
+
+def test_a_verdict_in_part_names_the_part_that_failed() -> None:
+    f = quintic_extremes(StudyResult(()))  # the quintic's extremes are at (3 -+ sqrt 3) / 6 T
+    assert f.verdict == PART and "0.2113 T and 0.7887 T" in f.measured
+    assert f.reason.endswith("Not met: the extremes within 0.02 T of T/4 and 3T/4.")
+    assert "equal magnitudes" not in f.reason  # the part that holds is not named
+
+
+def test_a_verdict_that_agrees_names_nothing_as_failed() -> None:
+    from puma_pin.study.findings import no_load
+
+    two = run_study([("no-load", "thesis")], trials=2)
+    f = no_load(two)
+    assert (f.verdict == AGREES) == ("Not met" not in f.reason)
+    assert (f.verdict == PART) == ("Not met" in f.reason)
