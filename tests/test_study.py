@@ -195,6 +195,11 @@ def test_a_diverging_controller_is_reported_not_dropped(
     assert data["scenarios"][0]["diverged"][0]["controller"] == "pd"
 
 
+def _rounded(x: float) -> float:
+    """What the CSV files hold: 12 significant digits."""
+    return float(f"{x:.12g}")
+
+
 def _rows(path: Path) -> list[dict[str, str]]:
     with path.open(encoding="utf-8", newline="") as f:
         return list(csv.DictReader(f))
@@ -212,9 +217,9 @@ def test_table_equals_what_the_saved_trajectories_give(reduced: tuple[Path, list
             runs[name] = SimulationResult.load(out / "runs" / name)
         res, j = runs[name], int(row["joint"]) - 1
         e = np.degrees(res.q_d[:, j] - res.q[:, j])
-        assert float(row["max_abs_e_deg"]) == np.max(np.abs(e))
-        assert float(row["final_e_deg"]) == e[-1]
-        assert float(row["rms_e_deg"]) == pytest.approx(np.sqrt(np.mean(e * e)), rel=1e-14)
+        assert float(row["max_abs_e_deg"]) == _rounded(np.max(np.abs(e)))
+        assert float(row["final_e_deg"]) == _rounded(e[-1])
+        assert float(row["rms_e_deg"]) == pytest.approx(np.sqrt(np.mean(e * e)), rel=1e-11)
     est = _rows(out / "estimates.csv")
     assert list(est[0]) == list(report.ESTIMATE_COLUMNS)
     for row in est:
@@ -231,7 +236,7 @@ def test_table_equals_what_the_saved_trajectories_give(reduced: tuple[Path, list
         ]  # fmt: skip
         assert len(matches) == 1
         k = matches[0].record_names.index(row["parameter"])
-        assert float(row["value"]) == matches[0].record[-1, k]
+        assert float(row["value"]) == _rounded(matches[0].record[-1, k])
         assert float(row["lower"]) <= float(row["value"]) <= float(row["upper"])
 
 

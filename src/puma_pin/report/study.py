@@ -4,8 +4,11 @@
 file into place (an atomic rename per file), so an interrupted or failed run leaves the previous
 files as they were; files in ``out`` that the study does not write are never touched.
 
-``table.csv`` and ``estimates.csv`` follow SPEC section 10 (a contract other tools read): tidy,
-one row per observation, header first, UTF-8, ``.`` as decimal point.
+``table.csv`` and ``estimates.csv`` are a contract other tools read: tidy, one row per
+observation, header first, UTF-8, ``.`` as decimal point, the columns of :data:`TABLE_COLUMNS`
+and :data:`ESTIMATE_COLUMNS`. A number is rounded to :data:`CSV_DIGITS` significant digits and
+written in the shortest form that reads back as that rounded value (``1.311``, not the
+``1.3109999999999997`` that ``1.15 * 1.14`` is in binary).
 """
 
 from __future__ import annotations
@@ -38,9 +41,11 @@ from ..study.scenarios import EXTENSIONS, OPEN_SETTINGS, THESIS_SCENARIOS, VARIA
 from . import figures
 
 __all__ = [
+    "CSV_DIGITS",
     "ESTIMATE_COLUMNS",
     "TABLE_COLUMNS",
     "controllers_markdown",
+    "csv_number",
     "estimates_csv",
     "ranking_markdown",
     "report_markdown",
@@ -62,6 +67,18 @@ TABLE_COLUMNS = (
     "rms_e_deg",
 )
 ESTIMATE_COLUMNS = ("scenario", "variant", "trial", "parameter", "value", "lower", "upper")
+CSV_DIGITS = 12
+"""Significant digits of a number in the CSV files: far below any error the study measures,
+above the last bits of rounding noise."""
+
+
+def csv_number(x: float) -> str:
+    """``x`` rounded to :data:`CSV_DIGITS` significant digits, in its shortest round-trip form.
+
+    >>> csv_number(1.15 * 1.14), csv_number(-0.123456789012345), csv_number(2.0)
+    ('1.311', '-0.123456789012', '2.0')
+    """
+    return repr(float(f"{x:.{CSV_DIGITS}g}"))
 
 
 def _csv(columns: Sequence[str], rows: list[dict[str, Any]]) -> str:
@@ -69,7 +86,7 @@ def _csv(columns: Sequence[str], rows: list[dict[str, Any]]) -> str:
     w = csv.DictWriter(buf, fieldnames=list(columns), lineterminator="\n")
     w.writeheader()
     for row in rows:
-        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+        w.writerow({k: (csv_number(v) if isinstance(v, float) else v) for k, v in row.items()})
     return buf.getvalue()
 
 
