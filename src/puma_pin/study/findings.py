@@ -5,7 +5,8 @@ rule written in the check: ``agrees``, ``agrees in part`` or ``disagrees`` (``no
 the scenarios it needs were not in the run). The verdicts are computed, never tuned: the
 simulation's settings are the thesis's, and where the numbers disagree, the check says so.
 
-Findings 1-5 are SPEC section 8's; the others are the further quantitative sentences of the
+Findings 1-5 are the chapter's five published findings (convergence, no load, loads, friction,
+inaccurate load); the others are the further quantitative sentences of the
 thesis's chapter 6 that the simulation can check. Errors are over joints 1-3 (the adapted ones)
 in degrees; ``trial 0`` is the non-adaptive computed-torque run.
 """
@@ -237,7 +238,7 @@ def inaccurate_load(study: StudyResult, variant: str = "thesis") -> Finding:
     grows = 1.0 < m[-1][2] / m[0][2] < 1.25
     better = bool(np.all(m[-1][:2] <= m[0][:2]) and (m[-1][2] <= m[0][2] or grows))
     parts = {
-        "better": better,
+        "better (max |e| no larger)": better,
         "joint 3's max |e| grows slightly": bool(grows),
         "joint 3's final |e| much better": bool(f[-1][2] < 0.5 * f[0][2]),
     }
@@ -259,7 +260,7 @@ def inaccurate_load(study: StudyResult, variant: str = "thesis") -> Finding:
 
 
 MAIN: tuple[Check, ...] = (convergence, no_load, loads, friction, inaccurate_load)
-"""SPEC section 8's findings 1-5, the ones the sensitivity section re-checks per variant."""
+"""The published findings 1-5, the ones the sensitivity section re-checks per variant."""
 
 
 def newton_euler(study: StudyResult, variant: str = "thesis") -> Finding:
@@ -293,7 +294,8 @@ def quintic_extremes(study: StudyResult, variant: str = "thesis") -> Finding:
     i, j = int(np.argmax(qdd)), int(np.argmin(qdd))
     ti, tj = t[i] / path.duration, t[j] / path.duration
     parts = {
-        "the times": abs(ti - 0.25) < 0.02 and abs(tj - 0.75) < 0.02,
+        "the extremes within 0.02 T of T/4 and 3T/4": abs(ti - 0.25) < 0.02
+        and abs(tj - 0.75) < 0.02,
         "equal magnitudes": bool(abs(qdd[i] + qdd[j]) < 1e-6 * qdd[i]),
     }
     measured = (

@@ -393,7 +393,7 @@ OPEN_SETTINGS: tuple[tuple[str, str, str, str], ...] = (
     (
         "Gamma, inaccurate load",
         "diag(2, 2, 0.2)",
-        "the text gives none; SPEC section 8 lists diag(2, 2, 0.2)",
+        "the text gives none; the no-load cases' (the model knows most of the load)",
         "load-gamma",
     ),
     (
