@@ -89,3 +89,29 @@ def test_a_verdict_that_agrees_names_nothing_as_failed() -> None:
     f = no_load(two)
     assert (f.verdict == AGREES) == ("Not met" not in f.reason)
     assert (f.verdict == PART) == ("Not met" in f.reason)
+
+
+def test_controller_figures_show_joints_1_to_3_as_magnitudes_on_a_log_axis(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import numpy as np
+
+    from puma_pin.report import figures
+
+    drawn: list[object] = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig) or path)
+    r = run_study([("controllers", "no-load")], trials=1).results[0]
+    figures.comparison_figure(r, tmp_path / "c.png")
+    (fig,) = drawn
+    axes = fig.axes  # type: ignore[attr-defined]
+    assert [ax.get_title() for ax in axes] == ["joint 1", "joint 2", "joint 3"]  # the ranking's
+    for j, ax in enumerate(axes):
+        assert ax.get_yscale() == "log"
+        lines = {line.get_label(): line.get_ydata() for line in ax.get_lines()}
+        for run in r.runs:
+            y = lines[f"{run.controller} (trial {run.trial})"]
+            e = np.abs(np.degrees(run.result.e[:, j]))
+            np.testing.assert_array_equal(y, np.maximum(e, 1e-3))  # |e|: no sign flips to jump
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)  # type: ignore[arg-type]

@@ -227,13 +227,19 @@ def excitation_figure(study: StudyResult, path: Path) -> Path:
     return _save(fig, path)
 
 
-def comparison_figure(r: ScenarioResult, path: Path, joints: Sequence[int] = (1, 2)) -> Path:
-    """Every compared controller's error on joints 2 and 3, its last trial (the controllers
-    family); a symmetric log scale, so the PD's degrees and LPAC's hundredths both show."""
+def comparison_figure(
+    r: ScenarioResult, path: Path, joints: Sequence[int] = (0, 1, 2), floor: float = 1e-3
+) -> Path:
+    """Every compared controller's ``|e|`` on joints 1-3 (those the ranking reads), its last
+    trial (the controllers family), on a log axis shared by the joints, so the PD's degrees and
+    LPAC's hundredths both show; a zero crossing is a dip towards ``floor`` (deg), below which
+    the axis stops."""
     import matplotlib
 
     plt = _plt()
-    fig, axes = plt.subplots(1, len(joints), figsize=(4.5 * len(joints), 3.2), layout="constrained")
+    fig, axes = plt.subplots(
+        1, len(joints), figsize=(3.6 * len(joints), 3.2), layout="constrained", sharey=True
+    )
     names = list(dict.fromkeys(run.controller for run in r.runs))
     cmap = matplotlib.colormaps["tab10"]
     for ax, j in zip(np.atleast_1d(axes), joints, strict=True):
@@ -241,15 +247,16 @@ def comparison_figure(r: ScenarioResult, path: Path, joints: Sequence[int] = (1,
             last = [run for run in r.runs if run.controller == name][-1]
             ax.plot(
                 last.result.t * 1e3,
-                np.degrees(last.result.e[:, j]),
+                np.maximum(np.abs(np.degrees(last.result.e[:, j])), floor),
                 color=cmap(k % 10),
                 lw=1,
                 ls="-" if k < 5 else "--",
                 label=f"{name} (trial {last.trial})",
             )
-        ax.set_yscale("symlog", linthresh=0.1)
+        ax.set_yscale("log")
+        ax.set_ylim(bottom=floor)
         ax.set(title=f"joint {j + 1}", xlabel="time (ms)")
-    np.atleast_1d(axes)[0].set_ylabel("position error (deg, symlog)")
+    np.atleast_1d(axes)[0].set_ylabel("|position error| (deg, log)")
     np.atleast_1d(axes)[-1].legend(ncol=1, loc="center left", bbox_to_anchor=(1.0, 0.5))
     diverged = ", ".join(f"{d.controller} (trial {d.trial})" for d in r.diverged)
     fig.suptitle(
