@@ -71,7 +71,8 @@ def test_csv_numbers_are_the_rounded_values_in_shortest_form(tiny: StudyResult) 
 
 def test_no_reference_to_the_spec_a_user_does_not_have(tiny: StudyResult, tmp_path: Path) -> None:
     report.write_study(tiny, tmp_path, with_figures=False)
-    for path in [ROOT / "README.md", *sorted(tmp_path.glob("*.md"))]:
+    sources = sorted((ROOT / "src" / "puma_pin").rglob("*.py"))  # docstrings: help() shows them
+    for path in [ROOT / "README.md", *sorted(tmp_path.glob("*.md")), *sources]:
         assert "SPEC" not in path.read_text(encoding="utf-8"), path.name
 
 
@@ -115,3 +116,33 @@ def test_controller_figures_show_joints_1_to_3_as_magnitudes_on_a_log_axis(
     import matplotlib.pyplot as plt
 
     plt.close(fig)  # type: ignore[arg-type]
+
+
+def _timings(text: str) -> tuple[str, str]:
+    """(the README's Timings section, the rest)."""
+    start = text.index("### Timings")
+    end = text.index("\n## ", start)
+    return text[start:end], text[:start] + text[end:]
+
+
+def test_readme_wall_clock_times_are_in_one_table_with_machine_load_and_install() -> None:
+    timings, rest = _timings((ROOT / "README.md").read_text(encoding="utf-8"))
+    # outside the table: no wall-clock time (seconds there are simulated time: "0.5 s" paths)
+    assert not re.findall(
+        r"about \d+ ?s\b|\d ?(?:µs|us)\b|about a minute|\d+ minutes?|\d+ s to", rest
+    )
+    assert rest.count("[Timings](#timings)") >= 4  # the quick start, bench, robustness, CI
+    rows = [line.split("|")[1:-1] for line in timings.splitlines() if line.startswith("| `")]
+    assert {r[0].split("`")[1] for r in rows} >= {
+        "puma-pin study",
+        "puma-pin robustness --samples 10000",
+        "puma-pin bench",
+    }
+    for _, install, seconds, load in rows:
+        assert install.strip() and re.fullmatch(r" \d+ s ", seconds) and re.search(r"\d", load)
+    assert "2 cores" in timings and "load average" in timings and "PUMA_PIN_COMPILED=0" in timings
+    for command in ("puma-pin study", "puma-pin robustness --samples 10000"):
+        installs = {r[1].strip() for r in rows if r[0].split("`")[1] == command}
+        assert len(installs) == 2 and "without numba" in installs  # with and without numba
+    quick = rest.split("## Quick start", 1)[1].split("## Using it", 1)[0]
+    assert "pip install -e '.[fast]'" in quick and "compiled" in quick  # what the extra changes

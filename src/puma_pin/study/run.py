@@ -307,7 +307,7 @@ def _run_comparison(s: Scenario, setup: Setup) -> ScenarioResult:
         timed = Timed(controller)
         timed.reset()
         # a controller that learns nothing from trial to trial (PD, PID, computed torque) runs
-        # once, as trial 0 (SPEC section 10: the non-adaptive run); the others trials 1..N
+        # once, as trial 0 (the non-adaptive run, as elsewhere); the others trials 1..N
         learned = set(controller.snapshot().values) - set(getattr(controller, "transient", ()))
         for trial in range(1, s.trials + 1) if learned else (0,):
             try:
@@ -391,7 +391,7 @@ class ScenarioResult:
         return np.array([self.initial, *(r.result.record[-1] for r in self.adaptive)])
 
     def table_rows(self) -> list[dict[str, Any]]:
-        """Rows of ``table.csv`` (SPEC section 10): one per controller, trial and joint."""
+        """Rows of ``table.csv`` (columns in the README): one per controller, trial and joint."""
         rows = []
         for run in self.runs:
             for j, (mx, fi, rms) in enumerate(

@@ -187,7 +187,7 @@ THESIS_SCENARIOS: tuple[Scenario, ...] = (
         model_payload=1.0,
     ),
 )
-"""SPEC section 8's table, in the thesis's order."""
+"""The thesis's chapter-6 scenarios, in its order."""
 
 EXTENSIONS: tuple[Scenario, ...] = (
     Scenario(
@@ -258,7 +258,7 @@ EXTENSIONS: tuple[Scenario, ...] = (
         path="excitation",
     ),
 )
-"""The study beyond the thesis (its chapter 7's future work; SPEC section 9)."""
+"""The study beyond the thesis (its chapter 7's future work)."""
 
 COMPARISON: tuple[Scenario, ...] = tuple(
     case.with_(
