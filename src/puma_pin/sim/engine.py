@@ -19,10 +19,10 @@ arm only). Nothing here validates: the fronts do, once.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
-from time import perf_counter
 from typing import Any
 
 import numpy as np
@@ -118,9 +118,9 @@ class Mixed:
         for part, idx, label in zip(self.parts, self.index, self.labels, strict=True):
             s = Sensed(*(x[idx] for x in sensed))
             r = Reference(*(x[idx] for x in ref))
-            tick = perf_counter()
+            tick = time.perf_counter()
             tau[idx] = part.step(s, r, t) if isinstance(part, Looped) else part.step(s, r)
-            self.seconds[label] += perf_counter() - tick
+            self.seconds[label] += time.perf_counter() - tick
         return tau
 
     def record_rows(self) -> FloatArray:
@@ -338,10 +338,10 @@ def run(
             else Reference(*(np.broadcast_to(x[k0], (n_live, n)) for x in reference))
         )
         saved = _save(ctrl) if n_live > 1 else None
-        tick = perf_counter()
+        tick = time.perf_counter()
         try:
             tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
-            step_seconds += perf_counter() - tick
+            step_seconds += time.perf_counter() - tick
         except _FAILURES as exc:
             if n_live == 1:
                 bad = np.ones(1, dtype=bool)

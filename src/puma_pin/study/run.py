@@ -329,7 +329,7 @@ class ScenarioResult:
         return np.array([self.initial, *(r.result.record[-1] for r in self.adaptive)])
 
     def table_rows(self) -> list[dict[str, Any]]:
-        """Rows of ``table.csv`` (SPEC section 10): one per controller, trial and joint."""
+        """Rows of ``table.csv`` (columns in the README): one per controller, trial and joint."""
         rows = []
         for run in self.runs:
             for j, (mx, fi, rms) in enumerate(
@@ -429,7 +429,7 @@ def _jobs(index: int, s: Scenario, setup: Setup) -> list[_Job]:
     out = []
     for name, c in compared_controllers(s).items():
         # a controller that learns nothing from trial to trial (PD, PID, computed torque) runs
-        # once, as trial 0 (the non-adaptive run of the table); the others trials 1..N
+        # once, as trial 0 (the non-adaptive run, as elsewhere); the others trials 1..N
         learned = set(c.snapshot().values) - set(getattr(c, "transient", ()))
         trials = adaptive if learned else (0,)
         out.append(_Job(index, name, setup.plant, c, setup.path, setup.settings, trials, True))
