@@ -281,9 +281,31 @@ def test_constants_api() -> None:
     with pytest.raises(ValueError, match="values must be finite"):
         ExplicitConstants((*c.values[:-1], math.inf))
     for bad in (math.nan, math.inf, -1.0):
-        with pytest.raises(ValueError, match="inertia_bias must be finite and > -1"):
+        with pytest.raises(ValueError, match=r"^inertia_bias must be (finite|> -1)"):
             c.scaled(bad)
     assert c.scaled(-0.999)["Im2"] == pytest.approx(0.001 * c["Im2"])
+    with pytest.raises(TypeError, match=r"^inertia_bias must be a real number, got 'x'"):
+        c.scaled("x")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^inertia_bias 1e\+308 overflows the inertial constants"):
+        c.scaled(1e308)
+    with pytest.raises(TypeError, match=r"^Im1 must be a real number, got 'abc'"):
+        c.replace(Im1="abc")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^ExplicitConstants.values must be a real array"):
+        ExplicitConstants(("a",) * 33)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^constants must be a real array of shape"):
+        ExplicitDynamics("abc")
+    with pytest.raises(TypeError, match=r"^constants must be a real array of shape"):
+        ExplicitDynamics([1j] * 33)
+
+
+def test_constants_of_absurd_parameters_are_refused_by_name() -> None:
+    from dataclasses import replace
+
+    for com in ((0.0, 0.0, 1e200), (0.0, 0.0, 1e155)):  # OverflowError in **, inf in products
+        heavy = replace(AKB86.links[5], mass=1e300, com=com)
+        params = AKB86.with_links((*AKB86.links[:5], heavy), "absurd")
+        with pytest.raises(ValueError, match=r"^params: the explicit model's constants of"):
+            ExplicitConstants.from_parameters(params)
 
 
 def test_backend_parameters_and_with_parameters() -> None:

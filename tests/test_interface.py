@@ -3,6 +3,9 @@ biased Pinocchio model, unchecked kernels and the errors of the checked front.""
 
 from __future__ import annotations
 
+from dataclasses import replace
+from typing import Any
+
 import numpy as np
 import pytest
 from hypothesis import example, given
@@ -398,11 +401,105 @@ def test_non_finite_batch_result_raises() -> None:
             np.zeros((2, 6)), np.full((2, 6), 1e160), np.zeros((2, 6))
         )
     # a finite result whose sum overflows is returned, not refused
-    from puma_pin.dynamics.interface import _finite
+    from puma_pin.dynamics.interface import finite_result
 
     huge = np.array([1e308, 1e308])
-    assert _finite("x", huge) is huge
-    assert _finite("x", huge[None, :]) is not None
+    assert finite_result("x", huge) is huge
+    assert finite_result("x", huge[None, :]) is not None
+    big = np.full((10, 10), 1e308)  # the large-array path (one NumPy sum) alike
+    assert finite_result("x", big) is big
+    big[3, 4] = np.inf
+    with pytest.raises(NonFiniteResult, match=r"^x is not finite .*entry \[3, 4\] is inf"):
+        finite_result("x", big)
+
+
+# Every public method on every backend (and the explicit model on both kernels): finite input
+# that overflows inside the physics is refused by name, never returned as NaN or inf.
+STICKY = RUBBING.with_friction(10 * VISCOUS, COULOMB)  # viscous > 1: 1e308 rad/s overflows it
+OVERFLOWING = {
+    **{name: make(name, STICKY) for name in BACKENDS},
+    "explicit-numpy": ExplicitDynamics.from_parameters(STICKY, compiled=False),
+}
+HUGE = np.full(6, 1e200)  # qd, qdd or tau: finite, but qd * qd is inf
+Z6 = np.zeros(6)
+METHODS = {
+    "inverse_dynamics": lambda d: d.inverse_dynamics(Z6, HUGE, Z6),
+    "inverse_dynamics f_ext": lambda d: d.inverse_dynamics(Z6, HUGE, Z6, f_ext=np.ones(6)),
+    "bias_torques": lambda d: d.bias_torques(Z6, HUGE),
+    "friction": lambda d: d.friction(np.full(6, 1e308)),  # viscous * qd + coulomb overflows
+    "forward_dynamics": lambda d: d.forward_dynamics(Z6, HUGE, Z6),
+    "inverse_dynamics_batch": lambda d: d.inverse_dynamics_batch(
+        np.zeros((2, 6)), np.stack([Z6, HUGE]), np.zeros((2, 6))
+    ),
+    "bias_torques_batch": lambda d: d.bias_torques_batch(np.zeros((2, 6)), np.stack([Z6, HUGE])),
+    "forward_dynamics_batch": lambda d: d.forward_dynamics_batch(
+        np.zeros((2, 6)), np.stack([Z6, HUGE]), np.zeros((2, 6))
+    ),
+    "regressor": lambda d: d.regressor(Z6, HUGE, Z6),
+    "coriolis_matrix": lambda d: d.coriolis_matrix(Z6, np.full(6, 1e308)),
+}
+
+
+F_EXT = ("pinocchio", "newton_euler", "newton_euler_wo3")
+OVERFLOW_CASES = [
+    (backend, method)
+    for backend, dyn in sorted(OVERFLOWING.items())
+    for method in sorted(METHODS)
+    if hasattr(dyn, method.split()[0]) and (backend in F_EXT or not method.endswith("f_ext"))
+]
+
+
+def test_overflow_cases_cover_every_method_and_backend() -> None:
+    assert {b for b, _ in OVERFLOW_CASES} == set(OVERFLOWING)
+    assert {m for _, m in OVERFLOW_CASES} == set(METHODS)
+
+
+@pytest.mark.parametrize(("backend", "method"), OVERFLOW_CASES)
+def test_overflow_raises_non_finite_result_naming_the_method(backend: str, method: str) -> None:
+    name = method.split()[0]
+    with pytest.raises(NonFiniteResult, match=rf"^{name} is not finite"):
+        METHODS[method](OVERFLOWING[backend])
+
+
+@pytest.mark.parametrize("backend", sorted(OVERFLOWING))
+def test_absurd_parameters_overflow_in_every_method(backend: str) -> None:
+    # gravity and the mass matrix depend on the parameters alone: a link of 1e300 kg at 1e10 m
+    # (finite, as the Link accepts it) overflows them
+    heavy = replace(RUBBING.links[-1], mass=1e300, com=(0.0, 0.0, 1e10))
+    params = RUBBING.with_links((*RUBBING.links[:-1], heavy), "absurd")
+    q = np.full(6, 0.3)
+    if backend.startswith("explicit"):  # refuses such parameters (test_explicit); its own
+        # constants can still be finite and overflow when summed
+        with pytest.raises(ValueError, match=r"^params: the explicit model's constants"):
+            make("explicit", params)
+        dyn: Any = ExplicitDynamics(
+            np.full(33, 1e308), compiled=None if backend == "explicit" else False
+        )
+    else:
+        dyn = make(backend, params)
+    for call, name in (
+        (lambda: dyn.gravity(q), "gravity"),
+        (lambda: dyn.mass_matrix(q), "mass_matrix"),
+        (lambda: dyn.gravity_batch(np.stack([q, q])), "gravity_batch"),
+        (lambda: dyn.mass_matrix_batch(np.stack([q, q])), "mass_matrix_batch"),
+    ):
+        with pytest.raises(NonFiniteResult, match=rf"^{name}"):
+            call()
+
+
+def test_regressor_columns_and_explicit_matrices_refuse_overflow() -> None:
+    for name in ("pinocchio", "explicit"):
+        with pytest.raises(NonFiniteResult, match=r"^regressor_columns is not finite"):
+            dyn = OVERFLOWING[name]
+            dyn.regressor_columns(Z6, HUGE, HUGE, list(dyn.parameter_names))
+        # the columns asked for are checked, not the whole regressor: Im1's column is finite
+        cols = OVERFLOWING[name].regressor_columns(Z6, HUGE, Z6, ["Im1"])
+        np.testing.assert_array_equal(cols, np.zeros((6, 1)))
+    explicit = OVERFLOWING["explicit"]
+    heavy = ExplicitDynamics(np.full(33, 1e308))
+    with pytest.raises(NonFiniteResult, match=r"^matrices \(A\) is not finite"):
+        (heavy.with_parameters(np.full(45, 1e308)).matrices(Z6 + 0.3))
+    assert all(np.all(np.isfinite(m)) for m in explicit.matrices(Z6))
 
 
 PLAIN_PIN = make("pinocchio")

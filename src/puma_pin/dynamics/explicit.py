@@ -41,7 +41,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_batch, check_state, check_vector
+from .._checks import (
+    FloatArray,
+    _as_real,
+    check_batch,
+    check_real,
+    check_state,
+    check_vector,
+)
 from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
 from . import compiled as _compiled
@@ -49,6 +56,7 @@ from .interface import (
     CheckedDynamics,
     KernelBase,
     SingularMassMatrix,
+    finite_result,
     friction_names,
     friction_torque,
     solve_spd,
@@ -122,12 +130,8 @@ class ExplicitConstants:
     values: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        vals = tuple(float(v) for v in self.values)
-        if len(vals) != len(NAMES):
-            raise ValueError(f"values must hold {len(NAMES)} constants, got {len(vals)}")
-        if not all(math.isfinite(v) for v in vals):
-            raise ValueError("values must be finite")
-        object.__setattr__(self, "values", vals)
+        vals = check_vector("ExplicitConstants.values", self.values, len(NAMES))
+        object.__setattr__(self, "values", tuple(vals.tolist()))
 
     def __getitem__(self, name: str) -> float:
         try:
@@ -158,7 +162,7 @@ class ExplicitConstants:
         for name, value in changes.items():
             if name not in d:
                 raise KeyError(f"no constant named {name!r}")
-            d[name] = float(value)
+            d[name] = check_real(name, value)
         return ExplicitConstants(tuple(d[n] for n in NAMES))
 
     def scaled(self, inertia_bias: float) -> ExplicitConstants:
@@ -167,12 +171,11 @@ class ExplicitConstants:
         The thesis's controller model uses ``inertia_bias = 0.1``: lengths, masses and gravity
         constants stay exact.
         """
-        if not math.isfinite(inertia_bias) or inertia_bias <= -1.0:
-            raise ValueError(f"inertia_bias must be finite and > -1, got {inertia_bias}")
-        f = 1.0 + inertia_bias
-        return ExplicitConstants(
-            tuple(v * f if n in INERTIAL else v for n, v in zip(NAMES, self.values, strict=True))
-        )
+        f = 1.0 + check_real("inertia_bias", inertia_bias, low=-1.0, strict=True)
+        values = [v * f if n in INERTIAL else v for n, v in zip(NAMES, self.values, strict=True)]
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"inertia_bias {inertia_bias:g} overflows the inertial constants")
+        return ExplicitConstants(tuple(values))
 
     @classmethod
     def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitConstants:
@@ -181,7 +184,8 @@ class ExplicitConstants:
         Raises
         ------
         ValueError
-            If the parameters break an assumption of the closed form: AKB86 kinematic structure,
+            If the constants overflow (absurd masses or lengths), or the parameters break an
+            assumption of the closed form: AKB86 kinematic structure,
             centres of mass r1 = 0 (or m1 = 0), rx3 = 0, r4 and r6 on their z axes, r5 = 0, no
             products of inertia, and a symmetric link 6 (Ixx6 = Iyy6).
         """
@@ -198,56 +202,65 @@ class ExplicitConstants:
         _require(links[5].com[:2] == (0.0, 0.0), "r6 on axis 6")
         _require(abs(links[5].inertia[0] - links[5].inertia[1]) < 1e-15, "Ixx6 = Iyy6")
 
-        izz1 = links[0].inertia[2]
-        ixx2, iyy2, izz2 = links[1].inertia[:3]
-        ixx3, iyy3, izz3 = links[2].inertia[:3]
-        ixx4, iyy4, izz4 = links[3].inertia[:3]
-        ixx5, iyy5, izz5 = links[4].inertia[:3]
-        ixx6, _, izz6 = links[5].inertia[:3]
-        m2, m3, m4, m5, m6 = (k.mass for k in links[1:])
-        rx2, ry2, rz2 = links[1].com
-        rx3, ry3, rz3 = links[2].com
-        rz4, rz6 = links[3].com[2], links[5].com[2]
-        d2, d3, d4 = links[1].d, links[2].d, links[3].d
-        a2, a3 = links[2].a, links[3].a
-        g0 = params.gravity
-        d23 = d2 + d3
-        m56, m456 = m5 + m6, m4 + m5 + m6
-        m3456 = m3 + m456
-        w4 = m4 * (d4 + rz4) + m56 * d4  # first mass moment of links 4-6 along the forearm
-        d = {
-            "I1": izz1 + ixx2 + iyy3 + izz4 + iyy5 + izz6 + m2 * (ry2**2 + (d2 + rz2) ** 2)
-            + m3 * (d23 + rz3) ** 2 + m456 * (d23**2 + a3**2),
-            "I2": izz2 + m2 * (rx2**2 + ry2**2) + m3456 * a2**2,
-            "I3": iyy2 - ixx2 + m2 * (rx2**2 - ry2**2) + m3456 * a2**2,
-            "I4": m2 * rx2 * (d2 + rz2) + a2 * (m3 * (d23 + rz3) + m456 * d23),
-            "I5": a2 * (w4 - m3 * ry3),
-            "I6": izz3 + ixx4 + ixx5 + ixx6 + m3 * ry3**2 + m4 * ((d4 + rz4) ** 2 + a3**2)
-            + m56 * (d4**2 + a3**2) + m6 * rz6**2,
-            "I7": ixx3 - iyy3 + iyy4 - izz4 + izz5 - iyy5 + ixx6 - izz6 + m3 * ry3**2
-            + m4 * ((d4 + rz4) ** 2 - a3**2) + m56 * (d4**2 - a3**2) + m6 * rz6**2,
-            "I8": m3 * ry3 * (d23 + rz3) - d23 * w4,
-            "I9": m2 * ry2 * (d2 + rz2),
-            "I10": 2.0 * a3 * w4,
-            "I11": -2.0 * m2 * rx2 * ry2,
-            "I12": a2 * a3 * m456,
-            "I13": a3 * d23 * m456,
-            "I14": izz4 + iyy5 + izz6,
-            "I15": m6 * rz6 * d4,
-            "I16": m6 * rz6 * a2,
-            "I17": izz5 + ixx6 + m6 * rz6**2,
-            "I18": m6 * rz6 * d23,
-            "I20": iyy5 + izz6 - ixx5 - ixx6 - m6 * rz6**2,
-            "I21": ixx4 + ixx5 - iyy4 - izz5,
-            "I22": m6 * rz6 * a3,
-            "I23": izz6,
-            **{f"Im{i + 1}": k.motor_inertia for i, k in enumerate(links)},
-            "g1": -g0 * (m2 * rx2 + m3456 * a2),
-            "g2": -g0 * (w4 - m3 * ry3),
-            "g3": g0 * m2 * ry2,
-            "g4": -g0 * (m3 * rx3 + m456 * a3),
-            "g5": -g0 * m6 * rz6,
-        }  # fmt: skip
+        try:  # Python floats raise OverflowError on ** where NumPy would give inf
+            izz1 = links[0].inertia[2]
+            ixx2, iyy2, izz2 = links[1].inertia[:3]
+            ixx3, iyy3, izz3 = links[2].inertia[:3]
+            ixx4, iyy4, izz4 = links[3].inertia[:3]
+            ixx5, iyy5, izz5 = links[4].inertia[:3]
+            ixx6, _, izz6 = links[5].inertia[:3]
+            m2, m3, m4, m5, m6 = (k.mass for k in links[1:])
+            rx2, ry2, rz2 = links[1].com
+            rx3, ry3, rz3 = links[2].com
+            rz4, rz6 = links[3].com[2], links[5].com[2]
+            d2, d3, d4 = links[1].d, links[2].d, links[3].d
+            a2, a3 = links[2].a, links[3].a
+            g0 = params.gravity
+            d23 = d2 + d3
+            m56, m456 = m5 + m6, m4 + m5 + m6
+            m3456 = m3 + m456
+            w4 = m4 * (d4 + rz4) + m56 * d4  # first mass moment of links 4-6 along the forearm
+            d = {
+                "I1": izz1 + ixx2 + iyy3 + izz4 + iyy5 + izz6 + m2 * (ry2**2 + (d2 + rz2) ** 2)
+                + m3 * (d23 + rz3) ** 2 + m456 * (d23**2 + a3**2),
+                "I2": izz2 + m2 * (rx2**2 + ry2**2) + m3456 * a2**2,
+                "I3": iyy2 - ixx2 + m2 * (rx2**2 - ry2**2) + m3456 * a2**2,
+                "I4": m2 * rx2 * (d2 + rz2) + a2 * (m3 * (d23 + rz3) + m456 * d23),
+                "I5": a2 * (w4 - m3 * ry3),
+                "I6": izz3 + ixx4 + ixx5 + ixx6 + m3 * ry3**2 + m4 * ((d4 + rz4) ** 2 + a3**2)
+                + m56 * (d4**2 + a3**2) + m6 * rz6**2,
+                "I7": ixx3 - iyy3 + iyy4 - izz4 + izz5 - iyy5 + ixx6 - izz6 + m3 * ry3**2
+                + m4 * ((d4 + rz4) ** 2 - a3**2) + m56 * (d4**2 - a3**2) + m6 * rz6**2,
+                "I8": m3 * ry3 * (d23 + rz3) - d23 * w4,
+                "I9": m2 * ry2 * (d2 + rz2),
+                "I10": 2.0 * a3 * w4,
+                "I11": -2.0 * m2 * rx2 * ry2,
+                "I12": a2 * a3 * m456,
+                "I13": a3 * d23 * m456,
+                "I14": izz4 + iyy5 + izz6,
+                "I15": m6 * rz6 * d4,
+                "I16": m6 * rz6 * a2,
+                "I17": izz5 + ixx6 + m6 * rz6**2,
+                "I18": m6 * rz6 * d23,
+                "I20": iyy5 + izz6 - ixx5 - ixx6 - m6 * rz6**2,
+                "I21": ixx4 + ixx5 - iyy4 - izz5,
+                "I22": m6 * rz6 * a3,
+                "I23": izz6,
+                **{f"Im{i + 1}": k.motor_inertia for i, k in enumerate(links)},
+                "g1": -g0 * (m2 * rx2 + m3456 * a2),
+                "g2": -g0 * (w4 - m3 * ry3),
+                "g3": g0 * m2 * ry2,
+                "g4": -g0 * (m3 * rx3 + m456 * a3),
+                "g5": -g0 * m6 * rz6,
+            }  # fmt: skip
+        except OverflowError:
+            d = {"overflow": math.inf}
+        bad = [n for n, v in d.items() if not math.isfinite(v)]
+        if bad:
+            raise ValueError(
+                f"params: the explicit model's constants of {params.name!r} are not finite "
+                f"({', '.join(bad)}): an absurd mass, length or inertia"
+            )
         return cls(tuple(d[n] for n in NAMES))
 
 
@@ -944,7 +957,7 @@ class ExplicitDynamics(CheckedDynamics):
             table = constants.vector[None, :]
             arms = None
         else:
-            table = np.asarray(constants, dtype=np.float64)
+            table = _as_real("constants", constants, "(33,) or (N, 33)")
             if table.ndim == 1:
                 table = check_vector("constants", table, len(NAMES))[None, :]
                 arms = None
@@ -994,13 +1007,15 @@ class ExplicitDynamics(CheckedDynamics):
         """``A`` (6, 6), ``B`` (6, 15), ``C`` (6, 6), ``g`` (6,) at ``q`` (eq. 4.25)."""
         q = check_vector("q", q, 6)
         self.unchecked._single()
-        return _matrices(_trig_one(q), self.unchecked._k, ())
+        a, b, c, g = _matrices(_trig_one(q), self.unchecked._k, ())
+        return _finite_matrices("matrices", a, b, c, g)
 
     def matrices_batch(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The same for ``q`` (N, 6): A (N, 6, 6), B (N, 6, 15), C (N, 6, 6), g (N, 6)."""
         (q,) = self._rows(q=q)
         t, shape = self.unchecked._batch(q)
-        return _matrices(t, self.unchecked._k, shape)
+        a, b, c, g = _matrices(t, self.unchecked._k, shape)
+        return _finite_matrices("matrices_batch", a, b, c, g)
 
     # -- linear in the parameters -------------------------------------------------------------
     def parameters(self) -> FloatArray:
@@ -1022,7 +1037,7 @@ class ExplicitDynamics(CheckedDynamics):
         basis = tuple(np.eye(len(NAMES)))
         a, b, c, g = _matrices(_trig_one(q), basis, (len(NAMES),))
         y: FloatArray = (a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g).T
-        return np.hstack([y, np.diag(qd), np.diag(np.sign(qd))])
+        return finite_result("regressor", np.hstack([y, np.diag(qd), np.diag(np.sign(qd))]))
 
     def regressor_columns(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
@@ -1051,12 +1066,24 @@ class ExplicitDynamics(CheckedDynamics):
                 unit = [0.0] * len(NAMES)
                 unit[j] = 1.0
                 out[:, c] = _torque(t, tuple(unit), qd, qdd)
-        return out
+        return finite_result("regressor_columns", out)
 
     def with_parameters(self, theta: ArrayLike) -> ExplicitDynamics:
         """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order."""
         th = check_vector("theta", theta, len(PARAMETER_NAMES))
         return ExplicitDynamics(th[:33], th[33:39], th[39:], compiled=self.compiled)
+
+
+def _finite_matrices(
+    name: str, a: FloatArray, b: FloatArray, c: FloatArray, g: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The model's matrices, each checked finite (:func:`~.interface.finite_result`)."""
+    return (
+        finite_result(f"{name} (A)", a),
+        finite_result(f"{name} (B)", b),
+        finite_result(f"{name} (C)", c),
+        finite_result(f"{name} (g)", g),
+    )
 
 
 # --------------------------------------------------------------------------------------------

@@ -27,7 +27,10 @@ method                         returns      equals
 
 Public methods validate their input once (:mod:`puma_pin._checks`: shape ``(n,)`` or ``(N, n)``,
 real, finite; :class:`TypeError` / :class:`ValueError` naming the argument) and never return a
-non-finite result: :class:`NonFiniteResult` or :class:`SingularMassMatrix` instead. Inner loops
+non-finite result: finite input that overflows (``qd = 1e200``, a payload of 1e300 kg) raises
+:class:`NonFiniteResult` naming the method (:func:`finite_result`, applied to every public method
+of :class:`CheckedDynamics` and of the backends' extras: regressors, ``coriolis_matrix``,
+``matrices``), and an indefinite mass matrix :class:`SingularMassMatrix`. Inner loops
 (the simulator) call ``dyn.unchecked``, a :class:`Kernel` that assumes validated float64 arrays.
 
 A backend is a :class:`KernelBase` subclass (the physics, unchecked; defaults derive gravity,
@@ -50,7 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg.lapack import dposv as _dposv
 
-from .._checks import FloatArray, check_batch, check_state, check_vector
+from .._checks import FloatArray, _as_real, check_batch, check_state, check_vector
 
 __all__ = [
     "CheckedDynamics",
@@ -62,6 +65,7 @@ __all__ = [
     "NonFiniteResult",
     "SingularMassMatrix",
     "coupling_coefficients",
+    "finite_result",
     "friction_names",
     "friction_torque",
     "kinetic_energy",
@@ -274,12 +278,30 @@ class KernelBase:
         return np.array([self.forward_dynamics(*row) for row in zip(q, qd, tau, strict=True)])
 
 
-def _finite(name: str, x: FloatArray) -> FloatArray:
-    """``x`` if finite, else :class:`NonFiniteResult` (a sum of a vector's entries is finite
-    exactly when they all are, or it overflowed: then the full test decides)."""
-    total = sum(x.tolist()) if x.ndim == 1 else float(x.sum())
-    if not math.isfinite(total) and not np.all(np.isfinite(x)):
-        raise NonFiniteResult(f"{name} is not finite for this input ({x.tolist()})")
+def finite_result(name: str, x: FloatArray) -> FloatArray:
+    """``x`` if every entry is finite, else :class:`NonFiniteResult` naming ``name``.
+
+    A public method's result goes through here: finite input can still overflow (``qd = 1e200``
+    squares to inf), and a backend must then refuse rather than return NaN. The fast test is one
+    sum (a sum of finite values is finite or overflows to inf; a NaN or inf entry makes it
+    non-finite); only when it fails are the entries themselves tested.
+
+    >>> finite_result("gravity", np.array([1.0, 2.0]))
+    array([1., 2.])
+    >>> finite_result("bias_torques", np.array([1.0, np.nan]))
+    Traceback (most recent call last):
+    ...
+    puma_pin.dynamics.interface.NonFiniteResult: bias_torques is not finite ...
+    """
+    total = sum(x.ravel().tolist()) if x.size <= 64 else float(x.sum())
+    if not math.isfinite(total):
+        bad = ~np.isfinite(x)
+        if bad.any():
+            where = np.argwhere(bad)[0].tolist()
+            raise NonFiniteResult(
+                f"{name} is not finite for this input (entry {where} is {x[tuple(where)]}; an "
+                "overflow: is a velocity, acceleration or parameter absurdly large?)"
+            )
     return x
 
 
@@ -288,6 +310,9 @@ _QQT = ("q", "qd", "tau")
 
 class CheckedDynamics:
     """The public, validated front of a kernel: every :class:`Dynamics` method, checked once.
+
+    Inputs are validated (:mod:`puma_pin._checks`) and every result is checked finite
+    (:func:`finite_result`): a method returns a finite array or raises a named error.
 
     Subclasses set ``name``, ``n`` and ``unchecked`` (a :class:`Kernel`) in ``__init__``.
     """
@@ -307,24 +332,28 @@ class CheckedDynamics:
         ----------
         q, qd, qdd : (n,) float, rad, rad/s, rad/s^2
         """
-        return self.unchecked.inverse_dynamics(*check_state(self.n, q, qd, qdd))
+        tau = self.unchecked.inverse_dynamics(*check_state(self.n, q, qd, qdd))
+        return finite_result("inverse_dynamics", tau)
 
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M : (n, n) kg m^2, symmetric positive definite, motor inertias included."""
-        return self.unchecked.mass_matrix(check_vector("q", q, self.n))
+        return finite_result(
+            "mass_matrix", self.unchecked.mass_matrix(check_vector("q", q, self.n))
+        )
 
     def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """h : (n,) N m = Coriolis + centrifugal + gravity + friction = ``tau(q, qd, 0)``."""
         n = self.n
-        return self.unchecked.bias_torques(check_vector("q", q, n), check_vector("qd", qd, n))
+        h = self.unchecked.bias_torques(check_vector("q", q, n), check_vector("qd", qd, n))
+        return finite_result("bias_torques", h)
 
     def gravity(self, q: ArrayLike) -> FloatArray:
         """g : (n,) N m, the torque that holds the arm still at ``q``."""
-        return self.unchecked.gravity(check_vector("q", q, self.n))
+        return finite_result("gravity", self.unchecked.gravity(check_vector("q", q, self.n)))
 
     def friction(self, qd: ArrayLike) -> FloatArray:
         """tau_f : (n,) N m = ``viscous * qd + coulomb * sign(qd)`` (eq. 4.26)."""
-        return self.unchecked.friction(check_vector("qd", qd, self.n))
+        return finite_result("friction", self.unchecked.friction(check_vector("qd", qd, self.n)))
 
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
         """qdd : (n,) rad/s^2 solving ``M qdd = tau - h``.
@@ -335,7 +364,7 @@ class CheckedDynamics:
             If the result is not finite (an absurd state).
         """
         qdd = self.unchecked.forward_dynamics(*check_state(self.n, q, qd, tau, _QQT))
-        return _finite("forward_dynamics", qdd)
+        return finite_result("forward_dynamics", qdd)
 
     # -- batches -----------------------------------------------------------------------------
     def _rows(self, **arrays: ArrayLike) -> list[FloatArray]:
@@ -346,24 +375,28 @@ class CheckedDynamics:
 
     def inverse_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """tau : (N, n) for (N, n) ``q, qd, qdd``; row k equals ``inverse_dynamics`` of row k."""
-        return self.unchecked.inverse_dynamics_batch(*self._rows(q=q, qd=qd, qdd=qdd))
+        tau = self.unchecked.inverse_dynamics_batch(*self._rows(q=q, qd=qd, qdd=qdd))
+        return finite_result("inverse_dynamics_batch", tau)
 
     def mass_matrix_batch(self, q: ArrayLike) -> FloatArray:
         """M : (N, n, n) for (N, n) ``q``."""
-        return self.unchecked.mass_matrix_batch(*self._rows(q=q))
+        return finite_result(
+            "mass_matrix_batch", self.unchecked.mass_matrix_batch(*self._rows(q=q))
+        )
 
     def bias_torques_batch(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """h : (N, n) for (N, n) ``q, qd``."""
-        return self.unchecked.bias_torques_batch(*self._rows(q=q, qd=qd))
+        h = self.unchecked.bias_torques_batch(*self._rows(q=q, qd=qd))
+        return finite_result("bias_torques_batch", h)
 
     def gravity_batch(self, q: ArrayLike) -> FloatArray:
         """g : (N, n) for (N, n) ``q``."""
-        return self.unchecked.gravity_batch(*self._rows(q=q))
+        return finite_result("gravity_batch", self.unchecked.gravity_batch(*self._rows(q=q)))
 
     def forward_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
         """qdd : (N, n) for (N, n) ``q, qd, tau``."""
         qdd = self.unchecked.forward_dynamics_batch(*self._rows(q=q, qd=qd, tau=tau))
-        return _finite("forward_dynamics_batch", qdd)
+        return finite_result("forward_dynamics_batch", qdd)
 
 
 # --------------------------------------------------------------------------------------------
@@ -383,7 +416,10 @@ def mass_matrix_from_inverse(dyn: Dynamics, q: ArrayLike) -> FloatArray:
 def kinetic_energy(dyn: Dynamics, q: ArrayLike, qd: ArrayLike) -> float:
     """``0.5 qd^T M(q) qd``, J (motor inertias included)."""
     v = check_vector("qd", qd, dyn.n)
-    return 0.5 * float(v @ dyn.mass_matrix(q) @ v)
+    energy = 0.5 * float(v @ dyn.mass_matrix(q) @ v)
+    if not math.isfinite(energy):
+        raise NonFiniteResult(f"kinetic_energy is not finite for this input ({energy})")
+    return energy
 
 
 def coupling_coefficients(m: FloatArray) -> FloatArray:
@@ -406,6 +442,11 @@ def coupling_coefficients(m: FloatArray) -> FloatArray:
     >>> float(coupling_coefficients(np.array([[4.0, 1.0], [1.0, 1.0]]))[0, 1])
     0.5
     """
-    d = np.sqrt(np.diag(m))
-    out: FloatArray = np.abs(m) / np.outer(d, d)
-    return out
+    arr = _as_real("m", m, "(n, n)")
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+        raise ValueError(f"m must be a square matrix, shape (n, n), got {arr.shape}")
+    arr = check_batch("m", arr, arr.shape[0])
+    d = np.sqrt(np.diag(arr))
+    if not np.all(d > 0.0):
+        raise ValueError(f"m must have a positive diagonal, got {np.diag(arr).tolist()}")
+    return finite_result("coupling_coefficients", np.abs(arr) / np.outer(d, d))

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray, check_real, check_state, check_vector
 from ..model.parameters import AKB86, ArmParameters
 from ..model.urdf import urdf_string
-from .interface import CheckedDynamics, KernelBase, friction_names
+from .interface import CheckedDynamics, KernelBase, finite_result, friction_names
 
 __all__ = ["LINK_PARAMETERS", "PinocchioDynamics", "build_model", "example_robot_urdf"]
 
@@ -220,17 +220,17 @@ class PinocchioDynamics(CheckedDynamics):
         q, qd, qdd = check_state(self.n, q, qd, qdd)
         k = self.unchecked
         if f_ext is None:
-            return k.inverse_dynamics(q, qd, qdd)
+            return finite_result("inverse_dynamics", k.inverse_dynamics(q, qd, qdd))
         forces = [pin.Force.Zero() for _ in range(self.model.njoints)]
         forces[-1] = pin.Force(check_vector("f_ext", f_ext, 6))
         tau: FloatArray = pin.rnea(self.model, k.data, q, qd, qdd, forces)
-        return tau + k.friction(qd)
+        return finite_result("inverse_dynamics", tau + k.friction(qd))
 
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """C : (n, n) with ``C qd`` the Coriolis and centrifugal torque and ``Mdot - 2C`` skew."""
         q, qd = check_vector("q", q, self.n), check_vector("qd", qd, self.n)
         c = pin.computeCoriolisMatrix(self.model, self.unchecked.data, q, qd)
-        return np.array(c, dtype=np.float64)
+        return finite_result("coriolis_matrix", np.array(c, dtype=np.float64))
 
     # -- linear in the parameters ---------------------------------------------------------------
     def parameters(self) -> FloatArray:
@@ -250,10 +250,15 @@ class PinocchioDynamics(CheckedDynamics):
         Pinocchio's joint-torque regressor (which has neither armature nor friction) followed by
         ``diag(qdd)`` (armature), ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb).
         """
+        return finite_result("regressor", self._regressor(q, qd, qdd))
+
+    def _regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """:meth:`regressor` with its input validated but its result unchecked."""
         n = self.n
         q, qd, qdd = check_vector("q", q, n), check_vector("qd", qd, n), check_vector("qdd", qdd, n)
         y = pin.computeJointTorqueRegressor(self.model, self.unchecked.data, q, qd, qdd)
-        return np.hstack([y, np.diag(qdd), np.diag(qd), np.diag(np.sign(qd))])
+        out: FloatArray = np.hstack([y, np.diag(qdd), np.diag(qd), np.diag(np.sign(qd))])
+        return out
 
     def regressor_columns(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
@@ -265,8 +270,7 @@ class PinocchioDynamics(CheckedDynamics):
             raise ValueError(
                 f"names must be parameter names of this model, got {list(names)}"
             ) from None
-        out: FloatArray = self.regressor(q, qd, qdd)[:, idx]
-        return out
+        return finite_result("regressor_columns", self._regressor(q, qd, qdd)[:, idx])
 
     def with_parameters(self, theta: ArrayLike) -> PinocchioDynamics:
         """A new backend with parameters ``theta`` (13 n,) in ``parameter_names`` order.

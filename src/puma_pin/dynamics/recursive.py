@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, check_state, check_vector
 from ..model.parameters import AKB86, ArmParameters
-from .interface import CheckedDynamics, KernelBase
+from .interface import CheckedDynamics, KernelBase, finite_result
 from .newton_euler import ZERO, build_chain, rne
 from .vec3 import Vec
 from .walker_orin import cholesky_solve, mass_matrix_1, mass_matrix_3
@@ -110,7 +110,8 @@ class NewtonEulerDynamics(CheckedDynamics):
         q, qd, qdd = check_state(self.n, q, qd, qdd)
         k = self.unchecked
         if f_ext is None:
-            return k.inverse_dynamics(q, qd, qdd)
+            return finite_result("inverse_dynamics", k.inverse_dynamics(q, qd, qdd))
         w = -check_vector("f_ext", f_ext, 6)
         tip = ((w[0], w[1], w[2]), (w[3], w[4], w[5]))
-        return k.rigid_torques(q, qd, qdd, tip) + k._im * qdd + k.friction(qd)
+        tau = k.rigid_torques(q, qd, qdd, tip) + k._im * qdd + k.friction(qd)
+        return finite_result("inverse_dynamics", tau)
