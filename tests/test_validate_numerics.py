@@ -19,6 +19,7 @@ from puma_pin.dynamics import backends
 from puma_pin.dynamics.interface import coupling_coefficients
 from puma_pin.dynamics.validate import (
     QUANTITIES,
+    RELATIVE_TOLERANCE,
     TOLERANCE,
     BackendReport,
     ValidationReport,
@@ -72,6 +73,18 @@ def test_reference_only_report_passes_and_to_dict_carries_the_flag() -> None:
     assert d["passed"] is False and d["samples"] == 3 and d["params"] == "arm"
     assert d["backends"][1]["max_abs"] == {"torque": 1.0}
     assert _report(_entry("a", torque=0.0)).to_dict()["passed"] is True
+
+
+def test_the_allowance_is_absolute_plus_relative_to_the_scale() -> None:
+    big = BackendReport("a", {"torque": 2e-3, "gravity": 2e-9}, {}, (1.0, 2.0), (0.1, 0.2),
+                        {"torque": 1e10, "gravity": 1.0})  # fmt: skip
+    report = _report(big)
+    assert report.rtol == RELATIVE_TOLERANCE
+    assert report.allowed(big, "torque") == TOLERANCE + RELATIVE_TOLERANCE * 1e10
+    assert report.allowed(big, "mass_matrix") == TOLERANCE  # no scale: the absolute part alone
+    # 2e-3 N m on torques of 1e10 N m passes; 2e-9 on a quantity of order one does not
+    assert report.failures() == [("a", "gravity", 2e-9)]
+    assert not _report(_entry("a", torque=math.nan)).passed  # a NaN error is no pass
 
 
 # ---- validate() on planted errors ------------------------------------------------------------
@@ -232,3 +245,35 @@ def test_documented_defaults() -> None:
     assert defaults["samples"] == 100 and defaults["seed"] == 0 and defaults["params"] is AKB86
     report = validate(backends=[])  # the reference alone: cheap even at the default size
     assert (report.samples, report.seed, report.params) == (100, 0, AKB86.name)
+
+
+# ---- the relative criterion on a huge payload ------------------------------------------------
+HUGE_LOAD = 1e6  # kg, the largest payload a parameter set accepts (MAX_PAYLOAD)
+
+
+def test_huge_payload_passes_on_its_relative_rounding() -> None:
+    report = validate(AKB86.with_payload(HUGE_LOAD), samples=5, backends=["newton_euler"])
+    entry = report.backends[1]
+    # rounding alone exceeds the absolute tolerance on torques of 1e7 N m ...
+    assert entry.max_abs["torque"] > TOLERANCE and entry.scale["torque"] > 1e6
+    # ... but not the allowance relative to them, for every quantity
+    assert report.passed, report.failures()
+    for key, err in entry.max_abs.items():
+        assert err <= report.allowed(entry, key)
+
+
+class RelativelyWrong(Planted):
+    """The reference with its torque wrong by ``1e-9`` relative: beyond any rounding."""
+
+    def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+        tau = self._ref.inverse_dynamics(q, qd, qdd)
+        return tau * (1.0 + 1e-9)
+
+
+def test_huge_payload_still_fails_a_real_discrepancy(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(backends.BACKENDS, "wrong", lambda p: RelativelyWrong(p, "none"))
+    report = validate(AKB86.with_payload(HUGE_LOAD), samples=3, backends=["wrong"])
+    entry = report.backends[1]
+    assert [(b, k) for b, k, _ in report.failures()] == [("wrong", "torque")]
+    assert entry.max_abs["torque"] > report.allowed(entry, "torque")
+    assert entry.max_rel["torque"] == pytest.approx(1e-9, rel=1e-3)

@@ -2,12 +2,22 @@
 
 Pure numerics: :func:`validate` returns a frozen :class:`ValidationReport`; printing and files
 are the command line's.
+
+The pass criterion is relative to the size of what is compared: a quantity agrees when its
+largest absolute error over the states is at most ``atol + rtol * scale``, with ``atol =``
+:data:`TOLERANCE`, ``rtol =`` :data:`RELATIVE_TOLERANCE` and ``scale`` the largest ``|entry|``
+of that quantity over the states, the backend's and the reference's (times the largest
+``cond(M)`` of the reference for forward dynamics, whose rounding error the conditioning of
+``M`` amplifies).
+On the bare arm the scale is of order 1-100 and the absolute term decides; with a payload of
+1e6 kg the torques are of order 1e7 N m, rounding alone differs by a few 1e-9 N m, and the
+relative term decides.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -17,10 +27,24 @@ from ..model.parameters import AKB86, ArmParameters
 from .backends import BACKENDS, REFERENCE
 from .interface import Dynamics, coupling_coefficients
 
-__all__ = ["QUANTITIES", "TOLERANCE", "BackendReport", "ValidationReport", "validate"]
+__all__ = [
+    "QUANTITIES",
+    "RELATIVE_TOLERANCE",
+    "TOLERANCE",
+    "BackendReport",
+    "ValidationReport",
+    "validate",
+]
 
 TOLERANCE = 1e-9
-"""Largest absolute difference (N m, kg m^2, rad/s^2) accepted between a backend and Pinocchio."""
+"""The absolute part ``atol`` of the accepted difference (N m, kg m^2, rad/s^2) between a backend
+and Pinocchio: what decides for quantities of order one."""
+
+RELATIVE_TOLERANCE = 1e-12
+"""The relative part ``rtol``: the accepted difference is ``atol + rtol * scale``. Independent
+implementations agree to a few 1e-16 relative (measured: at most 3e-15 of the scale for torques
+and ``M``, 2e-16 of ``cond(M) * scale`` for accelerations, payloads 0 to 1e9 kg), so 1e-12 leaves
+a margin of 300 while a real discrepancy (a constant wrong in its 9th digit) still fails."""
 
 Quantity = Callable[[Dynamics, FloatArray, FloatArray, FloatArray, FloatArray], Any]
 
@@ -47,6 +71,10 @@ class BackendReport:
         Range of cond(M) over the states.
     coupling_max_offdiag : (float, float)
         Range of the largest off-diagonal coupling coefficient ``k_ij``.
+    scale : dict of quantity -> float
+        The ``scale`` of the relative tolerance (see the module): the largest ``|entry|`` over
+        the states, times the reference's largest cond(M) for forward dynamics. Empty for the
+        reference; a quantity missing from it is held to the absolute tolerance alone.
     """
 
     name: str
@@ -54,6 +82,7 @@ class BackendReport:
     max_rel: dict[str, float]
     condition_number: tuple[float, float]
     coupling_max_offdiag: tuple[float, float]
+    scale: dict[str, float] = field(default_factory=dict)
 
     @property
     def is_reference(self) -> bool:
@@ -62,25 +91,37 @@ class BackendReport:
 
 @dataclass(frozen=True)
 class ValidationReport:
-    """The result of :func:`validate`; ``passed`` when every error is within ``tolerance``."""
+    """The result of :func:`validate`; ``passed`` when every error is within its allowance.
+
+    Attributes
+    ----------
+    tolerance, rtol : float
+        ``atol`` and ``rtol``: a quantity's largest error may be
+        :meth:`allowed` ``= tolerance + rtol * scale`` (see the module).
+    """
 
     params: str
     samples: int
     seed: int
     tolerance: float
     backends: tuple[BackendReport, ...]
+    rtol: float = RELATIVE_TOLERANCE
+
+    def allowed(self, backend: BackendReport, quantity: str) -> float:
+        """The largest error accepted for ``quantity`` of ``backend``: ``atol + rtol * scale``."""
+        return self.tolerance + self.rtol * backend.scale.get(quantity, 0.0)
 
     @property
     def passed(self) -> bool:
-        return all(e <= self.tolerance for b in self.backends for e in b.max_abs.values())
+        return not self.failures()
 
     def failures(self) -> list[tuple[str, str, float]]:
-        """(backend, quantity, error) of every error above the tolerance."""
+        """(backend, quantity, error) of every error above its allowance (:meth:`allowed`)."""
         return [
             (b.name, key, err)
             for b in self.backends
             for key, err in b.max_abs.items()
-            if err > self.tolerance
+            if not err <= self.allowed(b, key)  # a NaN error fails too
         ]
 
     def to_dict(self) -> dict[str, Any]:
@@ -106,6 +147,11 @@ def validate(
     progress: Callable[[str, int], None] | None = None,
 ) -> ValidationReport:
     """Compare backends with Pinocchio over random states.
+
+    A quantity passes when its largest absolute error is at most ``atol + rtol * scale``
+    (:data:`TOLERANCE`, :data:`RELATIVE_TOLERANCE`; ``scale`` the largest ``|entry|`` of the
+    quantity over the states, times the largest cond(M) for forward dynamics), so a huge payload
+    is judged on its rounding relative to its huge torques, and a bare arm on ``atol``.
 
     Parameters
     ----------
@@ -137,10 +183,12 @@ def validate(
     states = list(zip(qs, qds, qdds, taus, strict=True))
     expected = {key: [f(ref, *s) for s in states] for key, (_, f) in QUANTITIES.items()}
     reports = []
+    worst_cond = 1.0
     for name in [REFERENCE, *names]:
         dyn = ref if name == REFERENCE else BACKENDS[name](params)
         max_abs: dict[str, float] = {}
         max_rel: dict[str, float] = {}
+        scale: dict[str, float] = {}
         conds, couplings = [], []
         for s, state in enumerate(states):
             m = dyn.mass_matrix(state[0])
@@ -152,10 +200,16 @@ def validate(
                     got, want = np.asarray(f(dyn, *state)), np.asarray(expected[key][s])
                     diff = float(np.max(np.abs(got - want)))
                     rel = diff / max(float(np.max(np.abs(want))), 1e-300)
+                    size = max(float(np.max(np.abs(got))), float(np.max(np.abs(want))))
                     max_abs[key] = max(max_abs.get(key, 0.0), diff)
                     max_rel[key] = max(max_rel.get(key, 0.0), rel)
+                    scale[key] = max(scale.get(key, 0.0), size)
             if progress is not None:
                 progress(name, s + 1)
+        if name == REFERENCE:
+            worst_cond = max(conds)  # the reference's: a wrong M cannot widen its own allowance
+        elif "forward_dynamics" in scale:  # M^-1 amplifies rounding by up to cond(M)
+            scale["forward_dynamics"] *= worst_cond
         reports.append(
             BackendReport(
                 name,
@@ -163,6 +217,9 @@ def validate(
                 max_rel,
                 (min(conds), max(conds)),
                 (min(couplings), max(couplings)),
+                scale,
             )
         )
-    return ValidationReport(params.name, samples, seed, TOLERANCE, tuple(reports))
+    return ValidationReport(
+        params.name, samples, seed, TOLERANCE, tuple(reports), RELATIVE_TOLERANCE
+    )
