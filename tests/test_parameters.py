@@ -61,6 +61,22 @@ def test_bad_payload_and_friction_raise() -> None:
         AKB86.with_friction([-0.1] * 6, [0.1] * 6)
 
 
+def test_absurd_payloads_are_refused_by_name() -> None:
+    from puma_pin.model.parameters import MAX_PAYLOAD
+
+    assert AKB86.with_payload(MAX_PAYLOAD).links[5].mass == MAX_PAYLOAD + AKB86.links[5].mass
+    for bad in (1e308, 1e9, np.nextafter(MAX_PAYLOAD, math.inf)):
+        with pytest.raises(ValueError, match=r"^mass must be <= MAX_PAYLOAD = 1e\+06 kg"):
+            AKB86.with_payload(bad)
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ValueError, match=r"^mass must be finite"):
+            AKB86.with_payload(bad)
+    with pytest.raises(ValueError, match=r"^com and inertia of the load must be such that"):
+        AKB86.with_payload(1.0, com=(1e200, 0.0, 0.0))  # m r^2 overflows
+    with pytest.raises(ValueError, match=r"^com must be finite"):
+        AKB86.with_payload(1.0, com=(math.inf, 0.0, 0.0))
+
+
 def test_default_payload_adds_mass_at_link6_com() -> None:
     loaded = AKB86.with_payload(FULL_LOAD)
     l6, new = AKB86.links[5], loaded.links[5]

@@ -57,6 +57,7 @@ __all__ = [
     "AKB86_PHYSICAL",
     "FULL_LOAD",
     "HALF_LOAD",
+    "MAX_PAYLOAD",
     "PHYSICAL_LINK1_MASS",
     "POSES",
     "ArmParameters",
@@ -70,6 +71,16 @@ _TOL = 1e-12
 
 _INERTIA_INDEX = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 """Matrix entries of ``(Ixx, Iyy, Izz, Ixy, Ixz, Iyz)``."""
+
+MAX_PAYLOAD = 1.0e6
+"""Largest load mass, kg, that :meth:`ArmParameters.with_payload` accepts.
+
+A thousand tonnes: 4e5 times the PUMA 560's rated 2.3 kg, far beyond any arm, so no study of an
+overloaded arm is cut short. Bounded so that what is derived from the load stays finite and
+meaningful in floats: the link's inertia (``m r^2``), the explicit model's constants, torques of
+order ``m g r`` (1e7 N m) and their products with velocities of a few rad/s, all far inside the
+float range (a payload of 1e308 kg overflows the inertia, one of 1e200 the torques). Validation
+still passes there on its relative tolerance (:mod:`puma_pin.dynamics.validate`)."""
 
 PHYSICAL_LINK1_MASS = 1.0
 """Mass, kg, that :meth:`ArmParameters.physical` gives AKB86's unmeasured link 1: any value > 0
@@ -284,7 +295,7 @@ class ArmParameters:
         Parameters
         ----------
         mass : float, kg
-            Load mass, >= 0.
+            Load mass, ``0 <= mass <=`` :data:`MAX_PAYLOAD` (1e6 kg).
         com : (3,) float, m, optional
             Load centre of mass in the last link's frame. Default: the last link's own centre of
             mass, the thesis's model (AKB86: "an increase in mass of the sixth link").
@@ -297,8 +308,20 @@ class ArmParameters:
         ArmParameters
             The last link replaced by the rigid union of link and load (combined mass, centre of
             mass and inertia about the new centre of mass, by the parallel-axis theorem).
+
+        Raises
+        ------
+        TypeError, ValueError
+            Naming ``mass`` (not a real number in ``[0, MAX_PAYLOAD]``), ``com`` or ``inertia``
+            (not 3 or 6 finite reals, not a rigid body's inertia, or so large that the combined
+            inertia is not finite).
         """
         mass = check_real("mass", mass, low=0.0)
+        if mass > MAX_PAYLOAD:
+            raise ValueError(
+                f"mass must be <= MAX_PAYLOAD = {MAX_PAYLOAD:g} kg (a finite, physical load), "
+                f"got {mass:g} kg"
+            )
         last = self.links[-1]
         c_link = last.com_array
         c_load = c_link if com is None else np.array(_as_tuple("com", com, 3))
@@ -320,6 +343,11 @@ class ArmParameters:
             + i_load
             + parallel_axis(mass, c_load - c)
         )
+        if not (np.all(np.isfinite(c)) and np.all(np.isfinite(i_total))):
+            raise ValueError(
+                "com and inertia of the load must be such that the combined inertia is finite; "
+                f"got com {c_load.tolist()} m, inertia {np.diag(i_load).tolist()} kg m^2"
+            )
         new_last = replace(
             last,
             mass=total,
