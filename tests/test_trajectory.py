@@ -264,3 +264,74 @@ def test_via_path_refuses_bad_input(points: object, times: object, error: type, 
 def test_thesis_path_refuses_bad_input(kwargs: dict[str, object], error: type, match: str) -> None:
     with pytest.raises(error, match=match):
         thesis_path(**kwargs)  # type: ignore[arg-type]
+
+
+# ---- finite but absurd durations, moves and accelerations -------------------------------------
+Z3, O3 = np.zeros(3), np.ones(3)
+
+
+@pytest.mark.parametrize("duration", [1e-300, 1e-62])
+def test_quintic_refuses_a_duration_too_short_for_finite_coefficients(duration: float) -> None:
+    with pytest.raises(ValueError, match=r"^duration .* s is too short for these end states"):
+        Quintic.between(Z3, O3, duration)
+
+
+def test_quintic_shortest_and_longest_durations_stay_exact() -> None:
+    from puma_pin.trajectory.paths import MAX_DURATION
+
+    for duration in (1e-60, MAX_DURATION):  # finite coefficients, and the path is still right
+        path = Quintic.between(Z3, O3, duration)
+        assert np.all(np.isfinite(path.coefficients))
+        q, _, _ = path.evaluate(np.array([duration / 3, duration]))
+        np.testing.assert_allclose(q[:, 0], [10 / 27 - 15 / 81 + 6 / 243, 1.0], rtol=1e-12)
+    for too_long in (np.nextafter(MAX_DURATION, math.inf), 1e100, 1e308):
+        with pytest.raises(ValueError, match=r"^duration must be <= MAX_DURATION = 1e\+06 s"):
+            Quintic.between(Z3, O3, too_long)
+    with pytest.raises(ValueError, match=r"or they are too far apart"):
+        thesis_path(start=1e308, end=-1e308)  # a move of 2e308 rad overflows
+
+
+def test_lspb_refuses_absurd_durations_and_accelerations() -> None:
+    with pytest.raises(ValueError, match=r"^duration 1e-300 s is too short to move joint 0"):
+        LSPB.between(Z3, O3, 1e-300, 1.0)
+    for acc in (1e308, 1e20, 1e14):  # blends far shorter than an ulp of the duration: still a
+        # path at rest at both ends, at 2 rad/s in between
+        path = LSPB.between(Z3, O3, 0.5, acc)
+        q, qd, qdd = path.evaluate(np.array([0.0, 0.25, 0.5]))
+        np.testing.assert_allclose(q[:, 0], [0.0, 0.5, 1.0], atol=1e-12)
+        np.testing.assert_allclose(qd[:, 0], [0.0, 2.0, 0.0], atol=1e-9)
+        assert qdd[0, 0] == acc and np.all(np.isfinite(qdd))
+    # the extreme: the largest acc on the longest path, its blend time subnormal (1e-314 s)
+    path = LSPB.between(Z3, O3, 1e6, 1.7e308)
+    assert 0.0 < path.tb[0] < 1e-300
+    q, qd, _ = path.evaluate(np.array([0.0, 5e5, 1e6]))
+    np.testing.assert_allclose(q[:, 0], [0.0, 0.5, 1.0], atol=1e-9)
+    np.testing.assert_allclose(qd[:, 0], [0.0, 1e-6, 0.0], rtol=1e-9, atol=1e-15)
+    still = LSPB.between(Z3, Z3, 1e-300, 1e308)  # no move: nothing to blend, at rest throughout
+    assert np.all(np.isfinite(still.tb)) and np.all(still.evaluate([0.0])[1] == 0.0)
+
+
+@pytest.mark.parametrize(
+    ("points", "times", "match"),
+    [
+        ([[0.0], [1e308], [-1e308]], [0.0, 1.0, 2.0], r"^points and times give non-finite slopes"),
+        ([[0.0], [1.0]], [0.0, 1e-300], r"^times: segment 0 \(1e-300 s\): duration"),
+        ([[0.0], [1.0]], [-1e308, 1e308], r"^times\[-1\] - times\[0\] must be finite"),
+        ([[0.0], [1.0]], [0.0, 1e7], r"^times\[-1\] - times\[0\] must be <= MAX_DURATION"),
+    ],
+)
+def test_via_path_refuses_absurd_points_and_times(
+    points: object, times: object, match: str
+) -> None:
+    with pytest.raises(ValueError, match=match):
+        ViaPath.through(points, times)  # type: ignore[arg-type]
+
+
+def test_sample_refuses_a_grid_too_fine_and_straight_line_a_duration_too_short() -> None:
+    with pytest.raises(ValueError, match=r"^dt = 1e-300 s cuts the 0\.5 s path into 5e\+299"):
+        sample(thesis_path(), 1e-300)
+    t, q, _, _ = sample(thesis_path(), 1e308)  # longer than the path: its two ends
+    assert t.tolist() == [0.0, 0.5] and np.all(np.isfinite(q))
+    q0 = np.full(6, 0.3)
+    with pytest.raises(ValueError, match=r"^duration 1e-300 s with 2 via points: times"):
+        straight_line(q0, tool_pose(q0 + 0.2), 1e-300, 1e-3)

@@ -20,7 +20,7 @@ from ..kinematics.forward import tool_pose
 from ..kinematics.inverse import inverse_kinematics
 from ..kinematics.rotations import check_pose
 from ..model.parameters import AKB86, ArmParameters
-from .paths import State, ViaPath, _positive
+from .paths import State, ViaPath, _duration, _positive
 
 __all__ = ["StraightLine", "line_poses", "straight_line"]
 
@@ -114,6 +114,7 @@ def straight_line(
     goal : (4, 4) float
         Target flange pose in frame 0.
     duration : float, s
+        In ``(0, MAX_DURATION]``, long enough for the via points (else ``ValueError``).
     tolerance : float, m
         Largest allowed distance from the line.
     max_points : int
@@ -126,7 +127,7 @@ def straight_line(
     """
     q0 = check_vector("q_start", q_start, 6)
     t_goal = check_pose("goal", goal)
-    _positive("duration", duration)
+    _duration("duration", duration)
     _positive("tolerance", tolerance)
     if isinstance(max_points, (bool, np.bool_)) or not isinstance(max_points, (int, np.integer)):
         raise TypeError(f"max_points must be an int, got {max_points!r}")
@@ -140,7 +141,10 @@ def straight_line(
         knots = [q0]
         for target in line_poses(t_start, t_goal, np.linspace(0.0, 1.0, count))[1:]:
             knots.append(inverse_kinematics(target, params).closest(knots[-1]))
-        path = ViaPath.through(np.array(knots), np.linspace(0.0, duration, count))
+        try:
+            path = ViaPath.through(np.array(knots), np.linspace(0.0, duration, count))
+        except ValueError as exc:  # a duration too short for its segments
+            raise ValueError(f"duration {duration:g} s with {count} via points: {exc}") from None
         deviation = _max_deviation(path, a, b, params)
         if deviation <= tolerance:
             return StraightLine(path, np.array(knots), deviation)

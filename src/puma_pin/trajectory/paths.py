@@ -26,6 +26,8 @@ from .._checks import FloatArray, _as_real, check_batch, check_real, check_vecto
 
 __all__ = [
     "LSPB",
+    "MAX_DURATION",
+    "MAX_SAMPLES",
     "Path",
     "Quintic",
     "ViaPath",
@@ -70,10 +72,41 @@ def _positive(name: str, x: float) -> float:
     return check_real(name, x, low=0.0, strict=True)
 
 
+MAX_DURATION = 1.0e6
+"""Longest path, s (11.6 days; an arm's moves last seconds). Far longer paths lose their shape in
+floats: a quintic's ``a5 = 6 (qf - qi) / T^5`` underflows to 0 near ``T = 1e61`` s and its
+polynomial then no longer reaches ``qf``."""
+
+
+def _duration(name: str, x: float) -> float:
+    """Validate a path duration, s: a finite real number in ``(0, MAX_DURATION]``, naming it."""
+    t = _positive(name, x)
+    if t > MAX_DURATION:
+        raise ValueError(f"{name} must be <= MAX_DURATION = {MAX_DURATION:g} s, got {t:g} s")
+    return t
+
+
+MAX_SAMPLES = 10_000_000
+"""Most intervals :func:`sample` makes (10 million: 10^4 s at 1 ms, a few GB of arrays)."""
+
+
 def sample(path: Path, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """``(t, q, qd, qdd)`` on ``t = 0, dt, 2 dt, ..., duration`` (the end included)."""
+    """``(t, q, qd, qdd)`` on ``t = 0, dt, 2 dt, ..., duration`` (the end included).
+
+    Raises
+    ------
+    ValueError
+        If ``dt`` is not > 0, or so small that the grid has more than :data:`MAX_SAMPLES`
+        intervals.
+    """
     step = _positive("dt", dt)
-    steps = max(1, round(path.duration / step))
+    ratio = path.duration / step
+    if not ratio <= MAX_SAMPLES:
+        raise ValueError(
+            f"dt = {step:g} s cuts the {path.duration:g} s path into {ratio:.3g} intervals, more "
+            f"than MAX_SAMPLES = {MAX_SAMPLES}"
+        )
+    steps = max(1, round(ratio))
     t = np.linspace(0.0, path.duration, steps + 1)
     return (t, *path.evaluate(t))
 
@@ -107,8 +140,16 @@ class Quintic:
         ai: ArrayLike | None = None,
         af: ArrayLike | None = None,
     ) -> Quintic:
-        """From end positions (n,), optional end velocities and accelerations (default 0)."""
-        t = _positive("duration", duration)
+        """From end positions (n,), optional end velocities and accelerations (default 0).
+
+        Raises
+        ------
+        ValueError
+            Naming the argument: ``duration`` must be in ``(0,`` :data:`MAX_DURATION` ``]`` and
+            long enough for the end states that every coefficient of ``q``, ``qd`` and ``qdd``
+            is finite (for a 1 rad move at rest, about 1e-61 s: ``a5 = 6 / T^5``).
+        """
+        t = _duration("duration", duration)
         q0 = _joints("qi", qi)
         n = q0.shape[0]
         q1 = check_vector("qf", qf, n)
@@ -117,10 +158,22 @@ class Quintic:
         v1 = zero if vf is None else check_vector("vf", vf, n)
         c0 = zero if ai is None else check_vector("ai", ai, n)
         c1 = zero if af is None else check_vector("af", af, n)
-        a3 = (20 * q1 - 20 * q0 - (8 * v1 + 12 * v0) * t - (3 * c0 - c1) * t**2) / (2 * t**3)
-        a4 = (30 * q0 - 30 * q1 + (14 * v1 + 16 * v0) * t + (3 * c0 - 2 * c1) * t**2) / (2 * t**4)
-        a5 = (12 * q1 - 12 * q0 - (6 * v1 + 6 * v0) * t - (c0 - c1) * t**2) / (2 * t**5)
-        return cls(np.array([q0, v0, c0 / 2, a3, a4, a5]), t)
+        t = np.float64(t)  # a NumPy scalar: t**5 overflows to inf, a float would raise
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            a3 = (20 * q1 - 20 * q0 - (8 * v1 + 12 * v0) * t - (3 * c0 - c1) * t**2) / (2 * t**3)
+            a4 = (30 * q0 - 30 * q1 + (14 * v1 + 16 * v0) * t + (3 * c0 - 2 * c1) * t**2) / (
+                2 * t**4
+            )
+            a5 = (12 * q1 - 12 * q0 - (6 * v1 + 6 * v0) * t - (c0 - c1) * t**2) / (2 * t**5)
+            a = np.array([q0, v0, c0 / 2, a3, a4, a5])
+            # the coefficients of q, qd and qdd (up to 20 a5) must all be finite
+            derived = a * np.array([1.0, 1.0, 2.0, 6.0, 12.0, 20.0])[:, None]
+        if not np.all(np.isfinite(derived)):
+            raise ValueError(
+                f"duration {t:g} s is too short for these end states (qi, qf, vi, vf, ai, af), or "
+                "they are too far apart: the quintic's coefficients are not finite"
+            )
+        return cls(a, float(t))
 
     def evaluate(self, t: ArrayLike) -> State:
         """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n); at rest beyond the ends."""
@@ -168,9 +221,11 @@ class LSPB:
         Raises
         ------
         ValueError
-            Naming the joint whose acceleration is too small for the duration.
+            Naming the argument: a ``duration`` outside ``(0,`` :data:`MAX_DURATION` ``]`` or
+            too short for the move, or the joint whose acceleration is too small for the
+            duration.
         """
-        t = _positive("duration", duration)
+        t = _duration("duration", duration)
         q0 = _joints("qi", qi)
         n = q0.shape[0]
         q1 = check_vector("qf", qf, n)
@@ -180,16 +235,26 @@ class LSPB:
         a = np.broadcast_to(raw, (n,)).copy()
         if not np.all(np.isfinite(a)) or np.any(a <= 0.0):
             raise ValueError(f"acc must be finite and > 0, got {a.tolist()}")
-        h = np.abs(q1 - q0)
-        need = 4.0 * h / t**2
+        with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+            h = np.abs(q1 - q0)
+            need = 4.0 * h / t / t
+            # tb = T/2 (1 - sqrt(1 - x)), x = need / acc, in the form that loses no digits when
+            # x is small (a large acc): 2 |qf - qi| / (acc T (1 + sqrt(1 - x))), rounded once
+            # from normal numbers even where tb is subnormal (acc = 1e308, T = MAX_DURATION:
+            # tb ~ 1e-314 s, still to 5e-10 relative)
+            x = np.minimum(need / a, 1.0)
+            tb = (2.0 * h / t) / a / (1.0 + np.sqrt(1.0 - x))
         for j in range(n):
+            if not np.isfinite(need[j]):
+                raise ValueError(
+                    f"duration {t:g} s is too short to move joint {j} by {h[j]:g} rad "
+                    "(4 |qf - qi| / T^2 is not finite)"
+                )
             if a[j] < need[j] * (1.0 - 1e-12):
                 raise ValueError(
                     f"acc of joint {j} must be >= 4 |qf - qi| / T^2 = {need[j]:.6g} rad/s^2 for a "
                     f"blend to exist (eq. 3.6), got {a[j]:.6g}"
                 )
-        disc = np.maximum(a * a * t * t - 4.0 * a * h, 0.0)
-        tb = t / 2 - np.sqrt(disc) / (2 * a)
         return cls(q0, q1, t, np.sign(q1 - q0) * a, tb)
 
     def evaluate(self, t: ArrayLike) -> State:
@@ -199,12 +264,13 @@ class LSPB:
         tf, tb, a, q0, q1 = self.duration, self.tb, self.acc, self.qi, self.qf
         v = a * tb  # cruise velocity
         qb = q0 + 0.5 * a * tb**2
-        first, last = tt < tb, tt > tf - tb
+        first, last = tt < tb, tt >= tf - tb  # >=: at rest at tf even if tb << ulp(tf)
         cruise = qb + v * (tt - tb)
-        q = np.where(
-            first, q0 + 0.5 * a * tt**2, np.where(last, q1 - 0.5 * a * (tf - tt) ** 2, cruise)
-        )
-        qd = np.where(first, a * tt, np.where(last, a * (tf - tt), v))
+        with np.errstate(over="ignore"):  # a blend's formula off its blend (a huge acc)
+            q = np.where(
+                first, q0 + 0.5 * a * tt**2, np.where(last, q1 - 0.5 * a * (tf - tt) ** 2, cruise)
+            )
+            qd = np.where(first, a * tt, np.where(last, a * (tf - tt), v))
         qdd = np.where(first, a, np.where(last, -a, 0.0))
         return _at_rest_outside(raw, tf, q, qd, qdd)
 
@@ -223,23 +289,41 @@ class ViaPath:
 
     @classmethod
     def through(cls, points: ArrayLike, times: ArrayLike) -> ViaPath:
-        """Path through ``points`` (K, n) at increasing ``times`` (K,), K >= 2."""
+        """Path through ``points`` (K, n) at increasing ``times`` (K,), K >= 2.
+
+        Raises
+        ------
+        TypeError, ValueError
+            Naming ``points`` or ``times``: shapes, non-finite entries, times not increasing or
+            spanning more than :data:`MAX_DURATION`, or a segment too short for its move.
+        """
         p = _as_real("points", points, "(K, n)")
         if p.ndim != 2 or p.shape[0] < 2 or p.shape[1] < 1:
             raise ValueError(f"points must have shape (K, n) with K >= 2, n >= 1, got {p.shape}")
         p = check_batch("points", p, p.shape[1])
         tk = check_vector("times", times, p.shape[0])
-        dts = np.diff(tk)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            dts = np.diff(tk)
+            slopes = np.diff(p, axis=0) / dts[:, None]
+            span = float(tk[-1] - tk[0])
         if np.any(dts <= 0.0):
             raise ValueError("times must be strictly increasing")
-        slopes = np.diff(p, axis=0) / dts[:, None]
+        _duration("times[-1] - times[0]", span)  # also: the span is finite
+        if not np.all(np.isfinite(slopes)):
+            raise ValueError(
+                "points and times give non-finite slopes (a move of an absurd size, or times too "
+                "close together)"
+            )
         v = np.zeros_like(p)
         same = np.sign(slopes[:-1]) == np.sign(slopes[1:])
         v[1:-1] = np.where(same, 0.5 * (slopes[:-1] + slopes[1:]), 0.0)
-        segs = tuple(
-            Quintic.between(p[k], p[k + 1], float(dts[k]), v[k], v[k + 1]) for k in range(len(dts))
-        )
-        return cls(segs, tk - tk[0])
+        segs = []
+        for k in range(len(dts)):
+            try:
+                segs.append(Quintic.between(p[k], p[k + 1], float(dts[k]), v[k], v[k + 1]))
+            except ValueError as exc:
+                raise ValueError(f"times: segment {k} ({dts[k]:g} s): {exc}") from None
+        return cls(tuple(segs), tk - tk[0])
 
     @property
     def duration(self) -> float:
