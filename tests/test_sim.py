@@ -292,6 +292,58 @@ def test_bad_simulate_arguments() -> None:
         simulate(PLANT, Constant(np.zeros(6)), thesis_path(), q0=np.zeros(5))
 
 
+@pytest.mark.parametrize(
+    ("settings", "path", "match"),
+    [
+        (SimulationSettings(dt=1.0), None, r"^SimulationSettings.dt \(1 s\) must not be longer "
+         r"than the path's duration \(0\.5 s\)"),
+        (SimulationSettings(duration=0.004), None, r"^a simulation needs at least 2 controller "
+         r"updates: SimulationSettings.duration \(0\.004 s\) at the controller's period "
+         r"\(0\.005 s\) gives 1"),
+        (None, "short", r"^a simulation needs at least 2 controller updates: the path's duration"),
+        (SimulationSettings(dt=1e-12), None, r"^SimulationSettings.dt \(1e-12 s\) cuts the "
+         r"path's duration \(0\.5 s\) into more than MAX_SAMPLES"),
+        (SimulationSettings(torque_limit=(1.0, 2.0)), None,
+         r"^SimulationSettings.torque_limit must be one value or one per joint \(6\), got 2"),
+    ],
+)  # fmt: skip
+def test_runs_that_cannot_make_sense_are_refused_before_any_work(
+    settings: SimulationSettings | None, path: str | None, match: str
+) -> None:
+    ctrl = Constant(np.zeros(6))
+    reference = Quintic.between(np.zeros(6), np.ones(6), 0.004) if path else thesis_path()
+    with pytest.raises(ValueError, match=match):
+        simulate(PLANT, ctrl, reference, settings)
+    assert ctrl.seen == []  # refused before the first update
+
+
+def test_the_shortest_run_has_two_updates() -> None:
+    res = simulate(PLANT, Constant(np.zeros(6)), thesis_path(), SimulationSettings(duration=0.006))
+    assert res.record_t.tolist() == [0.0, 0.005]  # 2 updates: accepted
+    one_step = SimulationSettings(dt=0.005, duration=0.01)
+    assert simulate(PLANT, Constant(np.zeros(6)), thesis_path(), one_step).t.shape == (3,)
+
+
+def test_settings_refuse_a_dt_longer_than_the_duration_and_text() -> None:
+    with pytest.raises(ValueError, match=r"^SimulationSettings.dt \(0\.001 s\) must not be "
+                       r"longer than SimulationSettings.duration \(1e-09 s\)"):  # fmt: skip
+        SimulationSettings(duration=1e-9)
+    assert SimulationSettings(dt=0.01, duration=0.01).duration == 0.01  # equal: one step
+    for bad in ("abc", True, [1j]):
+        with pytest.raises(TypeError, match=r"^SimulationSettings.torque_limit must be a real"):
+            SimulationSettings(torque_limit=bad)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^SimulationSettings.torque_limit must be a finite"):
+        SimulationSettings(torque_limit=())  # type: ignore[arg-type]
+
+
+def test_simulate_names_a_missing_path_and_a_bad_progress() -> None:
+    for bad in (None, "path", 0.5):
+        with pytest.raises(TypeError, match=r"^path must be a Path \(with duration and evaluate"):
+            simulate(PLANT, Constant(np.zeros(6)), bad)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^progress must be callable or None, got 3"):
+        simulate(PLANT, Constant(np.zeros(6)), thesis_path(), progress=3)  # type: ignore[arg-type]
+
+
 def test_save_and_load_round_trip(tmp_path: Path) -> None:
     c = ExplicitConstants.from_parameters(AKB86).replace(Im1=1.254, Im2=5.181, Im3=0.9097)
     settings = SimulationSettings(torque_limit=200.0, sensing=Sensing(1e-4, "differenced"))

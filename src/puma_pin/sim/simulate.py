@@ -26,10 +26,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_real, check_vector
+from .._checks import FloatArray, _as_real, check_real, check_vector
 from .._io import write_bytes_atomic
 from ..control.base import Controller, ControllerState, Reference, Sensed
 from ..dynamics.interface import Dynamics, DynamicsError
+from ..trajectory.paths import MAX_SAMPLES
 from ..trajectory.paths import Path as JointPath
 from .integrators import INTEGRATORS
 
@@ -105,9 +106,11 @@ class SimulationSettings:
     ============== ======== ==============================================================
     field          unit     meaning
     ============== ======== ==============================================================
-    dt             s        plant step (thesis 1 ms); the controller period is a multiple
+    dt             s        plant step (thesis 1 ms); the controller period is a multiple;
+                            at most the run's duration
     integrator     --       a name from :data:`~puma_pin.sim.integrators.INTEGRATORS`
-    duration       s        length of the run; ``None``: the path's duration (thesis)
+    duration       s        length of the run; ``None``: the path's duration (thesis); it must
+                            hold 2 controller updates or more (:func:`simulate` checks)
     torque_limit   N m      symmetric actuator limit, scalar or (n,); ``None``: none
     sensing        --       :class:`Sensing`; default exact positions and velocities
     divergence     rad, s   the run stops with :class:`SimulationDiverged` once ``|q|`` (rad)
@@ -131,9 +134,17 @@ class SimulationSettings:
             )
         if self.duration is not None:
             check_real("SimulationSettings.duration", self.duration, low=0.0, strict=True)
+            if self.dt > self.duration:
+                raise ValueError(
+                    f"SimulationSettings.dt ({self.dt:g} s) must not be longer than "
+                    f"SimulationSettings.duration ({self.duration:g} s)"
+                )
         if self.torque_limit is not None:
-            lim = np.atleast_1d(np.asarray(self.torque_limit, dtype=np.float64))
-            if lim.ndim != 1 or not np.all(np.isfinite(lim)) or np.any(lim <= 0.0):
+            want = "() or (n,)"
+            lim = np.atleast_1d(
+                _as_real("SimulationSettings.torque_limit", self.torque_limit, want)
+            )
+            if lim.ndim != 1 or len(lim) == 0 or not np.all(np.isfinite(lim)) or np.any(lim <= 0):
                 raise ValueError(
                     "SimulationSettings.torque_limit must be a finite number > 0 or one per "
                     f"joint, got {self.torque_limit!r}"
@@ -252,6 +263,48 @@ def _steps_per_update(period: float, dt: float) -> int:
     return int(m)
 
 
+def _check_run(
+    s: SimulationSettings,
+    controller: Controller,
+    path: JointPath,
+    progress: Callable[[float], None] | None,
+    n: int,
+) -> None:
+    """Refuse, by name, a run that :func:`simulate` cannot make sense of (before any work)."""
+    if not (hasattr(path, "duration") and callable(getattr(path, "evaluate", None))):
+        raise TypeError(
+            f"path must be a Path (with duration and evaluate), got {type(path).__name__}"
+        )
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be callable or None, got {progress!r}")
+    if s.duration is None:
+        duration = check_real("path.duration", path.duration, low=0.0, strict=True)
+        what = f"the path's duration ({duration:g} s)"
+    else:
+        duration, what = s.duration, f"SimulationSettings.duration ({s.duration:g} s)"
+    if s.dt > duration:
+        raise ValueError(f"SimulationSettings.dt ({s.dt:g} s) must not be longer than {what}")
+    if duration / s.dt > MAX_SAMPLES:
+        raise ValueError(
+            f"SimulationSettings.dt ({s.dt:g} s) cuts {what} into more than MAX_SAMPLES = "
+            f"{MAX_SAMPLES} steps"
+        )
+    m = _steps_per_update(controller.period, s.dt)
+    steps = max(1, round(duration / s.dt))
+    updates = (steps + m - 1) // m
+    if updates < 2:
+        raise ValueError(
+            f"a simulation needs at least 2 controller updates: {what} at the controller's "
+            f"period ({controller.period:g} s) gives {updates}; lengthen the run or shorten "
+            "the period"
+        )
+    if isinstance(s.torque_limit, tuple) and len(s.torque_limit) != n:
+        raise ValueError(
+            f"SimulationSettings.torque_limit must be one value or one per joint ({n}), got "
+            f"{len(s.torque_limit)} values"
+        )
+
+
 def simulate(
     plant: Dynamics,
     controller: Controller,
@@ -280,6 +333,9 @@ def simulate(
 
     Raises
     ------
+    TypeError, ValueError
+        Naming the argument, before the run: also a ``dt`` longer than the run, a run of fewer
+        than 2 controller updates, or a torque limit that is neither one value nor one per joint.
     SimulationDiverged
         With the time and the joint, when the state leaves ``settings.divergence`` or stops
         being finite, or the plant's dynamics fail.
@@ -302,6 +358,7 @@ def simulate(
     n = plant.n
     if controller.n != n:
         raise ValueError(f"controller has {controller.n} joints, the plant {n}")
+    _check_run(s, controller, path, progress, n)
     m = _steps_per_update(controller.period, s.dt)
     duration = float(path.duration) if s.duration is None else s.duration
     steps = max(1, round(duration / s.dt))
