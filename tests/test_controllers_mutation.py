@@ -705,4 +705,4 @@ def test_registry_refuses_an_unknown_name() -> None:
     with pytest.raises(ValueError, match=r"^controller must be one of \['adaptive', "
                        r"'computed-torque', .*'str'\], got 'nope'$") as info:  # fmt: skip
         make_controller("nope", MODEL)
-    assert info.value.__cause__ is None and info.value.__suppress_context__
+    assert info.value.__cause__ is None and info.value.__context__ is None  # no KeyError shown

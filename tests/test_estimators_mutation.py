@@ -720,6 +720,7 @@ def test_resolved_acceleration_refuses_each(build: Any, error: type[Exception], 
 
 class _FiveJoints:
     n = 5
+    unchecked = None  # a backend's shape: its joint count and a kernel
 
 
 def test_resolved_acceleration_refuses_a_model_of_other_than_six_joints() -> None:

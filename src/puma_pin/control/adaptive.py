@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_vector
+from .._checks import FloatArray, _as_real, check_choice, check_real, check_vector
 from ..dynamics.interface import Dynamics, LinearInParameters, solve_spd
 from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
 
@@ -90,7 +90,14 @@ class Adaptation:
         psi: ArrayLike | float = 8.0,
         acceleration: str = "measured",
     ) -> None:
-        names = tuple(parameters)
+        try:
+            if isinstance(parameters, (str, bytes)):  # one string is not a sequence of names
+                raise TypeError
+            names = tuple(parameters)
+        except TypeError:
+            raise TypeError(
+                f"parameters must be a non-empty sequence of names, got {parameters!r}"
+            ) from None
         if not names or not all(isinstance(p, str) for p in names):
             raise ValueError(
                 f"parameters must be a non-empty sequence of names, got {parameters!r}"
@@ -106,12 +113,14 @@ class Adaptation:
             raise ValueError(f"lower must be <= upper for every parameter, got {lo} and {hi}")
         set_(self, "lower", lo)
         set_(self, "upper", hi)
-        set_(self, "psi", np.asarray(psi, dtype=np.float64) if np.ndim(psi) else float(psi))  # type: ignore[arg-type]
-        if acceleration not in ACCELERATION_SOURCES:
-            raise ValueError(
-                f"acceleration must be one of {ACCELERATION_SOURCES}, got {acceleration!r}"
-            )
-        set_(self, "acceleration", acceleration)
+        raw = _as_real("psi", psi, "() or (n,)")
+        if raw.ndim == 0:
+            set_(self, "psi", check_real("psi", psi))
+        elif raw.ndim == 1 and len(raw) > 0:
+            set_(self, "psi", check_vector("psi", raw, len(raw)).copy())
+        else:
+            raise ValueError(f"psi must be a number or one per joint, shape (n,), got {raw.shape}")
+        set_(self, "acceleration", check_choice("acceleration", acceleration, ACCELERATION_SOURCES))
 
     @classmethod
     def thesis(
@@ -242,6 +251,11 @@ class CraigAdaptive(AdaptiveController):
             qd_previous=np.zeros(gains.n),
             has_previous=np.zeros(1),
         )
+        if np.ndim(adaptation.psi) == 1 and np.shape(adaptation.psi) != (gains.n,):
+            raise ValueError(
+                f"adaptation.psi must be one value or one per joint ({gains.n}), got "
+                f"{len(adaptation.psi)}"  # type: ignore[arg-type]
+            )
         psi = np.broadcast_to(np.asarray(adaptation.psi, dtype=np.float64), (gains.n,)).copy()
         if np.any(psi <= 0.0) or np.any(psi >= gains.kv):
             raise ValueError(

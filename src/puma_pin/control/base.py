@@ -45,6 +45,7 @@ __all__ = [
     "Reference",
     "Sensed",
     "StatefulController",
+    "check_model",
     "check_model_gains",
     "check_period",
     "positive_vector",
@@ -115,7 +116,11 @@ def positive_vector(
     name: str, value: ArrayLike | float, n: int, allow_zero: bool = False
 ) -> FloatArray:
     """A per-joint setting from a scalar (every joint) or an (n,) array; finite, > 0 (>= 0)."""
-    if np.ndim(value) == 0:
+    try:
+        scalar = np.ndim(value) == 0
+    except ValueError:  # a ragged sequence: check_vector names it
+        scalar = False
+    if scalar:
         v = check_real(name, value)
         arr = np.full(n, v)
     else:
@@ -229,11 +234,28 @@ class StatefulController:
         return f"<{type(self).__name__} {self.name!r}, period {self.period:g} s>"
 
 
+def check_model(name: str, model: Any) -> None:
+    """Refuse, by name, a ``model`` that is not a dynamics backend (no joint count ``n`` or no
+    ``unchecked`` kernel), before any of it is read."""
+    n = getattr(model, "n", None)
+    if (
+        isinstance(n, bool)
+        or not isinstance(n, (int, np.integer))
+        or not hasattr(model, "unchecked")
+    ):
+        raise TypeError(
+            f"{name} must be a dynamics backend (Dynamics, with n and unchecked), got "
+            f"{type(model).__name__}"
+        )
+
+
 def check_model_gains(model: Any, gains: Gains) -> None:
-    """Refuse gains that are not :class:`Gains` and a model of another joint count, by name."""
+    """Refuse gains that are not :class:`Gains`, a model that is not a dynamics backend and a
+    model of another joint count, by name."""
     if not isinstance(gains, Gains):
         raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
-    if model is not None and model.n != gains.n:
+    check_model("model", model)
+    if model.n != gains.n:
         raise ValueError(f"model has {model.n} joints, gains {gains.n}")
 
 

@@ -19,7 +19,15 @@ from numpy.typing import ArrayLike
 
 from .._checks import FloatArray
 from ..dynamics.interface import Dynamics
-from .base import Gains, Reference, Sensed, StatefulController, check_period, positive_vector
+from .base import (
+    Gains,
+    Reference,
+    Sensed,
+    StatefulController,
+    check_model,
+    check_period,
+    positive_vector,
+)
 
 __all__ = ["PD", "PID"]
 
@@ -48,8 +56,10 @@ class PD(StatefulController):
     ) -> None:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
-        if gravity_model is not None and gravity_model.n != gains.n:
-            raise ValueError(f"gravity_model has {gravity_model.n} joints, gains {gains.n}")
+        if gravity_model is not None:
+            check_model("gravity_model", gravity_model)
+            if gravity_model.n != gains.n:
+                raise ValueError(f"gravity_model has {gravity_model.n} joints, gains {gains.n}")
         self.gains, self.n, self.period = gains, gains.n, check_period(period)
         self._gravity = None if gravity_model is None else gravity_model.unchecked
         self._init_state({})

@@ -19,8 +19,10 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import check_choice
+from ..dynamics.interface import LinearInParameters
 from .adaptive import Adaptation, CraigAdaptive
-from .base import Controller, Gains
+from .base import Controller, Gains, check_model, check_model_gains
 from .computed_torque import ComputedTorque
 from .feedforward import Feedforward
 from .mrac import MRAC
@@ -33,23 +35,44 @@ from .slotine_li import SlotineLi
 __all__ = ["CONTROLLERS", "make_controller"]
 
 
-def _adaptive(model: Any, gains: Gains) -> CraigAdaptive:
+def _within_half(model: Any, gains: Gains) -> Adaptation:
+    """Im1..Im3 adapted within +-50 % of ``model``'s values, the arguments checked first."""
     names = ("Im1", "Im2", "Im3")
+    check_model("model", model)
+    if not isinstance(model, LinearInParameters):
+        raise TypeError(
+            f"model must implement LinearInParameters (parameters, regressor), got "
+            f"{type(model).__name__}"
+        )
+    check_model_gains(model, gains)
+    missing = [p for p in names if p not in model.parameter_names]
+    if missing:
+        raise ValueError(f"model has no parameters {missing} to adapt")
     start = model.parameters()[[model.parameter_names.index(p) for p in names]]
-    return CraigAdaptive(model, gains, Adaptation(names, (2.0, 2.0, 0.2), 0.5 * start, 1.5 * start))
+    return Adaptation(names, (2.0, 2.0, 0.2), 0.5 * start, 1.5 * start)
+
+
+def _adaptive(model: Any, gains: Gains) -> CraigAdaptive:
+    return CraigAdaptive(model, gains, _within_half(model, gains))
 
 
 def _slotine_li(model: Any, gains: Gains) -> SlotineLi:
-    names = ("Im1", "Im2", "Im3")
-    start = model.parameters()[[model.parameter_names.index(p) for p in names]]
-    return SlotineLi(model, gains, Adaptation(names, (2.0, 2.0, 0.2), 0.5 * start, 1.5 * start))
+    return SlotineLi(model, gains, _within_half(model, gains))
+
+
+def _pd(model: Any, gains: Gains) -> PD:
+    check_model_gains(model, gains)
+    return PD(gains, gravity_model=model)
+
+
+def _pid(model: Any, gains: Gains) -> PID:
+    check_model_gains(model, gains)  # before gains are read
+    return PID(Gains(gains.kp, gains.kv, np.maximum(gains.ki, 1.0), gains.n), gravity_model=model)
 
 
 CONTROLLERS: dict[str, Callable[[Any, Gains], Controller]] = {
-    "pd": lambda model, gains: PD(gains, gravity_model=model),
-    "pid": lambda model, gains: PID(
-        Gains(gains.kp, gains.kv, np.maximum(gains.ki, 1.0), gains.n), gravity_model=model
-    ),
+    "pd": _pd,
+    "pid": _pid,
     "feedforward": Feedforward,
     "computed-torque": ComputedTorque,
     "adaptive": _adaptive,
@@ -65,8 +88,7 @@ CONTROLLERS: dict[str, Callable[[Any, Gains], Controller]] = {
 
 def make_controller(name: str, model: Any, gains: Gains | None = None) -> Controller:
     """Build controller ``name`` on ``model`` (default gains: the thesis's kp = 100, kv = 20)."""
-    try:
-        factory = CONTROLLERS[name]
-    except KeyError:
-        raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {name!r}") from None
+    factory = CONTROLLERS[check_choice("controller", name, CONTROLLERS)]
+    if gains is None:
+        check_model("model", model)
     return factory(model, Gains.thesis(model.n) if gains is None else gains)

@@ -52,7 +52,7 @@ from ..dynamics.interface import Dynamics
 from ..kinematics.forward import link_transforms
 from ..kinematics.jacobian import jacobians
 from ..model.parameters import AKB86, ArmParameters
-from .base import Gains, Reference, Sensed, StatefulController, check_period
+from .base import Gains, Reference, Sensed, StatefulController, check_model, check_period
 
 __all__ = ["ResolvedAcceleration", "ResolvedAccelerationSettings", "damped_solve", "pose_error"]
 
@@ -143,6 +143,9 @@ class ResolvedAcceleration(StatefulController):
     ) -> None:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
+        check_model("model", model)
+        if not isinstance(params, ArmParameters):
+            raise TypeError(f"params must be an ArmParameters, got {type(params).__name__}")
         if model.n != 6 or gains.n != 6 or params.n != 6:
             raise ValueError("resolved-acceleration control needs six joints (a 6 x 6 Jacobian)")
         s = ResolvedAccelerationSettings() if settings is None else settings
