@@ -464,8 +464,8 @@ def test_every_integrator_on_a_decoupled_arm_compiled() -> None:
 
 @pytest.mark.parametrize("method", ["numpy", "loop"])
 def test_duration_shorter_than_the_path_and_a_single_step(method: str) -> None:
-    # 17, 20 and 21 steps: the last hold partial, full, a single step; round(0.4) = 0: one step
-    for duration, steps in ((0.017, 17), (0.020, 20), (0.021, 21), (0.0004, 1)):
+    # 17, 20 and 21 steps: the last hold partial, full, a single step
+    for duration, steps in ((0.017, 17), (0.020, 20), (0.021, 21)):
         h = _hand_loop("euler", True, steps)
         s = _settings(integrator="euler", duration=duration)
         res = simulate_batch(
@@ -481,6 +481,9 @@ def test_duration_shorter_than_the_path_and_a_single_step(method: str) -> None:
         assert res.record.shape == (1, updates, 3) and res.record_t.shape == (updates,)
         np.testing.assert_array_equal(res.t, np.arange(steps + 1) * DT)
         _check_decoupled(res, h, atol=1e-13)
+    # a run shorter than one step (round(0.4) = 0) is refused, no longer one silent step
+    with pytest.raises(ValueError, match=r"^SimulationSettings.dt \(0\.001 s\) must not be"):
+        _settings(integrator="euler", duration=0.0004)
 
 
 # -- divergence -------------------------------------------------------------------------------
@@ -635,7 +638,12 @@ def test_a_state_exactly_on_the_bound_has_diverged(engine: str, which: str) -> N
     with pytest.raises(SimulationDiverged) as info:
         run(path, _settings(divergence=bound))
     assert info.value.t == pytest.approx(0.005, abs=1e-15)
-    run(path, _settings(duration=0.005, divergence=float(np.nextafter(bound, np.inf))))  # inside
+    # one ulp more and the state after the first hold is inside: the run goes on past it (it may
+    # leave later: the path moves on; a run of a single update is refused)
+    try:
+        run(path, _settings(duration=0.01, divergence=float(np.nextafter(bound, np.inf))))
+    except SimulationDiverged as exc:
+        assert exc.t > 0.005 + 1e-12
 
 
 def test_diverged_arms_agree_between_numpy_and_compiled() -> None:
@@ -732,7 +740,7 @@ def test_an_adaptive_controller_model_not_positive_definite_is_status_2(
 @pytest.mark.parametrize("method", ["numpy", "loop"])
 def test_progress_reports_arms_done_after_each_chunk(method: str) -> None:
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
-    s = _settings(duration=0.002)
+    s = _settings(duration=0.006)
     for chunk, expected in (
         (None, [3]),
         (1, [1, 2, 3]),
@@ -751,7 +759,7 @@ def test_auto_runs_a_loop_below_eight_arms_and_numpy_from_eight(
 ) -> None:
     monkeypatch.setenv("PUMA_PIN_COMPILED", "0")
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
-    s = _settings(duration=0.002)
+    s = _settings(duration=0.006)
     seven = stack_arms([_plant(i % N) for i in range(7)])
     eight = stack_arms([_plant(i % N) for i in range(8)])
     assert simulate_batch(seven, control, PATH, s).method == "loop"
@@ -764,7 +772,7 @@ def test_auto_chooses_the_compiled_path_when_enabled(
 ) -> None:
     monkeypatch.setenv("PUMA_PIN_COMPILED", "1")
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
-    res = simulate_batch(PLANTS, control, PATH, _settings(duration=0.002))
+    res = simulate_batch(PLANTS, control, PATH, _settings(duration=0.006))
     assert res.method == "compiled"
 
 
@@ -787,7 +795,7 @@ def test_auto_takes_the_fast_path_when_numba_is_enabled_in_its_chunks(
     monkeypatch.setattr(_compiled, "enabled", lambda: True)
     monkeypatch.setattr(_compiled, "available", lambda: True)
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
-    s = _settings(duration=0.002)
+    s = _settings(duration=0.006)
     many = ExplicitDynamics(np.repeat(PLANTS[0].constants_table, 1100, axis=0), compiled=False)
     assert simulate_batch(many, control, PATH, s).method == "compiled"
     assert calls["compiled"] == [
@@ -842,11 +850,11 @@ def test_arm_needs_every_time_series() -> None:
         PLANTS[0],
         BatchControl(MODELS[0], GAINS),
         PATH,
-        _settings(duration=0.002),
+        _settings(duration=0.006),
         keep="trajectories",
         method="numpy",
     )
-    assert res.arm(0).q.shape == (3, 6)
+    assert res.arm(0).q.shape == (7, 6)
     for f in ("q", "qd", "qdd", "tau"):
         with pytest.raises(
             ValueError,
@@ -862,7 +870,7 @@ def test_method_needing_numba_is_refused_without_it(
     monkeypatch.setattr(_compiled, "available", lambda: False)
     control = BatchControl(MODELS[0], GAINS, period=PERIOD)
     with pytest.raises(_compiled.CompiledPathUnavailable, match=r"method='compiled' needs numba"):
-        simulate_batch(PLANTS, control, PATH, _settings(duration=0.002), method="compiled")
+        simulate_batch(PLANTS, control, PATH, _settings(duration=0.006), method="compiled")
 
 
 # -- BatchControl and stack_arms --------------------------------------------------------------
@@ -933,7 +941,7 @@ def test_from_controllers_carries_each_controllers_state() -> None:
 
 
 def test_arm_result_has_the_controllers_final_state_form() -> None:
-    s = _settings(duration=0.002)
+    s = _settings(duration=0.006)
     ct = simulate_batch(
         PLANTS[0],
         BatchControl(MODELS[0], GAINS),
@@ -1227,7 +1235,7 @@ def _refused(**kw: Any) -> None:
         "plant": PLANTS,
         "control": BatchControl(MODELS[0], GAINS, period=PERIOD),
         "path": PATH,
-        "settings": _settings(duration=0.002),
+        "settings": _settings(duration=0.006),
         **kw,
     }
     simulate_batch(

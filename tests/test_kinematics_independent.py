@@ -643,12 +643,12 @@ def test_unreachable_distances_for_other_lengths() -> None:
     assert info.value.distance == pytest.approx(0.75 * d23, rel=1e-12)
     assert (
         str(info.value)
-        == f"wrist centre lies {0.75 * d23:.6g} m inside the shoulder-offset cylinder"
+        == f"t: wrist centre lies {0.75 * d23:.6g} m inside the shoulder-offset cylinder"
     )
     with pytest.raises(UnreachablePose, match="out of reach") as info:
         inverse_kinematics(pose((0.0, d23, a2 + rho3 + 0.03)), PUMA_ALT)
     assert info.value.distance == pytest.approx(0.03, rel=1e-9)
-    assert str(info.value) == f"wrist centre is {info.value.distance:.6g} m out of reach"
+    assert str(info.value) == f"t: wrist centre is {info.value.distance:.6g} m out of reach"
     hole = a2 - rho3
     with pytest.raises(UnreachablePose, match="out of reach") as info:
         inverse_kinematics(pose((0.02, d23, 0.0)), PUMA_ALT)
@@ -732,6 +732,6 @@ def test_ik_solutions_lookup_closest_and_limits_with_distinct_limits() -> None:
         assert bool(ok) == fits
     assert inside.sum() == 1  # only the pose's own solution fits the narrow box
     # limits of another joint count are refused, not compared with the first joints only
-    with pytest.raises(ValueError, match="shorter"):
+    with pytest.raises(ValueError, match=r"^params must be an ArmParameters of 6 joints"):
         sol.within_limits(THREE)
     assert bool(inside[int(np.argmin(np.max(np.abs(_wrap(sol.q - Q)), axis=1)))])

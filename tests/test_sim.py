@@ -336,6 +336,19 @@ def test_settings_refuse_a_dt_longer_than_the_duration_and_text() -> None:
         SimulationSettings(torque_limit=())  # type: ignore[arg-type]
 
 
+def test_simulate_refuses_a_start_beyond_the_divergence_bound() -> None:
+    s = SimulationSettings(duration=0.01, divergence=10.0)
+    ctrl = Constant(np.zeros(6))
+    for kw in ({"q0": np.full(6, 10.0)}, {"qd0": np.full(6, -1e308)}):
+        name = next(iter(kw))
+        with pytest.raises(ValueError, match=rf"^{name} must lie within SimulationSettings"):
+            simulate(PLANT, ctrl, thesis_path(), s, **kw)
+    with pytest.raises(ValueError, match=r"^q0 must lie within .*\(\|q0\| < 10"):
+        simulate(PLANT, ctrl, thesis_path(), s, q0=np.full(6, 9.99))  # each < 10, the norm not
+    res = simulate(PLANT, ctrl, thesis_path(), s, q0=np.full(6, 3.0))  # inside: it runs
+    assert res.q[0].tolist() == [3.0] * 6
+
+
 def test_simulate_names_a_missing_path_and_a_bad_progress() -> None:
     for bad in (None, "path", 0.5):
         with pytest.raises(TypeError, match=r"^path must be a Path \(with duration and evaluate"):

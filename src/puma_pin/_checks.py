@@ -15,7 +15,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["FloatArray", "check_batch", "check_real", "check_state", "check_vector"]
+__all__ = [
+    "FloatArray",
+    "check_batch",
+    "check_choice",
+    "check_finite_result",
+    "check_names",
+    "check_real",
+    "check_state",
+    "check_vector",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -116,6 +125,61 @@ def check_batch(name: str, x: ArrayLike, n: int, rows: int | None = None) -> Flo
         bad = np.argwhere(~np.isfinite(arr))[0].tolist()
         raise ValueError(f"{name} must be finite; first non-finite entry at {bad}")
     return arr
+
+
+def check_choice(name: str, x: Any, choices: Any) -> str:
+    """Validate a name among ``choices`` (a tuple, listed in its order; a dict's keys or a set,
+    listed sorted).
+
+    >>> check_choice("integrator", "rk4", ("rk4", "euler"))
+    'rk4'
+    >>> check_choice("integrator", ["rk4"], {"rk4": 1, "euler": 2})
+    Traceback (most recent call last):
+    ...
+    TypeError: integrator must be one of ['euler', 'rk4'], got ['rk4']
+    """
+    known = choices if isinstance(choices, tuple) else sorted(choices)  # a tuple in its order
+    if not isinstance(x, str):
+        raise TypeError(f"{name} must be one of {known}, got {x!r}")
+    if x not in choices:
+        raise ValueError(f"{name} must be one of {known}, got {x!r}")
+    return x
+
+
+def check_finite_result(what: str, x: FloatArray, cause: str) -> FloatArray:
+    """``x`` if all finite, else a :class:`ValueError` saying ``what`` overflowed and ``cause``
+    (the argument to blame): finite input can overflow (``qd = 1e308`` times a lever arm).
+
+    >>> check_finite_result("jacobian_dot", np.array([np.inf]), "qd too large")
+    Traceback (most recent call last):
+    ...
+    ValueError: jacobian_dot is not finite for this input (qd too large)
+    """
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{what} is not finite for this input ({cause})")
+    return x
+
+
+def check_names(name: str, x: Any) -> tuple[str, ...]:
+    """Validate a sequence of names (strings; a single string is not a sequence of names).
+
+    >>> check_names("names", ["Im1", "Im2"])
+    ('Im1', 'Im2')
+    >>> check_names("names", "Im1")
+    Traceback (most recent call last):
+    ...
+    TypeError: names must be a sequence of names (strings), got 'Im1'
+    """
+    message = f"{name} must be a sequence of names (strings), got {x!r}"
+    if isinstance(x, (str, bytes)):
+        raise TypeError(message)
+    try:
+        out = tuple(x)
+    except TypeError:
+        raise TypeError(message) from None
+    if not all(isinstance(v, str) for v in out):
+        raise TypeError(message)
+    return out
 
 
 def check_real(name: str, x: Any, low: float | None = None, strict: bool = False) -> float:

@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from functools import partial
 
+from .._checks import check_choice
 from ..model.parameters import AKB86, ArmParameters
 from .explicit import ExplicitDynamics
 from .interface import Dynamics
@@ -42,11 +43,7 @@ def make(name: str, params: ArmParameters = AKB86) -> Dynamics:
 
     Raises
     ------
-    ValueError
-        For an unknown name, listing the known ones.
+    TypeError, ValueError
+        For a name that is not a string, or unknown, listing the known ones.
     """
-    try:
-        factory = BACKENDS[name]
-    except KeyError:
-        raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {name!r}") from None
-    return factory(params)
+    return BACKENDS[check_choice("backend", name, BACKENDS)](params)

@@ -45,6 +45,7 @@ from .._checks import (
     FloatArray,
     _as_real,
     check_batch,
+    check_names,
     check_real,
     check_state,
     check_vector,
@@ -986,6 +987,7 @@ class ExplicitDynamics(CheckedDynamics):
         """(6,) friction coefficients, or (N, 6) for a model of N arms; copied."""
         if x is None:
             return np.zeros(6)
+        x = _as_real(name, x, "(6,) or (N, 6)")
         if self.arms is not None and np.ndim(x) == 2:
             out: FloatArray = check_batch(name, x, 6, self.arms).copy()
         elif np.ndim(x) != 1 and self.arms is not None:
@@ -1050,6 +1052,7 @@ class ExplicitDynamics(CheckedDynamics):
         in a few microseconds per column instead of the whole regressor's 300.
         """
         q, qd, qdd = check_state(6, q, qd, qdd)
+        names = check_names("names", names)
         t = _trig_one(q)
         out = np.zeros((6, len(names)))
         for c, name in enumerate(names):
@@ -1115,6 +1118,8 @@ def compiled_functions() -> Any:
 def _use_compiled(compiled: bool | None) -> bool:
     if compiled is None:
         return _compiled.enabled()
+    if not isinstance(compiled, (bool, np.bool_)):
+        raise TypeError(f"compiled must be True, False or None, got {compiled!r}")
     if compiled and not _compiled.available():
         raise _compiled.CompiledPathUnavailable(
             "compiled=True needs numba: pip install 'puma_pin[fast]'"

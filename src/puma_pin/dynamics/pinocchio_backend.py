@@ -14,6 +14,7 @@ R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008 (RNEA, CRBA, AB
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from importlib import metadata
 from pathlib import Path
@@ -22,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_real, check_state, check_vector
+from .._checks import FloatArray, check_names, check_real, check_state, check_vector
 from ..model.parameters import AKB86, ArmParameters
 from ..model.urdf import urdf_string
 from .interface import CheckedDynamics, KernelBase, finite_result, friction_names
@@ -198,7 +199,16 @@ class PinocchioDynamics(CheckedDynamics):
         >>> ur5.n
         6
         """
-        model = pin.buildModelFromUrdf(str(path))
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path must be a str or path-like, got {type(path).__name__}")
+        if not Path(path).is_file():
+            raise ValueError(f"path must be a URDF file, got {str(path)!r} (no such file)")
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (ValueError, RuntimeError) as exc:
+            raise ValueError(
+                f"path {str(path)!r} is not a URDF file Pinocchio reads: {exc}"
+            ) from None
         if armature is not None:
             model.armature = check_vector("armature", armature, int(model.nv)).copy()
         return cls(model, viscous, coulomb)
@@ -265,7 +275,7 @@ class PinocchioDynamics(CheckedDynamics):
     ) -> FloatArray:
         """The columns of :meth:`regressor` for the parameters ``names``: (n, len(names))."""
         try:
-            idx = [self.parameter_names.index(name) for name in names]
+            idx = [self.parameter_names.index(name) for name in check_names("names", names)]
         except ValueError:
             raise ValueError(
                 f"names must be parameter names of this model, got {list(names)}"

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_state, check_vector
+from .._checks import FloatArray, check_choice, check_state, check_vector
 from ..model.parameters import AKB86, ArmParameters
 from .interface import CheckedDynamics, KernelBase, finite_result
 from .newton_euler import ZERO, build_chain, rne
@@ -90,8 +90,7 @@ class NewtonEulerDynamics(CheckedDynamics):
     def __init__(self, params: ArmParameters = AKB86, mass_matrix: str = "walker_orin_1") -> None:
         if not isinstance(params, ArmParameters):
             raise TypeError(f"params must be an ArmParameters, got {type(params).__name__}")
-        if mass_matrix not in METHODS:
-            raise ValueError(f"mass_matrix must be one of {sorted(METHODS)}, got {mass_matrix!r}")
+        check_choice("mass_matrix", mass_matrix, METHODS)
         self.params = params
         self.method = mass_matrix
         self.name = METHODS[mass_matrix][1]

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import FloatArray
+from .._checks import FloatArray, check_names
 from ..model.parameters import AKB86, ArmParameters
 from .backends import BACKENDS, REFERENCE
 from .interface import Dynamics, coupling_coefficients
@@ -173,7 +173,13 @@ def validate(
         raise ValueError(f"samples must be an integer >= 1, got {samples!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    names = [b for b in BACKENDS if b != REFERENCE] if backends is None else list(backends)
+    if not isinstance(params, ArmParameters):
+        raise TypeError(f"params must be an ArmParameters, got {type(params).__name__}")
+    names = (
+        [b for b in BACKENDS if b != REFERENCE]
+        if backends is None
+        else list(check_names("backends", backends))
+    )
     for b in names:
         if b not in BACKENDS:
             raise ValueError(f"backends must be names from {sorted(BACKENDS)}, got {b!r}")

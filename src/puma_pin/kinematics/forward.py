@@ -10,10 +10,12 @@ J. J. Craig, *Introduction to Robotics: Mechanics and Control*, 2nd ed., 1989, e
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_vector
+from .._checks import FloatArray, check_finite_result, check_vector
 from ..model.dh import link_transform
 from ..model.parameters import AKB86, ArmParameters
 from .rotations import check_pose
@@ -36,7 +38,7 @@ def link_transforms(q: ArrayLike, params: ArmParameters = AKB86) -> FloatArray:
     for i, link in enumerate(params.links):
         t = t @ link_transform(link.alpha, link.a, q[i] + link.theta, link.d)
         out[i] = t
-    return out
+    return check_finite_result("link_transforms", out, "q or the params' lengths too large")
 
 
 def potential_energy(q: ArrayLike, params: ArmParameters = AKB86) -> float:
@@ -48,7 +50,10 @@ def potential_energy(q: ArrayLike, params: ArmParameters = AKB86) -> float:
     """
     ts = link_transforms(q, params)
     heights = [(t @ np.append(k.com_array, 1.0))[2] for t, k in zip(ts, params.links, strict=True)]
-    return float(params.gravity * np.dot(params.masses, heights))
+    energy = float(params.gravity * np.dot(params.masses, heights))
+    if not math.isfinite(energy):
+        raise ValueError("potential_energy is not finite for this input (params too heavy)")
+    return energy
 
 
 def tool_pose(
@@ -68,6 +73,6 @@ def tool_pose(
     """
     t = link_transforms(q, params)[-1]
     if tool is not None:
-        t = t @ check_pose("tool", tool)
+        t = check_finite_result("tool_pose", t @ check_pose("tool", tool), "tool too far away")
     out: FloatArray = t
     return out

@@ -60,6 +60,11 @@ class IKSolutions:
 
     def within_limits(self, params: ArmParameters = AKB86) -> FloatArray:
         """(8,) bool: the solutions inside the parameter set's joint limits (mod 2 pi)."""
+        n = self.q.shape[1]
+        if not isinstance(params, ArmParameters):
+            raise TypeError(f"params must be an ArmParameters of {n} joints, got {params!r:.60}")
+        if params.n != n:
+            raise ValueError(f"params must be an ArmParameters of {n} joints, got {params.n}")
         lim = params.q_limits
         inside: FloatArray = np.array(
             [
@@ -130,17 +135,22 @@ def inverse_kinematics(
     """
     check_puma_geometry(params)
     target = check_pose("t", t)
+    who = "t"  # what an unreachable pose's message blames
     if tool is not None:
         target = target @ rigid_inverse(check_pose("tool", tool))
+        who = "t and tool"
     links = params.links
     d23, a2, a3, d4 = links[1].d + links[2].d, links[2].a, links[3].a, links[3].d
     px, py, pz = target[:3, 3]
     r = target[:3, :3]
+    if not math.isfinite(px * px + py * py + pz * pz):  # so far that |p|^2 overflows
+        gap = math.hypot(px, py, pz)  # the arm's reach, under 2 m, is lost in rounding
+        raise UnreachablePose(f"{who}: wrist centre is {gap:.6g} m out of reach", gap)
     r_xy2 = px * px + py * py
     if r_xy2 < d23 * d23:
         gap = abs(d23) - math.sqrt(r_xy2)
         raise UnreachablePose(
-            f"wrist centre lies {gap:.6g} m inside the shoulder-offset cylinder", gap
+            f"{who}: wrist centre lies {gap:.6g} m inside the shoulder-offset cylinder", gap
         )
     rho3, psi = math.hypot(a3, d4), math.atan2(d4, a3)
     plane = math.sqrt(r_xy2 - d23 * d23)  # |X|
@@ -148,7 +158,7 @@ def inverse_kinematics(
     k = (dist * dist - a2 * a2 - rho3 * rho3) / (2.0 * a2)
     if abs(k) > rho3:
         gap = dist - (abs(a2) + rho3) if k > 0 else abs(abs(a2) - rho3) - dist
-        raise UnreachablePose(f"wrist centre is {gap:.6g} m out of reach", gap)
+        raise UnreachablePose(f"{who}: wrist centre is {gap:.6g} m out of reach", gap)
     phi, spread = math.atan2(py, px), math.acos(max(-1.0, min(1.0, k / rho3)))
     rows: list[FloatArray] = []
     labels: list[str] = []

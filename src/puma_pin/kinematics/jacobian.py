@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_real, check_vector
+from .._checks import FloatArray, check_finite_result, check_real, check_vector
 from ..model.dh import check_puma_geometry
 from ..model.parameters import AKB86, ArmParameters
 from .forward import link_transforms
@@ -42,7 +42,7 @@ def jacobian(
     j = np.empty((6, params.n))
     j[:3] = np.cross(z, p - o).T
     j[3:] = z.T
-    return j
+    return check_finite_result("jacobian", j, "point too far away")
 
 
 def _point(ts: FloatArray, point: str | ArrayLike) -> FloatArray:
@@ -52,7 +52,7 @@ def _point(ts: FloatArray, point: str | ArrayLike) -> FloatArray:
         out: FloatArray = ts[-1][:3, 3] if point == "flange" else ts[3][:3, 3]
         return out
     p: FloatArray = ts[-1][:3, :3] @ check_vector("point", point, 3) + ts[-1][:3, 3]
-    return p
+    return check_finite_result("point", p, "point too far away")
 
 
 def jacobian_dot(
@@ -82,7 +82,9 @@ def jacobian_dot(
     """
     ts = link_transforms(q, params)
     v = check_vector("qd", qd, params.n)
-    return jacobians(ts, v, _point(ts, point))[1]
+    return check_finite_result(
+        "jacobian_dot", jacobians(ts, v, _point(ts, point))[1], "qd too large"
+    )
 
 
 def jacobians(ts: FloatArray, qd: FloatArray, p: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -173,6 +175,8 @@ def singularities(
     """
     check_puma_geometry(params)
     q = check_vector("q", q, 6)
+    if np.max(np.abs(q)) > 1e300:  # q2 + q3 would overflow: the same angles, reduced
+        q = np.mod(q, 2.0 * math.pi)
     tolerance = check_real("tolerance", tolerance, low=0.0)
     links = params.links
     a2, a3, d4 = links[2].a, links[3].a, links[3].d

@@ -282,6 +282,8 @@ class ArmParameters:
         """A copy with other links and a name telling how it was derived."""
         if not isinstance(suffix, str):
             raise TypeError(f"suffix must be a string, got {suffix!r}")
+        if isinstance(links, (str, bytes)) or not hasattr(links, "__iter__"):
+            raise TypeError(f"links must be a sequence of Link objects, got {links!r}")
         return replace(self, links=tuple(links), name=f"{self.name} {suffix}")
 
     def with_payload(
@@ -386,6 +388,8 @@ class ArmParameters:
         """
         f = check_real("fraction", fraction, low=0.0)
         im = self.motor_inertias
+        if not np.all(np.isfinite(f * im)):
+            raise ValueError(f"fraction {f:g} times the motor inertias is not finite")
         return self.with_friction(f * im, f * im)
 
     def without_friction(self) -> ArmParameters:

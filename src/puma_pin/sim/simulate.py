@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, _as_real, check_real, check_vector
+from .._checks import FloatArray, _as_real, check_choice, check_real, check_vector
 from .._io import write_bytes_atomic
 from ..control.base import Controller, ControllerState, Reference, Sensed
 from ..dynamics.interface import Dynamics, DynamicsError
@@ -89,10 +89,7 @@ class Sensing:
 
     def __post_init__(self) -> None:
         check_real("Sensing.encoder_resolution", self.encoder_resolution, low=0.0)
-        if self.velocity not in VELOCITY_SOURCES:
-            raise ValueError(
-                f"Sensing.velocity must be one of {VELOCITY_SOURCES}, got {self.velocity!r}"
-            )
+        check_choice("Sensing.velocity", self.velocity, VELOCITY_SOURCES)
 
     @property
     def exact(self) -> bool:
@@ -127,11 +124,7 @@ class SimulationSettings:
 
     def __post_init__(self) -> None:
         check_real("SimulationSettings.dt", self.dt, low=0.0, strict=True)
-        if self.integrator not in INTEGRATORS:
-            raise ValueError(
-                f"SimulationSettings.integrator must be one of {sorted(INTEGRATORS)}, "
-                f"got {self.integrator!r}"
-            )
+        check_choice("SimulationSettings.integrator", self.integrator, INTEGRATORS)
         if self.duration is not None:
             check_real("SimulationSettings.duration", self.duration, low=0.0, strict=True)
             if self.dt > self.duration:
@@ -269,6 +262,8 @@ def _check_run(
     path: JointPath,
     progress: Callable[[float], None] | None,
     n: int,
+    q0: ArrayLike | None,
+    qd0: ArrayLike | None,
 ) -> None:
     """Refuse, by name, a run that :func:`simulate` cannot make sense of (before any work)."""
     if not (hasattr(path, "duration") and callable(getattr(path, "evaluate", None))):
@@ -298,6 +293,13 @@ def _check_run(
             f"period ({controller.period:g} s) gives {updates}; lengthen the run or shorten "
             "the period"
         )
+    for name, x in (("q0", q0), ("qd0", qd0)):
+        v = None if x is None else check_vector(name, x, n)
+        if v is not None and not float(np.sqrt(np.sum(np.square(v / s.divergence)))) < 1.0:
+            raise ValueError(
+                f"{name} must lie within SimulationSettings.divergence (|{name}| < "
+                f"{s.divergence:g}, as the run checks the state): the run would stop at once"
+            )
     if isinstance(s.torque_limit, tuple) and len(s.torque_limit) != n:
         raise ValueError(
             f"SimulationSettings.torque_limit must be one value or one per joint ({n}), got "
@@ -335,7 +337,8 @@ def simulate(
     ------
     TypeError, ValueError
         Naming the argument, before the run: also a ``dt`` longer than the run, a run of fewer
-        than 2 controller updates, or a torque limit that is neither one value nor one per joint.
+        than 2 controller updates, a torque limit that is neither one value nor one per joint,
+        or a ``q0`` or ``qd0`` beyond ``settings.divergence``.
     SimulationDiverged
         With the time and the joint, when the state leaves ``settings.divergence`` or stops
         being finite, or the plant's dynamics fail.
@@ -358,7 +361,7 @@ def simulate(
     n = plant.n
     if controller.n != n:
         raise ValueError(f"controller has {controller.n} joints, the plant {n}")
-    _check_run(s, controller, path, progress, n)
+    _check_run(s, controller, path, progress, n, q0, qd0)
     m = _steps_per_update(controller.period, s.dt)
     duration = float(path.duration) if s.duration is None else s.duration
     steps = max(1, round(duration / s.dt))

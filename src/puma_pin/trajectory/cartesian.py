@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from .._checks import FloatArray, _as_real, check_vector
 from ..kinematics.forward import tool_pose
-from ..kinematics.inverse import inverse_kinematics
+from ..kinematics.inverse import UnreachablePose, inverse_kinematics
 from ..kinematics.rotations import check_pose
 from ..model.parameters import AKB86, ArmParameters
 from .paths import State, ViaPath, _duration, _positive
@@ -140,7 +140,12 @@ def straight_line(
         count = segments + 1
         knots = [q0]
         for target in line_poses(t_start, t_goal, np.linspace(0.0, 1.0, count))[1:]:
-            knots.append(inverse_kinematics(target, params).closest(knots[-1]))
+            try:
+                knots.append(inverse_kinematics(target, params).closest(knots[-1]))
+            except UnreachablePose as exc:
+                raise UnreachablePose(
+                    f"goal: the line leaves the workspace ({exc})", exc.distance
+                ) from None
         try:
             path = ViaPath.through(np.array(knots), np.linspace(0.0, duration, count))
         except ValueError as exc:  # a duration too short for its segments
