@@ -30,7 +30,6 @@ from puma_pin.control.resolved_acceleration import (
 from puma_pin.dynamics.arms import arms_of
 from puma_pin.sim.engine import Looped, Trace, as_array_controller
 from puma_pin.sim.simulate import (
-    SimulationDiverged,
     SimulationResult,
     SimulationSettings,
     _engine_run,
@@ -75,11 +74,14 @@ def _q0(i: int) -> np.ndarray:
 
 
 def _run_arms(
-    controllers: list[Any], settings: SimulationSettings, q0: np.ndarray
+    controllers: list[Any],
+    settings: SimulationSettings,
+    q0: np.ndarray,
+    plants: list[Any] | None = None,
 ) -> tuple[Any, Trace]:
     law = as_array_controller(controllers)
     grid = _grid(PATH, settings, law.period, 6)
-    plant = arms_of([_plant(i) for i in range(len(controllers))])
+    plant = arms_of(plants or [_plant(i) for i in range(len(controllers))])
     return law, _engine_run(plant, law, grid, settings, q0, None, True, None)
 
 
@@ -132,12 +134,15 @@ def test_a_stopped_arm_leaves_the_others_their_own_runs(name: str) -> None:
     for i in (0, 2):
         alone = _controller(name, i)
         _assert_arm(trace, i, law, simulate(_plant(i), alone, PATH, settings, q0=q0[i]), alone)
+    # simulate refuses a start beyond the bound, so arm 1 alone runs on the engine itself
     alone = _controller(name, 1)
-    with pytest.raises(SimulationDiverged) as info:
+    with pytest.raises(ValueError, match=r"q0 must lie within SimulationSettings\.divergence"):
         simulate(_plant(1), alone, PATH, settings, q0=q0[1])
-    assert info.value.t == trace.stop_t[1] and info.value.joint == trace.joint[1]
-    np.testing.assert_allclose(trace.q_end[1], info.value.q, rtol=1e-12)
-    for k, v in alone.snapshot().values.items():
+    one_law, one = _run_arms([alone], settings, q0[1:2], plants=[_plant(1)])
+    assert one.status.tolist() == [1]
+    assert one.stop_t[0] == trace.stop_t[1] and one.joint[0] == trace.joint[1]
+    np.testing.assert_allclose(trace.q_end[1], one.q_end[0], rtol=1e-12)
+    for k, v in one_law.arm(0).values.items():
         np.testing.assert_allclose(law.arm(1)[k], v, rtol=1e-12, atol=1e-12, err_msg=k)
 
 

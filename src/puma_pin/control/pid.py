@@ -20,7 +20,15 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray
 from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
-from .base import ArrayController, Gains, Reference, Sensed, check_period, positive_vector
+from .base import (
+    ArrayController,
+    Gains,
+    Reference,
+    Sensed,
+    check_model,
+    check_period,
+    positive_vector,
+)
 
 __all__ = ["PD", "PID"]
 
@@ -51,8 +59,10 @@ class PD(ArrayController):
     ) -> None:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be Gains, got {type(gains).__name__}")
-        if gravity_model is not None and gravity_model.n != gains.n:
-            raise ValueError(f"gravity_model has {gravity_model.n} joints, gains {gains.n}")
+        if gravity_model is not None:
+            check_model("gravity_model", gravity_model)
+            if gravity_model.n != gains.n:
+                raise ValueError(f"gravity_model has {gravity_model.n} joints, gains {gains.n}")
         self.gains, self.n, self.period = gains, gains.n, check_period(period)
         self._kp, self._kv = gains.kp[None], gains.kv[None]
         self._gravity = None if gravity_model is None else arms_of([gravity_model])

@@ -14,6 +14,7 @@ R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008 (RNEA, CRBA, AB
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from importlib import metadata
 from pathlib import Path
@@ -22,10 +23,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_real, check_state, check_vector
+from .._checks import FloatArray, check_names, check_real, check_state, check_vector
 from ..model.parameters import AKB86, ArmParameters
 from ..model.urdf import urdf_string
-from .interface import CheckedDynamics, KernelBase, friction_names
+from .interface import CheckedDynamics, KernelBase, finite_result, friction_names
 
 __all__ = ["LINK_PARAMETERS", "PinocchioDynamics", "build_model", "example_robot_urdf"]
 
@@ -234,7 +235,16 @@ class PinocchioDynamics(CheckedDynamics):
         >>> ur5.n
         6
         """
-        model = pin.buildModelFromUrdf(str(path))
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path must be a str or path-like, got {type(path).__name__}")
+        if not Path(path).is_file():
+            raise ValueError(f"path must be a URDF file, got {str(path)!r} (no such file)")
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (ValueError, RuntimeError) as exc:
+            raise ValueError(
+                f"path {str(path)!r} is not a URDF file Pinocchio reads: {exc}"
+            ) from None
         if armature is not None:
             model.armature = check_vector("armature", armature, int(model.nv)).copy()
         return cls(model, viscous, coulomb)
@@ -256,16 +266,16 @@ class PinocchioDynamics(CheckedDynamics):
         q, qd, qdd = check_state(self.n, q, qd, qdd)
         k = self.unchecked
         if f_ext is None:
-            return k.inverse_dynamics(q, qd, qdd)
+            return finite_result("inverse_dynamics", k.inverse_dynamics(q, qd, qdd))
         forces = [pin.Force.Zero() for _ in range(self.model.njoints)]
         forces[-1] = pin.Force(check_vector("f_ext", f_ext, 6))
         tau: FloatArray = pin.rnea(self.model, k.data, q, qd, qdd, forces)
-        return tau + k.friction(qd)
+        return finite_result("inverse_dynamics", tau + k.friction(qd))
 
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """C : (n, n) with ``C qd`` the Coriolis and centrifugal torque and ``Mdot - 2C`` skew."""
         q, qd = check_vector("q", q, self.n), check_vector("qd", qd, self.n)
-        return self.unchecked.coriolis_matrix(q, qd)
+        return finite_result("coriolis_matrix", self.unchecked.coriolis_matrix(q, qd))
 
     # -- linear in the parameters ---------------------------------------------------------------
     def parameters(self) -> FloatArray:
@@ -285,20 +295,21 @@ class PinocchioDynamics(CheckedDynamics):
         ``diag(qdd)`` (armature), ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb).
         """
         q, qd, qdd = check_state(self.n, q, qd, qdd)
-        return self.unchecked.regressor_columns(q, qd, qdd, range(len(self.parameter_names)))
+        every = range(len(self.parameter_names))
+        return finite_result("regressor", self.unchecked.regressor_columns(q, qd, qdd, every))
 
     def regressor_columns(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
     ) -> FloatArray:
         """The columns of :meth:`regressor` for the parameters ``names``: (n, len(names))."""
         try:
-            idx = [self.parameter_names.index(name) for name in names]
+            idx = [self.parameter_names.index(name) for name in check_names("names", names)]
         except ValueError:
             raise ValueError(
                 f"names must be parameter names of this model, got {list(names)}"
             ) from None
         q, qd, qdd = check_state(self.n, q, qd, qdd)
-        return self.unchecked.regressor_columns(q, qd, qdd, idx)
+        return finite_result("regressor_columns", self.unchecked.regressor_columns(q, qd, qdd, idx))
 
     def with_parameters(self, theta: ArrayLike) -> PinocchioDynamics:
         """A new backend with parameters ``theta`` (13 n,) in ``parameter_names`` order.

@@ -25,11 +25,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import FloatArray, check_real, check_vector
+from .._checks import FloatArray, _as_real, check_choice, check_real, check_vector
 from .._io import write_bytes_atomic
 from ..control.base import Controller, ControllerState
 from ..dynamics.arms import Arms, arms_of
 from ..dynamics.interface import Dynamics
+from ..trajectory.paths import MAX_SAMPLES
 from ..trajectory.paths import Path as JointPath
 from .engine import Trace, as_array_controller, run
 from .integrators import INTEGRATORS
@@ -89,10 +90,7 @@ class Sensing:
 
     def __post_init__(self) -> None:
         check_real("Sensing.encoder_resolution", self.encoder_resolution, low=0.0)
-        if self.velocity not in VELOCITY_SOURCES:
-            raise ValueError(
-                f"Sensing.velocity must be one of {VELOCITY_SOURCES}, got {self.velocity!r}"
-            )
+        check_choice("Sensing.velocity", self.velocity, VELOCITY_SOURCES)
 
     @property
     def exact(self) -> bool:
@@ -106,9 +104,11 @@ class SimulationSettings:
     ============== ======== ==============================================================
     field          unit     meaning
     ============== ======== ==============================================================
-    dt             s        plant step (thesis 1 ms); the controller period is a multiple
+    dt             s        plant step (thesis 1 ms); the controller period is a multiple;
+                            at most the run's duration
     integrator     --       a name from :data:`~puma_pin.sim.integrators.INTEGRATORS`
-    duration       s        length of the run; ``None``: the path's duration (thesis)
+    duration       s        length of the run; ``None``: the path's duration (thesis); it must
+                            hold 2 controller updates or more (:func:`simulate` checks)
     torque_limit   N m      symmetric actuator limit, scalar or (n,); ``None``: none
     sensing        --       :class:`Sensing`; default exact positions and velocities
     divergence     rad, s   the run stops with :class:`SimulationDiverged` once ``|q|`` (rad)
@@ -125,16 +125,20 @@ class SimulationSettings:
 
     def __post_init__(self) -> None:
         check_real("SimulationSettings.dt", self.dt, low=0.0, strict=True)
-        if self.integrator not in INTEGRATORS:
-            raise ValueError(
-                f"SimulationSettings.integrator must be one of {sorted(INTEGRATORS)}, "
-                f"got {self.integrator!r}"
-            )
+        check_choice("SimulationSettings.integrator", self.integrator, INTEGRATORS)
         if self.duration is not None:
             check_real("SimulationSettings.duration", self.duration, low=0.0, strict=True)
+            if self.dt > self.duration:
+                raise ValueError(
+                    f"SimulationSettings.dt ({self.dt:g} s) must not be longer than "
+                    f"SimulationSettings.duration ({self.duration:g} s)"
+                )
         if self.torque_limit is not None:
-            lim = np.atleast_1d(np.asarray(self.torque_limit, dtype=np.float64))
-            if lim.ndim != 1 or not np.all(np.isfinite(lim)) or np.any(lim <= 0.0):
+            want = "() or (n,)"
+            lim = np.atleast_1d(
+                _as_real("SimulationSettings.torque_limit", self.torque_limit, want)
+            )
+            if lim.ndim != 1 or len(lim) == 0 or not np.all(np.isfinite(lim)) or np.any(lim <= 0):
                 raise ValueError(
                     "SimulationSettings.torque_limit must be a finite number > 0 or one per "
                     f"joint, got {self.torque_limit!r}"
@@ -253,6 +257,25 @@ def _steps_per_update(period: float, dt: float) -> int:
     return int(m)
 
 
+def _check_start(
+    s: SimulationSettings,
+    progress: Callable[[float], None] | None,
+    n: int,
+    q0: ArrayLike | None,
+    qd0: ArrayLike | None,
+) -> None:
+    """Refuse, by name, a start :func:`simulate` cannot make sense of (before any work)."""
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be callable or None, got {progress!r}")
+    for name, x in (("q0", q0), ("qd0", qd0)):
+        v = None if x is None else check_vector(name, x, n)
+        if v is not None and not float(np.sqrt(np.sum(np.square(v / s.divergence)))) < 1.0:
+            raise ValueError(
+                f"{name} must lie within SimulationSettings.divergence (|{name}| < "
+                f"{s.divergence:g}, as the run checks the state): the run would stop at once"
+            )
+
+
 @dataclass(frozen=True)
 class _Grid:
     """A run's time grid and reference, from a path and the settings (validated)."""
@@ -265,11 +288,30 @@ class _Grid:
 
 def _grid(path: JointPath, s: SimulationSettings, period: float, n: int) -> _Grid:
     """Check a run's path, settings and controller period against each other, once."""
-    if not (hasattr(path, "evaluate") and hasattr(path, "duration")):
-        raise TypeError(f"path must be a Path (evaluate, duration), got {type(path).__name__}")
+    if not (hasattr(path, "duration") and callable(getattr(path, "evaluate", None))):
+        raise TypeError(
+            f"path must be a Path (with duration and evaluate), got {type(path).__name__}"
+        )
+    if s.duration is None:
+        duration = check_real("path.duration", path.duration, low=0.0, strict=True)
+        what = f"the path's duration ({duration:g} s)"
+    else:
+        duration, what = s.duration, f"SimulationSettings.duration ({s.duration:g} s)"
+    if s.dt > duration:
+        raise ValueError(f"SimulationSettings.dt ({s.dt:g} s) must not be longer than {what}")
+    if duration / s.dt > MAX_SAMPLES:
+        raise ValueError(
+            f"SimulationSettings.dt ({s.dt:g} s) cuts {what} into more than MAX_SAMPLES = "
+            f"{MAX_SAMPLES} steps"
+        )
     m = _steps_per_update(period, s.dt)
-    duration = float(path.duration) if s.duration is None else s.duration
     steps = max(1, round(duration / s.dt))
+    updates = (steps + m - 1) // m
+    if updates < 2:
+        raise ValueError(
+            f"a simulation needs at least 2 controller updates: {what} at the controller's "
+            f"period ({period:g} s) gives {updates}; lengthen the run or shorten the period"
+        )
     t: FloatArray = np.arange(steps + 1, dtype=np.float64) * s.dt
     q_d, qd_d, qdd_d = (np.ascontiguousarray(x) for x in path.evaluate(t))
     if q_d.shape != (steps + 1, n):
@@ -279,8 +321,8 @@ def _grid(path: JointPath, s: SimulationSettings, period: float, n: int) -> _Gri
         lim = np.asarray(s.torque_limit, dtype=np.float64)
         if lim.ndim == 1 and lim.shape != (n,):
             raise ValueError(
-                f"settings.torque_limit must be one number or one per joint ({n}), got "
-                f"{len(lim)} values"
+                f"SimulationSettings.torque_limit must be one value or one per joint ({n}), "
+                f"got {len(lim)} values"
             )
         limit = np.broadcast_to(lim, (n,)).copy()
     return _Grid(t, (q_d, qd_d, qdd_d), m, limit)
@@ -344,6 +386,10 @@ def simulate(
 
     Raises
     ------
+    TypeError, ValueError
+        Naming the argument, before the run: also a ``dt`` longer than the run, a run of fewer
+        than 2 controller updates, a torque limit that is neither one value nor one per joint,
+        or a ``q0`` or ``qd0`` beyond ``settings.divergence``.
     SimulationDiverged
         With the time and the joint, when the state leaves ``settings.divergence`` or stops
         being finite, or the plant's dynamics fail.
@@ -366,6 +412,7 @@ def simulate(
     n = plant.n
     if controller.n != n:
         raise ValueError(f"controller has {controller.n} joints, the plant {n}")
+    _check_start(s, progress, n, q0, qd0)
     grid = _grid(path, s, controller.period, n)
     x0 = None if q0 is None else check_vector("q0", q0, n)[None].copy()
     v0 = None if qd0 is None else check_vector("qd0", qd0, n)[None].copy()
