@@ -31,6 +31,7 @@ from .._checks import FloatArray
 from ..control.base import ArrayController, Controller, ControllerState, Reference, Sensed
 from ..dynamics.arms import Arms
 from ..dynamics.interface import DynamicsError
+from .hold import holder
 from .integrators import INTEGRATORS
 
 __all__ = ["STATUS", "Looped", "Mixed", "Trace", "as_array_controller", "divergence", "run"]
@@ -317,6 +318,7 @@ def run(
         return kept
 
     k, step_seconds = 0, 0.0
+    hold = holder(plant, integrator, dt)
     for u in range(updates):
         if len(live) == 0:
             break
@@ -359,41 +361,52 @@ def run(
                 q_prev = q_prev[kept]
             ref = Reference(*(x[kept] for x in ref))
             tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
+            hold = holder(plant, integrator, dt)
         if torque_limit is not None:
             tau = np.clip(tau, -torque_limit, torque_limit)
-        record[live, u] = ctrl.record_rows()
-        sel = slice(None) if len(live) == n_arms else live
-        for k in range(k0, min(k0 + m, steps)):  # the plant, the torque held
+        record[slice(None) if len(live) == n_arms else live, u] = ctrl.record_rows()
+        k, k1 = k0, min(k0 + m, steps)
+        while k < k1:  # the plant, the torque held
+            sel = slice(None) if len(live) == n_arms else live
+            rec_q, rec_qd, rec_qdd, q, qd, done, exc = hold(q, qd, tau, k1 - k)
             if keep:
-                out_q[sel, k], out_qd[sel, k], out_tau[sel, k] = q, qd, tau
+                span = slice(k, k + done)
+                out_q[sel, span], out_qd[sel, span] = rec_q[:, :done], rec_qd[:, :done]
+                out_qdd[sel, span], out_tau[sel, span] = rec_qdd[:, :done], tau[:, None]
             else:
-                e = q_d[k] - q
-                max_e[sel] = np.maximum(max_e[sel], np.abs(e))
-                sq_e[sel] += e * e
-            try:
-                q_next, qd_next, qdd_last = step(plant.forward_dynamics, q, qd, tau, dt)
-            except _FAILURES as exc:
-                one = partial(_plant_step, step, plant, q, qd, tau, dt)
-                bad = np.ones(1, dtype=bool) if len(live) == 1 else _failing(one, len(live))
-                kept = stop(bad, 2, float(t[k]), str(exc), k + 1)
-                live, q, qd, tau = live[kept], q[kept], qd[kept], tau[kept]
-                if q_prev is not None:
-                    q_prev = q_prev[kept]
-                if len(live) == 0:
-                    break
-                sel = live
-                q_next, qd_next, qdd_last = step(plant.forward_dynamics, q, qd, tau, dt)
-            q, qd = q_next, qd_next
-            if keep:
-                out_qdd[sel, k] = qdd_last
+                e = q_d[None, k : k + done] - rec_q[:, :done]
+                max_e[sel] = np.maximum(max_e[sel], np.abs(e).max(axis=1, initial=0.0))
+                sq_e[sel] += np.einsum("ijk,ijk->ik", e, e)
+            if done == k1 - k:
+                qdd_last = rec_qdd[:, done - 1]
+                k = k1
+                continue
+            k += done  # the step at t_k failed for some arm, all arms at their state at t_k
+            one = partial(_plant_step, step, plant, q, qd, tau, dt)
+            bad = np.ones(1, dtype=bool) if len(live) == 1 else _failing(one, len(live))
+            if keep:  # the failed arms' sample at t_k (the others record it again)
+                out_q[live, k], out_qd[live, k], out_tau[live, k] = q, qd, tau
+            else:
+                e = q_d[k] - q[bad]
+                max_e[live[bad]] = np.maximum(max_e[live[bad]], np.abs(e))
+                sq_e[live[bad]] += e * e
+            kept = stop(bad, 2, float(t[k]), str(exc), k + 1)
+            live, q, qd, tau = live[kept], q[kept], qd[kept], tau[kept]
+            qdd_last = qdd_last[kept]
+            if q_prev is not None:
+                q_prev = q_prev[kept]
+            if len(live) == 0:
+                break
+            hold = holder(plant, integrator, dt)
         if len(live) == 0:
             break
         gone = ~((np.einsum("ij,ij->i", q, q) < bound2) & (np.einsum("ij,ij->i", qd, qd) < bound2))
         if gone.any():
-            kept = stop(gone, 1, float(t[k + 1]), "", k + 1)
+            kept = stop(gone, 1, float(t[k]), "", k)
             live, q, qd, qdd_last, tau = live[kept], q[kept], qd[kept], qdd_last[kept], tau[kept]
             if q_prev is not None:
                 q_prev = q_prev[kept]
+            hold = holder(plant, integrator, dt)
         if progress is not None and u % every == 0:
             progress(k0 / steps)
     if len(live):
