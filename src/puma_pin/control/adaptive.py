@@ -220,7 +220,8 @@ class AdaptiveController(ArrayController):
         self._kernel.set_parameters(self.index, self._rows["estimates"])
 
     def record_rows(self) -> FloatArray:
-        return self._rows["estimates"]
+        out: FloatArray = self._rows["estimates"]
+        return out
 
 
 class CraigAdaptive(AdaptiveController):

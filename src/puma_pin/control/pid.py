@@ -51,7 +51,7 @@ class PD(ArrayController):
     """
 
     name = "pd"
-    per_arm = ("_kp", "_kv")
+    per_arm: tuple[str, ...] = ("_kp", "_kv")
     models = ("_gravity",)
 
     def __init__(
@@ -95,7 +95,7 @@ class PID(PD):
 
     name = "pid"
     transient = ("integral",)
-    per_arm = ("_kp", "_kv", "_ki", "_bound")
+    per_arm: tuple[str, ...] = ("_kp", "_kv", "_ki", "_bound")
 
     def __init__(
         self,
@@ -118,4 +118,5 @@ class PID(PD):
         integral = self._rows["integral"] + (ref.q - sensed.q) * self.period
         integral = np.clip(integral, -self._bound, self._bound)
         self._rows["integral"] = integral
-        return self._servo(sensed, ref) + self._ki * integral
+        out: FloatArray = self._servo(sensed, ref) + self._ki * integral
+        return out

@@ -36,6 +36,9 @@ from .._checks import FloatArray
 from .explicit import CompiledExplicitKernel, ExplicitKernel
 from .interface import solve_spd_rows
 
+Index = Sequence[int] | np.ndarray[Any, Any]
+"""Arm or parameter indices: a sequence of ints or an integer array."""
+
 __all__ = ["MERGE_FROM", "Arms", "arms_of", "solve_spd_rows"]
 
 MERGE_FROM = 24
@@ -51,7 +54,7 @@ def _explicit_arms(kernels: Sequence[ExplicitKernel]) -> ExplicitKernel:
     table = np.vstack([k.parameter_table() for k in kernels])
     arms = len(kernels)
     k0 = kernels[0]
-    out = copy_kernel(k0)
+    out: ExplicitKernel = copy_kernel(k0)
     out.arms = arms
     out._load(table)
     return out
@@ -110,7 +113,7 @@ class Arms:
             kernels.append(mine)
         return Arms(kernels)
 
-    def take(self, index: Sequence[int]) -> Arms:
+    def take(self, index: Index) -> Arms:
         """The arms ``index`` (kernels shared; an explicit batch's copied from its rows)."""
         if self._merged is None:
             return Arms([self.kernels[i] for i in index])
@@ -137,7 +140,7 @@ class Arms:
             return self._merged.parameter_table()
         return np.vstack([k.parameter_table() for k in self.kernels])
 
-    def set_parameters(self, index: Sequence[int], values: FloatArray) -> None:
+    def set_parameters(self, index: Index, values: FloatArray) -> None:
         """Arm i's parameters ``index`` become ``values[i]`` ((N, p)), in place."""
         if self._merged is not None:
             self._merged.set_parameters(index, values)
@@ -185,7 +188,7 @@ class Arms:
         )
 
     def regressor_columns(
-        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Index
     ) -> FloatArray:
         """(N, n, p): the regressor's columns ``index`` at each arm's state."""
         if self.arms == 1:

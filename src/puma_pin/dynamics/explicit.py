@@ -799,7 +799,9 @@ class ExplicitKernel(KernelBase):
         out: FloatArray = np.hstack([np.broadcast_to(table, (rows, len(NAMES))), *friction])
         return out
 
-    def set_parameters(self, index: Sequence[int], values: FloatArray) -> None:
+    def set_parameters(
+        self, index: Sequence[int] | np.ndarray[Any, Any], values: FloatArray
+    ) -> None:
         """Set the parameters ``index`` (into :data:`PARAMETER_NAMES`) to ``values``, (p,) or
         (rows, p), in place: the next call computes with them. Nothing is validated."""
         table = self.parameter_table()
@@ -823,14 +825,23 @@ class ExplicitKernel(KernelBase):
         return out
 
     def regressor_columns(
-        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        qdd: FloatArray,
+        index: Sequence[int] | np.ndarray[Any, Any],
     ) -> FloatArray:
         """Columns ``index`` of the regressor at one state (6, p), unchecked (the model is
         linear in its parameters, so they do not depend on the parameters' values)."""
-        return self.regressor_columns_batch(q[None], qd[None], qdd[None], index)[0]
+        out: FloatArray = self.regressor_columns_batch(q[None], qd[None], qdd[None], index)[0]
+        return out
 
     def regressor_columns_batch(
-        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        qdd: FloatArray,
+        index: Sequence[int] | np.ndarray[Any, Any],
     ) -> FloatArray:
         """The same for N states (N, 6, p): a motor inertia's or a friction coefficient's
         column written down, a constant's the model's torque with that constant 1."""

@@ -18,6 +18,7 @@ import os
 from collections.abc import Sequence
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -128,7 +129,9 @@ class PinocchioKernel(KernelBase):
         links = [m.inertias[j].toDynamicParameters() for j in range(1, m.njoints)]
         return np.concatenate([*links, m.armature, self.viscous, self.coulomb])[None, :]
 
-    def set_parameters(self, index: Sequence[int], values: FloatArray) -> None:
+    def set_parameters(
+        self, index: Sequence[int] | np.ndarray[Any, Any], values: FloatArray
+    ) -> None:
         """Set the parameters ``index`` to ``values`` (p,) in place; nothing is validated
         (link inertias need not be physically consistent)."""
         n, m = self.n, self.model
@@ -144,7 +147,11 @@ class PinocchioKernel(KernelBase):
         return PinocchioKernel(pin.Model(self.model), self.viscous.copy(), self.coulomb.copy())
 
     def regressor_columns(
-        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, index: Sequence[int]
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        qdd: FloatArray,
+        index: Sequence[int] | np.ndarray[Any, Any],
     ) -> FloatArray:
         """Columns ``index`` of the regressor (n, p), unchecked."""
         y = pin.computeJointTorqueRegressor(self.model, self.data, q, qd, qdd)

@@ -142,7 +142,7 @@ class Mixed:
                 return j, int(hit[0])
         raise IndexError(f"no arm {i}")
 
-    def take(self, index: Sequence[int]) -> Mixed:
+    def take(self, index: Sequence[int] | NDArray) -> Mixed:
         parts, where, labels = [], [], []
         new = {int(i): pos for pos, i in enumerate(index)}
         for part, idx, label in zip(self.parts, self.index, self.labels, strict=True):
@@ -153,7 +153,7 @@ class Mixed:
                 labels.append(label)
         return Mixed(parts, where, labels, self.seconds)
 
-    def put(self, index: Sequence[int], part: Mixed) -> None:
+    def put(self, index: Sequence[int] | NDArray, part: Mixed) -> None:
         for sub, idx in zip(part.parts, part.index, strict=True):
             arms = [self._where(int(index[k])) for k in idx]
             j = arms[0][0]
@@ -368,7 +368,7 @@ def run(
         k, k1 = k0, min(k0 + m, steps)
         while k < k1:  # the plant, the torque held
             sel = slice(None) if len(live) == n_arms else live
-            rec_q, rec_qd, rec_qdd, q, qd, done, exc = hold(q, qd, tau, k1 - k)
+            rec_q, rec_qd, rec_qdd, q, qd, done, failure = hold(q, qd, tau, k1 - k)
             if keep:
                 span = slice(k, k + done)
                 out_q[sel, span], out_qd[sel, span] = rec_q[:, :done], rec_qd[:, :done]
@@ -390,7 +390,7 @@ def run(
                 e = q_d[k] - q[bad]
                 max_e[live[bad]] = np.maximum(max_e[live[bad]], np.abs(e))
                 sq_e[live[bad]] += e * e
-            kept = stop(bad, 2, float(t[k]), str(exc), k + 1)
+            kept = stop(bad, 2, float(t[k]), str(failure), k + 1)
             live, q, qd, tau = live[kept], q[kept], qd[kept], tau[kept]
             qdd_last = qdd_last[kept]
             if q_prev is not None:

@@ -503,6 +503,7 @@ def _run_group(
                 continue
             if not job.record_divergence:
                 done = int(tr.samples[pos])
+                assert tr.q is not None
                 raise SimulationDiverged(
                     tr.message[pos], float(tr.stop_t[pos]), int(tr.joint[pos]),
                     tr.q_end[pos], tr.qd_end[pos], tr.q_d[:done] - tr.q[pos, :done],
