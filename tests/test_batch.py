@@ -163,3 +163,10 @@ def test_quantised_differenced_sensing_batch_equals_each_sequential_run(method: 
         np.testing.assert_allclose(batch.q[i], r.q, rtol=1e-12, atol=1e-13)
         np.testing.assert_allclose(batch.tau[i], r.tau, rtol=1e-12, atol=1e-10)
     assert len({float(x) for x in batch.q[:, -1, 0]}) == len(plants)  # the arms differ
+
+
+@pytest.mark.parametrize("period", [float("nan"), float("inf"), 0.0, -0.005, "5 ms"])
+def test_batch_control_refuses_a_period_by_name_at_construction(period: object) -> None:
+    _, models = _arms(5)
+    with pytest.raises((ValueError, TypeError), match="^period must be"):
+        BatchControl(models[0], Gains.thesis(), period=period)  # type: ignore[arg-type]

@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, check_batch
 from ..control.adaptive import Adaptation, CraigAdaptive
-from ..control.base import ControllerState, Gains
+from ..control.base import ControllerState, Gains, check_period
 from ..control.computed_torque import ComputedTorque
 from ..dynamics import compiled as _compiled
 from ..dynamics.arms import Arms
@@ -124,8 +124,7 @@ class BatchControl:
             raise TypeError(f"model must be ExplicitDynamics, got {type(self.model).__name__}")
         if not isinstance(self.gains, Gains) or self.gains.n != 6:
             raise TypeError("gains must be Gains for 6 joints")
-        if self.period <= 0.0:
-            raise ValueError(f"period must be > 0, got {self.period}")
+        object.__setattr__(self, "period", check_period(self.period))
         a = self.adaptation
         if a is None:
             return
