@@ -6,9 +6,9 @@ lockstep; each arm's motion, torque, record and final controller state must be i
 one-arm :func:`~puma_pin.sim.simulate.simulate` run's, to 1e-12.
 
 The plants are Pinocchio's, stepped arm by arm with each arm's own kernel, so any difference is
-the controller's law over rows. (An all-explicit plant is stepped by the explicit batch kernel,
-whose forward dynamics agree with the one-arm solve to round-off only; the identifying laws
-``lpac`` and ``str`` amplify that round-off over a run, to about 1e-9 for ``lpac``.)
+the controller's law over rows; a second test runs every controller on explicit plants, NumPy
+and compiled, stepped as one kernel of N arms (its rows equal the one-arm calls bit for bit,
+so the identifying laws, which amplify round-off, see no difference either).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from puma_pin.control.resolved_acceleration import (
     ResolvedAcceleration,
     ResolvedAccelerationSettings,
 )
-from puma_pin.dynamics.arms import arms_of
+from puma_pin.dynamics.arms import Arms, arms_of
 from puma_pin.sim.engine import Looped, Trace, as_array_controller
 from puma_pin.sim.simulate import (
     SimulationResult,
@@ -241,3 +241,31 @@ def test_arms_at_different_samples_estimate_only_when_each_can(name: str) -> Non
             np.testing.assert_allclose(law.arm(i)[k], v, rtol=1e-12, atol=1e-12, err_msg=k)
     counts = [law.arm(i)["count"][0] for i in range(ARMS)]
     assert counts == [4.0, 3.0, 2.0]
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+@pytest.mark.parametrize("name", NAMES)
+def test_every_controller_on_explicit_plants_in_one_kernel_equals_its_own_runs(
+    name: str, compiled: bool
+) -> None:
+    settings = SimulationSettings(duration=0.2)
+    plants = [
+        ExplicitDynamics.from_parameters(
+            AKB86.with_payload(0.5 + 0.8 * i).with_thesis_friction(0.1 + 0.05 * i),
+            compiled=compiled,
+        )
+        for i in range(ARMS)
+    ]
+    q0 = np.array([_q0(i) for i in range(ARMS)])
+    law = as_array_controller([_controller(name, i) for i in range(ARMS)])
+    plant = Arms([p.unchecked for p in plants], merge=True)  # one kernel of N arms
+    assert plant._merged is not None
+    trace = _engine_run(plant, law, _grid(PATH, settings, law.period, 6), settings, q0, None,
+                        True, None)  # fmt: skip
+    for i in range(ARMS):
+        alone = _controller(name, i)
+        one = simulate(plants[i], alone, PATH, settings, q0=q0[i])
+        assert trace.status[i] == 0 and trace.q is not None and trace.tau is not None
+        np.testing.assert_allclose(trace.q[i], one.q, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(trace.tau[i], one.tau, rtol=1e-12, atol=1e-10)
+        np.testing.assert_allclose(trace.record[i], one.record, rtol=1e-12, atol=1e-14)

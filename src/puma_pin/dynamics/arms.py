@@ -74,9 +74,12 @@ class Arms:
     ----------
     kernels : sequence of Kernel
         One unchecked kernel per arm, all with the same joint count.
+    merge : bool, optional
+        Whether explicit-model arms are evaluated as one kernel of N arms; default by their
+        number (:data:`MERGE_FROM`). Either way the numbers are the same.
     """
 
-    def __init__(self, kernels: Sequence[Any]) -> None:
+    def __init__(self, kernels: Sequence[Any], merge: bool | None = None) -> None:
         if not kernels:
             raise ValueError("kernels must hold at least one arm's kernel")
         n = {int(k.n) for k in kernels}
@@ -90,7 +93,8 @@ class Arms:
         kind = kinds.pop() if len(kinds) == 1 else None
         if kind is not None and issubclass(kind, ExplicitKernel):
             least = 2 if issubclass(kind, CompiledExplicitKernel) else MERGE_FROM
-            if self.arms >= least and all(k.arms is None for k in kernels):
+            wanted = self.arms >= least if merge is None else merge and self.arms > 1
+            if wanted and all(k.arms is None for k in kernels):
                 self._merged = _explicit_arms(kernels)
         if self.arms == 1:  # the simulator's hot call, without the general dispatch
             one = kernels[0].forward_dynamics
