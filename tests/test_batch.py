@@ -168,5 +168,5 @@ def test_quantised_differenced_sensing_batch_equals_each_sequential_run(method: 
 @pytest.mark.parametrize("period", [float("nan"), float("inf"), 0.0, -0.005, "5 ms"])
 def test_batch_control_refuses_a_period_by_name_at_construction(period: object) -> None:
     _, models = _arms(5)
-    with pytest.raises((ValueError, TypeError), match="^period must be"):
+    with pytest.raises((ValueError, TypeError), match=r"^period must be"):
         BatchControl(models[0], Gains.thesis(), period=period)  # type: ignore[arg-type]
