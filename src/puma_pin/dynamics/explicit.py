@@ -804,9 +804,25 @@ class ExplicitKernel(KernelBase):
     ) -> None:
         """Set the parameters ``index`` (into :data:`PARAMETER_NAMES`) to ``values``, (p,) or
         (rows, p), in place: the next call computes with them. Nothing is validated."""
+        idx = np.asarray(index, dtype=np.int64)
+        if np.all(idx < len(NAMES)):  # constants only (an adaptive law's): written in place
+            self._set_constants(idx, np.atleast_2d(np.asarray(values, dtype=np.float64)))
+            return
         table = self.parameter_table()
-        table[:, list(index)] = values
+        table[:, idx] = values
         self._load(table)
+
+    def _set_constants(self, idx: np.ndarray[Any, Any], values: FloatArray) -> None:
+        """Constants ``idx`` become ``values`` (1 or rows, p): floats rebuilt for one arm, the
+        per-arm rows (views of one array, this kernel's own) written for N arms."""
+        if self.arms is None:
+            k = list(self._k)
+            for c, j in enumerate(idx.tolist()):
+                k[j] = float(values[0, c])
+            self._k = tuple(k)
+        else:
+            for c, j in enumerate(idx.tolist()):
+                self._k[j][:] = values[:, c]
 
     def _load(self, table: FloatArray) -> None:
         """Take the constants and friction of ``table`` (rows, 45)."""
@@ -856,9 +872,16 @@ class ExplicitKernel(KernelBase):
                 out[:, i, c] = qdd[:, i]
             else:
                 t = _trig_many(q) if t is None else t
-                unit = [0.0] * len(NAMES)
-                unit[j] = 1.0
-                out[:, :, c] = np.asarray(_torque_many(t, tuple(unit), qd, qdd)).T
+                out[:, :, c] = self._unit_torques(t, int(j), q, qd, qdd)
+        return out
+
+    def _unit_torques(
+        self, t: Any, j: int, q: FloatArray, qd: FloatArray, qdd: FloatArray
+    ) -> FloatArray:
+        """(N, 6): the torque (no friction) with constant ``j`` 1 and the others 0."""
+        unit = [0.0] * len(NAMES)
+        unit[j] = 1.0
+        out: FloatArray = np.asarray(_torque_many(t, tuple(unit), qd, qdd)).T
         return out
 
     def _single(self) -> None:
@@ -1211,6 +1234,24 @@ class CompiledExplicitKernel(ExplicitKernel):
     def _load(self, table: FloatArray) -> None:
         super()._load(table)
         self._compiled_tables(table[:, :33])
+
+    def _set_constants(self, idx: np.ndarray[Any, Any], values: FloatArray) -> None:
+        super()._set_constants(idx, values)
+        self._table[:, idx] = values  # in place: _k1 is its first row
+
+    def _unit_torques(
+        self, t: Any, j: int, q: FloatArray, qd: FloatArray, qdd: FloatArray
+    ) -> FloatArray:
+        """The compiled rows of the torque with constant ``j`` 1 and the others 0 (the same
+        numbers as the NumPy contraction: inverse dynamics is bit-identical on both paths)."""
+        unit = np.zeros((1, len(NAMES)))
+        unit[0, j] = 1.0
+        zero = np.zeros((1, 6))
+        out: FloatArray = self._fn.inverse_rows(
+            np.ascontiguousarray(q), np.ascontiguousarray(qd), np.ascontiguousarray(qdd),
+            unit, zero, zero, False, True,
+        )  # fmt: skip
+        return out
 
     # -- one state -----------------------------------------------------------------------------
     def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:

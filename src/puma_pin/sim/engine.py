@@ -115,6 +115,13 @@ class Mixed:
         """Label -> wall-clock time in that part's law, s (shared by :meth:`take`'s parts)."""
 
     def step(self, sensed: Sensed, ref: Reference, t: float = 0.0) -> FloatArray:
+        if len(self.parts) == 1:  # one kind of law on every row: no rows to pick
+            part, tick = self.parts[0], time.perf_counter()
+            out: FloatArray = (
+                part.step(sensed, ref, t) if isinstance(part, Looped) else part.step(sensed, ref)
+            )
+            self.seconds[self.labels[0]] += time.perf_counter() - tick
+            return out
         tau = np.empty((self.arms, self.n))
         for part, idx, label in zip(self.parts, self.index, self.labels, strict=True):
             s = Sensed(*(x[idx] for x in sensed))
@@ -125,6 +132,9 @@ class Mixed:
         return tau
 
     def record_rows(self) -> FloatArray:
+        if len(self.parts) == 1:
+            rows: FloatArray = self.parts[0].record_rows()
+            return rows
         out = np.full((self.arms, len(self.record_names)), np.nan)
         for part, idx in zip(self.parts, self.index, strict=True):
             rows = part.record_rows()
@@ -337,7 +347,7 @@ def run(
         ref = (
             Reference(q_d[k0 : k0 + 1], qd_d[k0 : k0 + 1], qdd_d[k0 : k0 + 1])
             if n_live == 1
-            else Reference(*(np.broadcast_to(x[k0], (n_live, n)) for x in reference))
+            else Reference(*(np.repeat(x[k0 : k0 + 1], n_live, axis=0) for x in reference))
         )
         saved = _save(ctrl) if n_live > 1 else None
         tick = time.perf_counter()
