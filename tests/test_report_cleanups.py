@@ -16,7 +16,8 @@ import pytest
 import puma_pin
 from puma_pin import AKB86, AKB86_PHYSICAL, ArmParameters, Link, jacobian, straight_line, tool_pose
 from puma_pin.report import study as report
-from puma_pin.study.findings import AGREES, PART, quintic_extremes
+from puma_pin.report import tables
+from puma_pin.study.findings import AGREES, NO_LOAD_CHECK, PART, QUINTIC_CHECK
 from puma_pin.study.run import StudyResult, run_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,7 +57,7 @@ def tiny() -> StudyResult:
 
 
 def test_csv_numbers_are_the_rounded_values_in_shortest_form(tiny: StudyResult) -> None:
-    text = report.estimates_csv(tiny) + report.table_csv(tiny)
+    text = tables.estimates_csv(tiny) + tables.table_csv(tiny)
     assert "1.311," in text or "1.311\n" in text  # Im1's upper bound, 1.15 x 1.14
     assert "1.3109999999999997" not in text
     numbers = [
@@ -65,8 +66,8 @@ def test_csv_numbers_are_the_rounded_values_in_shortest_form(tiny: StudyResult) 
     assert numbers
     for v in numbers:
         digits = v.lstrip("-").split("e")[0].replace(".", "").strip("0")
-        assert len(digits) <= report.CSV_DIGITS, v
-        assert repr(float(f"{float(v):.{report.CSV_DIGITS}g}")) == v  # shortest, round trip
+        assert len(digits) <= tables.CSV_DIGITS, v
+        assert repr(float(f"{float(v):.{tables.CSV_DIGITS}g}")) == v  # shortest, round trip
 
 
 def test_no_reference_to_the_spec_a_user_does_not_have(tiny: StudyResult, tmp_path: Path) -> None:
@@ -77,17 +78,15 @@ def test_no_reference_to_the_spec_a_user_does_not_have(tiny: StudyResult, tmp_pa
 
 
 def test_a_verdict_in_part_names_the_part_that_failed() -> None:
-    f = quintic_extremes(StudyResult(()))  # the quintic's extremes are at (3 -+ sqrt 3) / 6 T
+    f = QUINTIC_CHECK(StudyResult(()))  # the quintic's extremes are at (3 -+ sqrt 3) / 6 T
     assert f.verdict == PART and "0.2113 T and 0.7887 T" in f.measured
     assert f.reason.endswith("Not met: the extremes within 0.02 T of T/4 and 3T/4.")
     assert "equal magnitudes" not in f.reason  # the part that holds is not named
 
 
 def test_a_verdict_that_agrees_names_nothing_as_failed() -> None:
-    from puma_pin.study.findings import no_load
-
     two = run_study([("no-load", "thesis")], trials=2)
-    f = no_load(two)
+    f = NO_LOAD_CHECK(two)
     assert (f.verdict == AGREES) == ("Not met" not in f.reason)
     assert (f.verdict == PART) == ("Not met" in f.reason)
 

@@ -13,6 +13,7 @@ import pytest
 
 from puma_pin import AKB86, ExplicitConstants, SimulationResult, cli
 from puma_pin.cli.study import specs
+from puma_pin.report import markdown, tables
 from puma_pin.report import study as report
 from puma_pin.study import run as run_module
 from puma_pin.study.controllers import CASES, ranking
@@ -208,7 +209,7 @@ def _rows(path: Path) -> list[dict[str, str]]:
 def test_table_equals_what_the_saved_trajectories_give(reduced: tuple[Path, list[Path]]) -> None:
     out, _ = reduced
     rows = _rows(out / "table.csv")
-    assert list(rows[0]) == list(report.TABLE_COLUMNS)
+    assert list(rows[0]) == list(tables.TABLE_COLUMNS)
     runs: dict[str, SimulationResult] = {}
     for row in rows:
         variant = row["variant"].replace("/", "--")
@@ -221,7 +222,7 @@ def test_table_equals_what_the_saved_trajectories_give(reduced: tuple[Path, list
         assert float(row["final_e_deg"]) == _rounded(e[-1])
         assert float(row["rms_e_deg"]) == pytest.approx(np.sqrt(np.mean(e * e)), rel=1e-11)
     est = _rows(out / "estimates.csv")
-    assert list(est[0]) == list(report.ESTIMATE_COLUMNS)
+    assert list(est[0]) == list(tables.ESTIMATE_COLUMNS)
     for row in est:
         if row["trial"] == "0":
             continue
@@ -267,7 +268,7 @@ def test_a_failure_while_writing_leaves_the_previous_files(
     def broken(*args: object) -> str:
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(report, "report_markdown", broken)
+    monkeypatch.setattr(markdown, "report_markdown", broken)
     with pytest.raises(OSError, match="No space left"):
         report.write_study(
             run_study([("full-load", "thesis")], trials=1), tmp_path, with_figures=False
@@ -347,4 +348,4 @@ def test_chapter5_claims_not_run_without_the_family() -> None:
 
     claims = chapter5_claims(run_study([("no-load", "thesis")], trials=1))
     assert [f.verdict for f in claims] == ["not run"] * 5
-    assert report.controllers_markdown(StudyResult(())) == []
+    assert markdown.controllers_markdown(StudyResult(())) == []

@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from puma_pin.report.study import summary_markdown
+from puma_pin.report.tables import summary_markdown
 from puma_pin.study.findings import check_all
 from puma_pin.study.run import run_study
 from puma_pin.study.scenarios import EXTENSIONS, THESIS_SCENARIOS
@@ -38,7 +38,7 @@ def test_readme_summary_is_computed() -> None:
 
 
 def test_readme_ranking_is_computed() -> None:
-    from puma_pin.report.study import ranking_markdown
+    from puma_pin.report.tables import ranking_markdown
     from puma_pin.study.scenarios import COMPARISON
 
     study = run_study([(s.name, s.variant) for s in COMPARISON])

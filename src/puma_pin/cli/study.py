@@ -138,8 +138,8 @@ def run(args: argparse.Namespace) -> int:
     except OutputError as exc:
         raise UsageError("--out", str(exc)) from exc
     if not args.quiet:
-        from ..report.study import all_findings
         from ..study.controllers import chapter5_claims, comparison_results
+        from ..study.findings import all_findings
 
         for f in all_findings(study)["thesis"]:
             print(f"{f.verdict:>15}  {f.key}")

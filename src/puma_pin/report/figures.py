@@ -6,14 +6,14 @@ simulation. The thesis's figure numbers are in each title.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..study.findings import excitation_gramian
-from ..study.run import ScenarioResult, StudyResult
+from ..study.extensions import Excitation, Line
+from ..study.run import ComparisonResult, ScenarioResult
 from ..trajectory.paths import thesis_path
 
 __all__ = [
@@ -155,64 +155,61 @@ def estimates_figure(results: Sequence[ScenarioResult], path: Path) -> Path:
     return _save(fig, path)
 
 
-def load_estimation_figure(study: StudyResult, path: Path) -> Path:
-    """Final |error| per trial and joint: the thesis's Im-only scheme against load estimation."""
+def _by_case(lines: Sequence[Line]) -> dict[str, list[Line]]:
+    out: dict[str, list[Line]] = {}
+    for x in lines:
+        out.setdefault(x.case, []).append(x)
+    return out
+
+
+def load_estimation_figure(lines: Sequence[Line], path: Path, goal_deg: float) -> Path:
+    """Final |error| per trial and joint, per load case: the thesis's Im-only scheme against
+    load estimation (:func:`~puma_pin.study.extensions.load_estimation`), and the goal."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 2.8), layout="constrained", sharey=True)
-    for ax, case in zip(axes, ("half-load", "full-load"), strict=True):
-        thesis, est = study.get(case), study.get("load-estimation", case)
-        for r, style, label in (
-            (thesis, "--", "Im1-Im3 (thesis)"),
-            (est, "-", "Im1-Im6 + m6, MZ6"),
-        ):
-            if r is None:
-                continue
-            worst = [np.max(np.abs(run.final_deg)) for run in r.runs]
-            ax.semilogy(range(len(worst)), worst, style, marker="o", ms=3, label=label)
-        ax.axhline(0.5, color="k", lw=0.8, ls=":", label="0.5 deg goal")
+    cases = _by_case(lines)
+    fig, axes = plt.subplots(
+        1, len(cases), figsize=(4.5 * len(cases), 2.8), layout="constrained", sharey=True,
+        squeeze=False,
+    )  # fmt: skip
+    for ax, (case, group) in zip(axes[0], cases.items(), strict=True):
+        for x, style in zip(group, ("--", "-"), strict=False):
+            worst = [np.max(np.abs(run.final_deg)) for run in x.result.runs]
+            ax.semilogy(range(len(worst)), worst, style, marker="o", ms=3, label=x.short)
+        ax.axhline(goal_deg, color="k", lw=0.8, ls=":", label=f"{goal_deg:g} deg goal")
         ax.set(title=case, xlabel="trial (0: computed torque)")
-    axes[0].set_ylabel("largest |final e| over the 6 joints (deg)")
-    axes[1].legend()
+    axes[0][0].set_ylabel("largest |final e| over the 6 joints (deg)")
+    axes[0][-1].legend()
     fig.suptitle("load estimation through the Pinocchio regressor")
     return _save(fig, path)
 
 
-def no_acceleration_figure(study: StudyResult, path: Path) -> Path:
-    """Max |error| (joints 1-3) per trial: Craig's measured and differenced W, Slotine & Li."""
+def no_acceleration_figure(groups: Mapping[str, Sequence[Line]], path: Path) -> Path:
+    """Max |error| (joints 1-3) per trial, per case: Craig's measured and differenced W,
+    Slotine & Li (:func:`~puma_pin.study.extensions.no_acceleration`)."""
     plt = _plt()
-    cases = ("no-load", "friction", "full-load")
-    fig, axes = plt.subplots(1, 3, figsize=(9, 2.6), layout="constrained")
-    for ax, case in zip(axes, cases, strict=True):
-        runs = [
-            (study.get(case), "Craig, measured qdd"),
-            (
-                study.get("no-acceleration", f"{case}/craig-differenced"),
-                "Craig, differenced encoder",
-            ),
-            (study.get("no-acceleration", f"{case}/slotine-li"), "Slotine & Li"),
-        ]
-        for r, label in runs:
-            if r is None:
-                continue
-            worst = [np.max(run.max_abs_deg[:3]) for run in r.runs]
-            ax.plot(range(len(worst)), worst, marker="o", ms=3, label=label)
+    fig, axes = plt.subplots(
+        1, len(groups), figsize=(3 * len(groups), 2.6), layout="constrained", squeeze=False
+    )
+    for ax, (case, group) in zip(axes[0], groups.items(), strict=True):
+        for x in group:
+            worst = [np.max(run.max_abs_deg[:3]) for run in x.result.runs]
+            ax.plot(range(len(worst)), worst, marker="o", ms=3, label=x.short)
         ax.set(title=case, xlabel="trial (0: computed torque)")
-    axes[0].set_ylabel("max |e|, joints 1-3 (deg)")
-    axes[0].legend()
+    axes[0][0].set_ylabel("max |e|, joints 1-3 (deg)")
+    axes[0][0].legend()
     fig.suptitle("adaptation without measured acceleration")
     return _save(fig, path)
 
 
-def excitation_figure(study: StudyResult, path: Path) -> Path:
-    """Excitation of the path against how close the estimates come, per trial."""
+def excitation_figure(paths: Sequence[Excitation], path: Path) -> Path:
+    """Excitation of each path against how close the estimates come, per trial
+    (:func:`~puma_pin.study.extensions.excitation`)."""
     plt = _plt()
-    rs = [r for r in study.results if r.scenario.name == "excitation"]
     fig, axes = plt.subplots(1, 2, figsize=(9, 2.8), layout="constrained")
-    for r in rs:
-        lam = float(np.linalg.eigvalsh(excitation_gramian(r))[0])
-        err = np.max(np.abs(r.estimates() - r.truth) / r.truth, axis=1) * 100
-        axes[1].plot(range(len(err)), err, marker="o", ms=3, label=r.scenario.variant)
-        axes[0].semilogy([r.scenario.path_duration], [lam], "o", label=r.scenario.variant)
+    for x in paths:
+        s = x.result.scenario
+        axes[1].plot(range(len(x.errors_pct)), x.errors_pct, marker="o", ms=3, label=s.variant)
+        axes[0].semilogy([s.path_duration], [x.smallest], "o", label=s.variant)
     axes[0].set(
         xlabel="path duration (s)",
         ylabel="smallest eigenvalue of int W'W dt (rad$^2$/s$^3$)",
@@ -228,7 +225,7 @@ def excitation_figure(study: StudyResult, path: Path) -> Path:
 
 
 def comparison_figure(
-    r: ScenarioResult, path: Path, joints: Sequence[int] = (0, 1, 2), floor: float = 1e-3
+    r: ComparisonResult, path: Path, joints: Sequence[int] = (0, 1, 2), floor: float = 1e-3
 ) -> Path:
     """Every compared controller's ``|e|`` on joints 1-3 (those the ranking reads), its last
     trial (the controllers family), on a log axis shared by the joints, so the PD's degrees and

@@ -1,9 +1,11 @@
 """Running the study: one scenario at a time, or all of them on any executor.
 
 :func:`build` turns a :class:`~puma_pin.study.scenarios.Scenario` into a plant, the
-non-adaptive and the adaptive controller, the path and the simulation settings;
+non-adaptive and the adaptive controller (the scenario's scheme from :data:`SCHEMES`), the path
+and the simulation settings;
 :func:`run_scenario` runs the non-adaptive trial (trial 0) and the adaptive trials (1, 2, ...,
-estimates carried over) and returns a frozen :class:`ScenarioResult`; :func:`run_study` runs
+estimates carried over) and returns a frozen :class:`ScenarioResult` (a case of the controller
+comparison: a :class:`ComparisonResult`); :func:`run_study` runs
 many scenarios, on a ``concurrent.futures.Executor`` if given. Pure numerics: files and
 figures are :mod:`puma_pin.report`'s, progress bars the command line's.
 """
@@ -48,9 +50,14 @@ from .scenarios import Scenario, scenario
 
 __all__ = [
     "LOAD_PARAMETERS",
+    "SCHEMES",
+    "Basis",
+    "ComparisonResult",
     "Divergence",
+    "Result",
     "Run",
     "ScenarioResult",
+    "Scheme",
     "Setup",
     "StudyResult",
     "build",
@@ -132,6 +139,112 @@ def _biased(params: ArmParameters, bias: float) -> ArmParameters:
     return replace(params.with_links(links, f"inertia x {f:g}"), gravity=params.gravity / f)
 
 
+@dataclass(frozen=True)
+class Basis:
+    """What every scheme builds on: the scenario, the plant's parameters and dynamics, the
+    controller model's constants (:func:`_model_constants`), and the gains."""
+
+    scenario: Scenario
+    plant_params: ArmParameters
+    plant: ExplicitDynamics
+    constants: ExplicitConstants
+    gains: Gains
+
+    def bounds(self, truth: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The projection's bounds about ``truth``: ``truth (1 + bounds)``."""
+        lo, hi = 1.0 + self.scenario.bounds[0], 1.0 + self.scenario.bounds[1]
+        return truth * lo, truth * hi
+
+
+@dataclass(frozen=True)
+class Scheme:
+    """What a scheme builds: the adaptive controller (its table name ``label``), the model the
+    non-adaptive controller shares, and the adapted parameters' truth, start and bounds."""
+
+    label: str
+    adaptive: Controller
+    model: ExplicitDynamics
+    parameters: tuple[str, ...]
+    truth: FloatArray
+    initial: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+
+
+def _craig(b: Basis) -> Scheme:
+    """Craig's scheme on the explicit model, adapting ``Scenario.adapted`` (Im1..Im3)."""
+    s = b.scenario
+    names = s.adapted
+    truth = b.plant.parameters()[[NAMES.index(n) for n in names]]
+    initial = (
+        np.asarray(s.initial, dtype=np.float64)
+        if s.initial is not None
+        else truth * (1.0 + s.initial_bias)
+    )
+    lower, upper = b.bounds(truth)
+    model = ExplicitDynamics(b.constants.replace(**dict(zip(names, initial.tolist(), strict=True))))
+    adaptation = Adaptation(names, s.gamma, lower, upper, s.psi, s.acceleration)
+    adaptive = CraigAdaptive(model, b.gains, adaptation, period=s.period)
+    return Scheme("adaptive", adaptive, model, names, truth, initial, lower, upper)
+
+
+def _pinocchio(
+    b: Basis, im: tuple[str, ...]
+) -> tuple[PinocchioDynamics, ExplicitDynamics, FloatArray, FloatArray]:
+    """The Pinocchio controller model (the model's load, inertial parameters +bias) with the
+    motor inertias ``im`` at their start, the explicit model with the same, the plant's
+    Pinocchio parameters (the truth) and the start of ``im``."""
+    s = b.scenario
+    truth = PinocchioDynamics(b.plant_params).parameters()
+    model = PinocchioDynamics(AKB86.with_payload(s.model_payload), inertia_bias=s.inertia_bias)
+    theta = model.parameters()
+    at = [model.parameter_names.index(p) for p in im]
+    theta[at] = truth[at] * (1.0 + s.initial_bias) if s.initial is None else s.initial
+    model = model.with_parameters(theta)
+    start = theta[at]
+    explicit = ExplicitDynamics(b.constants.replace(**dict(zip(im, start.tolist(), strict=True))))
+    return model, explicit, truth, start
+
+
+def _slotine_li(b: Basis) -> Scheme:
+    """Slotine & Li's law adapting Im1..Im3 (no measured acceleration); its Gamma by the stated
+    rule, Craig's gains divided by D^_ii at the start (his law has D^^-1)."""
+    s = b.scenario
+    model, explicit, theta, initial = _pinocchio(b, IM)
+    truth = theta[[model.parameter_names.index(p) for p in IM]]
+    lower, upper = b.bounds(truth)
+    d = np.diag(model.mass_matrix(np.full(6, 0.1)))[: len(IM)]
+    adaptation = Adaptation(IM, np.asarray(s.gamma) / d, lower, upper)
+    adaptive = SlotineLi(model, b.gains, adaptation, period=s.period)
+    return Scheme("slotine-li", adaptive, explicit, IM, truth, initial, lower, upper)
+
+
+def _craig_load(b: Basis) -> Scheme:
+    """Craig's scheme on the Pinocchio model adapting Im1..Im6 and the payload's m6, MZ6."""
+    s = b.scenario
+    model, explicit, theta, _ = _pinocchio(b, IM_ALL)
+    names = (*IM_ALL, *LOAD_PARAMETERS)
+    idx = [model.parameter_names.index(p) for p in names]
+    truth, initial = theta[idx], model.parameters()[idx]
+    lower, upper = b.bounds(truth[:6])
+    lower = np.concatenate([lower, [0.0, -0.5]])  # m6 >= 0; |MZ6| <= 0.5 kg m
+    upper = np.concatenate([upper, [5.0, 0.5]])
+    adaptation = Adaptation(names, s.gamma, lower, upper, s.psi, s.acceleration)
+    adaptive = CraigAdaptive(model, b.gains, adaptation, period=s.period)
+    return Scheme("adaptive-load", adaptive, explicit, names, truth, initial, lower, upper)
+
+
+SCHEMES: dict[str, Callable[[Basis], Scheme]] = {
+    "craig": _craig,
+    "craig-load": _craig_load,
+    "slotine-li": _slotine_li,
+    "comparison": _craig,
+}
+"""Every adaptive scheme by its name (:data:`~puma_pin.study.scenarios.SCHEME_NAMES`): each
+builds its controller from a scenario's :class:`Basis`. A ``comparison`` scenario's plant, path
+and settings are Craig's; its controllers are :func:`compared_controllers`'."""
+
+
 def build(s: Scenario) -> Setup:
     """The plant, controllers, path and settings of a scenario (see :class:`Scenario`)."""
     plant_params = AKB86.with_payload(s.payload)
@@ -140,59 +253,13 @@ def build(s: Scenario) -> Setup:
     plant = ExplicitDynamics(
         _constants(plant_params, s.constants), plant_params.viscous, plant_params.coulomb
     )
-    lo, hi = 1.0 + s.bounds[0], 1.0 + s.bounds[1]
     gains = Gains.thesis()
-    base = _model_constants(s)
-    adaptive: Controller
-    if s.scheme in ("craig", "comparison"):
-        names = s.adapted
-        idx = [NAMES.index(n) for n in names]
-        truth = plant.parameters()[idx]
-        initial = (
-            np.asarray(s.initial, dtype=np.float64)
-            if s.initial is not None
-            else truth * (1.0 + s.initial_bias)
-        )
-        lower, upper = truth * lo, truth * hi
-        model = ExplicitDynamics(base.replace(**dict(zip(names, initial.tolist(), strict=True))))
-        adaptation = Adaptation(names, s.gamma, lower, upper, s.psi, s.acceleration)
-        adaptive = CraigAdaptive(model, gains, adaptation, period=s.period)
-        adaptive_name = "adaptive"
-    else:
-        names = IM_ALL if s.scheme == "craig-load" else IM
-        im = [f"Im{i}" for i in range(1, 7) if f"Im{i}" in names]
-        truth_pin = PinocchioDynamics(plant_params).parameters()
-        pin_model = PinocchioDynamics(
-            AKB86.with_payload(s.model_payload), inertia_bias=s.inertia_bias
-        )
-        theta = pin_model.parameters()
-        at = [pin_model.parameter_names.index(p) for p in im]
-        truth_im = truth_pin[at]
-        theta[at] = truth_im * (1.0 + s.initial_bias) if s.initial is None else s.initial
-        pin_model = pin_model.with_parameters(theta)
-        model = ExplicitDynamics(base.replace(**dict(zip(im, theta[at].tolist(), strict=False))))
-        if s.scheme == "slotine-li":
-            truth, initial = truth_im, theta[at]
-            lower, upper = truth * lo, truth * hi
-            # the stated rule: Craig's gains divided by D^_ii at the start (his law has D^^-1)
-            d = np.diag(pin_model.mass_matrix(np.full(6, 0.1)))[: len(names)]
-            adaptation = Adaptation(names, np.asarray(s.gamma) / d, lower, upper)
-            adaptive = SlotineLi(pin_model, gains, adaptation, period=s.period)
-            adaptive_name = "slotine-li"
-        else:  # craig-load: Im1..Im6 and the payload's m6, MZ6
-            names = (*IM_ALL, *LOAD_PARAMETERS)
-            idx = [pin_model.parameter_names.index(p) for p in names]
-            truth, initial = truth_pin[idx], pin_model.parameters()[idx]
-            lower = np.concatenate([truth[:6] * lo, [0.0, -0.5]])  # m6 >= 0; |MZ6| <= 0.5 kg m
-            upper = np.concatenate([truth[:6] * hi, [5.0, 0.5]])
-            adaptation = Adaptation(names, s.gamma, lower, upper, s.psi, s.acceleration)
-            adaptive = CraigAdaptive(pin_model, gains, adaptation, period=s.period)
-            adaptive_name = "adaptive-load"
-    baseline_model: Any = model
+    scheme = SCHEMES[s.scheme](Basis(s, plant_params, plant, _model_constants(s), gains))
+    baseline_model: Any = scheme.model
     if s.baseline_model == "newton_euler":
         if s.constants != "derived" or s.model_payload or s.scheme != "craig":
             raise ValueError("baseline_model 'newton_euler' supports the derived, unloaded model")
-        im_values = dict(zip(names, initial.tolist(), strict=True))
+        im_values = dict(zip(scheme.parameters, scheme.initial.tolist(), strict=True))
         params = _biased(AKB86, s.inertia_bias)
         links = [
             replace(k, motor_inertia=im_values.get(f"Im{i + 1}", k.motor_inertia))
@@ -208,8 +275,8 @@ def build(s: Scenario) -> Setup:
     )
     settings = SimulationSettings(integrator=s.integrator, duration=s.trial_length, sensing=sensing)
     return Setup(
-        plant, baseline, adaptive, path, settings, tuple(names), truth, initial, lower, upper,
-        adaptive_name,
+        plant, baseline, scheme.adaptive, path, settings, scheme.parameters, scheme.truth,
+        scheme.initial, scheme.lower, scheme.upper, scheme.label,
     )  # fmt: skip
 
 
@@ -284,49 +351,20 @@ class Run:
 
 
 @dataclass(frozen=True)
-class ScenarioResult:
-    """A scenario's trials and the adapted parameters' truth, initial values and bounds."""
+class _Trials:
+    """What both kinds of result hold: the scenario, its trials and the time they took."""
 
     scenario: Scenario
     runs: tuple[Run, ...]
-    parameters: tuple[str, ...]
-    truth: FloatArray
-    initial: FloatArray
-    lower: FloatArray
-    upper: FloatArray
     seconds: float
-    diverged: tuple[Divergence, ...] = ()
-    """Runs that stopped with :class:`~puma_pin.sim.simulate.SimulationDiverged` (the
-    ``controllers`` family; a diverged controller's later trials are not run)."""
-    update_us: tuple[tuple[str, float], ...] = ()
-    """(controller, mean wall-clock cost of one ``update`` in microseconds, measured in this
-    run) for the ``controllers`` family; timings, so never in ``results.json``."""
 
     @property
     def key(self) -> tuple[str, str]:
         return self.scenario.name, self.scenario.variant
 
-    @property
-    def baseline(self) -> Run:
-        """The non-adaptive run (trial 0); not meaningful for the ``controllers`` family
-        (use :meth:`of`)."""
-        return self.runs[0]
-
     def of(self, controller: str) -> tuple[Run, ...]:
-        """The runs of one controller, in trial order (the ``controllers`` family: trial 0 for
-        the controllers that learn nothing from trial to trial, trials 1..N for the others)."""
+        """The runs of one controller, in trial order."""
         return tuple(run for run in self.runs if run.controller == controller)
-
-    @property
-    def adaptive(self) -> tuple[Run, ...]:
-        """The adaptive trials, 1, 2, ..."""
-        return self.runs[1:]
-
-    def estimates(self) -> FloatArray:
-        """(trials + 1, p): the initial estimates, then each adaptive trial's final ones."""
-        if not self.parameters:  # the controllers family: each controller records its own
-            return np.empty((len(self.adaptive) + 1, 0))
-        return np.array([self.initial, *(r.result.record[-1] for r in self.adaptive)])
 
     def table_rows(self) -> list[dict[str, Any]]:
         """Rows of ``table.csv`` (columns in the README): one per controller, trial and joint."""
@@ -351,6 +389,35 @@ class ScenarioResult:
 
     def estimate_rows(self) -> list[dict[str, Any]]:
         """Rows of ``estimates.csv``: the adapted parameters at the end of each trial."""
+        return []
+
+
+@dataclass(frozen=True)
+class ScenarioResult(_Trials):
+    """An adaptive scenario's trials -- the non-adaptive run (trial 0), then the adaptive
+    trials 1, 2, ... -- and the adapted parameters' truth, initial values and bounds."""
+
+    parameters: tuple[str, ...]
+    truth: FloatArray
+    initial: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+
+    @property
+    def baseline(self) -> Run:
+        """The non-adaptive run (trial 0)."""
+        return self.runs[0]
+
+    @property
+    def adaptive(self) -> tuple[Run, ...]:
+        """The adaptive trials, 1, 2, ..."""
+        return self.runs[1:]
+
+    def estimates(self) -> FloatArray:
+        """(trials + 1, p): the initial estimates, then each adaptive trial's final ones."""
+        return np.array([self.initial, *(r.result.record[-1] for r in self.adaptive)])
+
+    def estimate_rows(self) -> list[dict[str, Any]]:
         rows = []
         for trial, values in enumerate(self.estimates()):
             for name, v, lo, hi in zip(
@@ -370,12 +437,30 @@ class ScenarioResult:
         return rows
 
 
+@dataclass(frozen=True)
+class ComparisonResult(_Trials):
+    """A case of the ``controllers`` family: every compared controller's trials (trial 0 for
+    the controllers that learn nothing from trial to trial, trials 1..N for the others), the
+    runs that diverged and the cost of an update."""
+
+    diverged: tuple[Divergence, ...] = ()
+    """Runs that stopped with :class:`~puma_pin.sim.simulate.SimulationDiverged` (a diverged
+    controller's later trials are not run)."""
+    update_us: tuple[tuple[str, float], ...] = ()
+    """(controller, mean wall-clock cost of one ``update`` in microseconds, measured in this
+    run); timings, so never in ``results.json``."""
+
+
+Result = ScenarioResult | ComparisonResult
+"""A scenario's result: an adaptive scenario's or a case of the controller comparison."""
+
+
 def run_scenario(
     name: str | Scenario,
     variant: str = "thesis",
     progress: Callable[[int, float], None] | None = None,
     **overrides: Any,
-) -> ScenarioResult:
+) -> Result:
     """Run one scenario: the non-adaptive trial 0, then ``trials`` adaptive trials.
 
     Parameters
@@ -517,7 +602,7 @@ def _run_group(
 
 def _run_batch(
     scenarios: Sequence[Scenario], progress: Callable[[int, float], None] | None = None
-) -> list[ScenarioResult]:
+) -> list[Result]:
     """Every scenario's runs, grouped into batches on the engine, as scenario results."""
     start = time.perf_counter()
     setups = [build(s) for s in scenarios]
@@ -540,18 +625,17 @@ def _run_batch(
         if progress is not None:
             progress(0, (done + 1) / len(groups))
     share = (time.perf_counter() - start) / max(1, len(scenarios))
-    out = []
-    empty = np.empty(0)
+    out: list[Result] = []
     for i, (s, p) in enumerate(zip(scenarios, setups, strict=True)):
         mine = [k for k, job in enumerate(jobs) if job.scenario == i]
         found = tuple(run for k in mine for run in runs[k])
         if s.scheme == "comparison":
             lost = tuple(diverged[k] for k in mine if k in diverged)
             costs = tuple((jobs[k].label, us[k]) for k in mine)
-            out.append(ScenarioResult(s, found, (), empty, empty, empty, empty, share, lost, costs))
+            out.append(ComparisonResult(s, found, share, lost, costs))
         else:
             bounds = (p.truth, p.initial, p.lower, p.upper)
-            out.append(ScenarioResult(s, found, p.parameters, *bounds, share))
+            out.append(ScenarioResult(s, found, share, p.parameters, *bounds))
     return out
 
 
@@ -559,23 +643,38 @@ def _run_batch(
 class StudyResult:
     """Every scenario's result, in the order asked for; look-up by (name, variant)."""
 
-    results: tuple[ScenarioResult, ...]
+    results: tuple[Result, ...]
 
-    def __getitem__(self, key: tuple[str, str]) -> ScenarioResult:
+    def __getitem__(self, key: tuple[str, str]) -> Result:
         for r in self.results:
             if r.key == key:
                 return r
         raise KeyError(f"no result for scenario {key[0]!r}, variant {key[1]!r}")
 
     def get(self, name: str, variant: str = "thesis") -> ScenarioResult | None:
-        return next((r for r in self.results if r.key == (name, variant)), None)
+        """The adaptive scenario ``(name, variant)``, if it ran."""
+        return next((r for r in self.scenarios if r.key == (name, variant)), None)
+
+    def comparison(self, name: str, variant: str) -> ComparisonResult | None:
+        """The comparison case ``(name, variant)``, if it ran."""
+        return next((r for r in self.comparisons if r.key == (name, variant)), None)
+
+    @property
+    def scenarios(self) -> tuple[ScenarioResult, ...]:
+        """The adaptive scenarios' results, in order."""
+        return tuple(r for r in self.results if isinstance(r, ScenarioResult))
+
+    @property
+    def comparisons(self) -> tuple[ComparisonResult, ...]:
+        """The controller comparison's cases, in order."""
+        return tuple(r for r in self.results if isinstance(r, ComparisonResult))
 
     @property
     def seconds(self) -> float:
         return sum(r.seconds for r in self.results)
 
 
-def _run_specs(specs: Sequence[tuple[str, str, dict[str, Any]]]) -> list[ScenarioResult]:
+def _run_specs(specs: Sequence[tuple[str, str, dict[str, Any]]]) -> list[Result]:
     """A task for an executor: some scenarios, batched (a pure function of its input)."""
     return _run_batch([scenario(name, variant, **o) for name, variant, o in specs])
 
@@ -583,7 +682,7 @@ def _run_specs(specs: Sequence[tuple[str, str, dict[str, Any]]]) -> list[Scenari
 def run_study(
     specs: Sequence[tuple[str, str]],
     executor: Executor | None = None,
-    progress: Callable[[ScenarioResult], None] | None = None,
+    progress: Callable[[Result], None] | None = None,
     **overrides: Any,
 ) -> StudyResult:
     """Run scenarios ``(name, variant)``, serially or on ``executor`` (threads, processes, a
@@ -614,7 +713,7 @@ def run_study(
     workers = max(1, int(getattr(executor, "_max_workers", 2)))
     parts = [tasks[w::workers] for w in range(workers)]
     futures = [executor.submit(_run_specs, p) for p in parts if p]
-    by_spec: dict[int, ScenarioResult] = {}
+    by_spec: dict[int, Result] = {}
     for w, f in enumerate(futures):
         for j, r in enumerate(f.result()):
             by_spec[w + j * workers] = r

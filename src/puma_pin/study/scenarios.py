@@ -26,17 +26,70 @@ from .._checks import check_real
 __all__ = [
     "COMPARED",
     "COMPARISON",
+    "CONTROLLERS",
+    "CONVERGENCE",
+    "CRAIG_DIFFERENCED",
+    "EXACT_START",
+    "EXCITATION",
     "EXTENSIONS",
+    "FRICTION",
+    "FRICTION_LOAD",
+    "FULL_LOAD",
+    "HALF_LOAD",
+    "HOLD_1MS",
+    "INACCURATE_LOAD",
+    "LARGE_GAMMA",
+    "LINK_INERTIAS",
+    "LOAD_ESTIMATION",
+    "NEWTON_EULER",
+    "NO_ACCELERATION",
+    "NO_ACCELERATION_CASES",
+    "NO_LOAD",
     "OPEN_SETTINGS",
     "SCENARIOS",
+    "SCHEME_NAMES",
+    "SLOTINE_LI",
+    "THESIS",
     "THESIS_SCENARIOS",
     "VARIANTS",
+    "WIDE_BOUNDS",
     "Scenario",
     "Variant",
+    "no_acceleration_variant",
     "scenario",
+    "scenarios_named",
 ]
 
-SCHEMES = ("craig", "craig-load", "slotine-li", "comparison")
+THESIS = "thesis"
+"""The variant name of a scenario under the thesis's settings."""
+CONVERGENCE, NO_LOAD, HALF_LOAD, FULL_LOAD, FRICTION, INACCURATE_LOAD = (
+    "convergence", "no-load", "half-load", "full-load", "friction", "inaccurate-load",
+)  # fmt: skip
+"""The names of the thesis's scenarios (:data:`THESIS_SCENARIOS`)."""
+LOAD_ESTIMATION, NO_ACCELERATION, EXCITATION, CONTROLLERS = (
+    "load-estimation", "no-acceleration", "excitation", "controllers",
+)  # fmt: skip
+"""The names of the extensions (:data:`EXTENSIONS`) and of the controller comparison."""
+HOLD_1MS, EXACT_START, LARGE_GAMMA, WIDE_BOUNDS, FRICTION_LOAD, LINK_INERTIAS, NEWTON_EULER = (
+    "hold-1ms", "exact-start", "large-gamma", "wide-bounds", "friction-load", "link-inertias",
+    "newton-euler",
+)  # fmt: skip
+"""The names of the variants some findings read besides the thesis's (:data:`VARIANTS`)."""
+SLOTINE_LI, CRAIG_DIFFERENCED = "slotine-li", "craig-differenced"
+"""The two ways of the ``no-acceleration`` extension: Slotine & Li's law, and Craig's scheme
+with W from differenced, quantised encoder positions."""
+
+
+def no_acceleration_variant(case: str, way: str) -> str:
+    """The variant of the ``no-acceleration`` extension running ``case`` the ``way`` given.
+
+    >>> no_acceleration_variant(NO_LOAD, SLOTINE_LI)
+    'no-load/slotine-li'
+    """
+    return f"{case}/{way}"
+
+
+SCHEME_NAMES = ("craig", "craig-load", "slotine-li", "comparison")
 """Adaptive schemes: Craig's with the thesis's Im1..Im3 (``craig``), Craig's adapting the
 payload's mass and first moment too, through the Pinocchio regressor (``craig-load``), and
 Slotine & Li's, which needs no measured acceleration (``slotine-li``); ``comparison`` runs
@@ -73,7 +126,7 @@ class Scenario:
     psi                   the filter of ``E1 = ed + psi e``, 1/s
     bounds                the projection, relative to the truth: (-0.10, +0.15)
     trials                adaptive trials; the non-adaptive run is trial 0
-    scheme                one of :data:`SCHEMES`
+    scheme                one of :data:`SCHEME_NAMES`
     acceleration          W's acceleration: ``"measured"`` (the plant's) or ``"differenced"``
     encoder_resolution    rad; > 0 quantises the sensed positions and differences velocities
     integrator            the plant integrator (``thesis``, ``euler``, ``rk4``)
@@ -92,7 +145,7 @@ class Scenario:
 
     name: str
     description: str
-    variant: str = "thesis"
+    variant: str = THESIS
     payload: float = 0.0
     friction: bool = False
     model_payload: float = 0.0
@@ -124,7 +177,7 @@ class Scenario:
         check_real("Scenario.inertia_bias", self.inertia_bias, low=-1.0, strict=True)
         choices = {
             "load_bias": ("scaled", "exact"),
-            "scheme": SCHEMES,
+            "scheme": SCHEME_NAMES,
             "acceleration": ("measured", "differenced"),
             "constants": ("derived", "quoted"),
             "path": ("quintic", "excitation"),
@@ -155,33 +208,42 @@ gains for Im1..Im3; its joint-3 gain 0.2 for every motor inertia under 1 kg m^2 
 the mass m6 the gain of Im2 (the joint it loads most); the first moment MZ6, which acts on the
 light wrist, the thesis's smallest load-case gain, 0.05."""
 
+_NO_ACCELERATION = (
+    (NO_LOAD, 0.0, (2.0, 2.0, 0.2)),
+    (FRICTION, 0.0, (2.0, 2.0, 0.2)),
+    (FULL_LOAD, 2.3, _LOAD_GAMMA),
+)
+"""(case, payload, Gamma) of the ``no-acceleration`` extension."""
+NO_ACCELERATION_CASES = tuple(case for case, _, _ in _NO_ACCELERATION)
+"""The thesis scenarios the ``no-acceleration`` extension reruns."""
+
 THESIS_SCENARIOS: tuple[Scenario, ...] = (
     Scenario(
-        "convergence",
+        CONVERGENCE,
         "exact model but Im1-Im3 +10 %; 10 trials (thesis fig. 6.5-6.7)",
         inertia_bias=0.0,
         trials=10,
     ),
-    Scenario("no-load", "all inertial constants +10 %, no load (fig. 6.8-6.10)"),
+    Scenario(NO_LOAD, "all inertial constants +10 %, no load (fig. 6.8-6.10)"),
     Scenario(
-        "half-load",
+        HALF_LOAD,
         "plant + 1.15 kg on link 6, model without load (fig. 6.11-6.13)",
         payload=1.15,
         gamma=_LOAD_GAMMA,
     ),
     Scenario(
-        "full-load",
+        FULL_LOAD,
         "plant + 2.3 kg on link 6, model without load (fig. 6.14-6.16)",
         payload=2.3,
         gamma=_LOAD_GAMMA,
     ),
     Scenario(
-        "friction",
+        FRICTION,
         "plant with viscous and Coulomb friction, model without (fig. 6.17-6.19)",
         friction=True,
     ),
     Scenario(
-        "inaccurate-load",
+        INACCURATE_LOAD,
         "plant + 1.15 kg, model + 1.0 kg (fig. 6.20-6.22)",
         payload=1.15,
         model_payload=1.0,
@@ -191,58 +253,50 @@ THESIS_SCENARIOS: tuple[Scenario, ...] = (
 
 EXTENSIONS: tuple[Scenario, ...] = (
     Scenario(
-        "load-estimation",
+        LOAD_ESTIMATION,
         "half load; Craig's scheme adapting Im1-Im6 and the payload's mass and first moment",
-        variant="half-load",
+        variant=HALF_LOAD,
         payload=1.15,
         scheme="craig-load",
         gamma=_LOAD_ESTIMATION_GAMMA,
     ),
     Scenario(
-        "load-estimation",
+        LOAD_ESTIMATION,
         "full load; Craig's scheme adapting Im1-Im6 and the payload's mass and first moment",
-        variant="full-load",
+        variant=FULL_LOAD,
         payload=2.3,
         scheme="craig-load",
         gamma=_LOAD_ESTIMATION_GAMMA,
     ),
     *(
         Scenario(
-            "no-acceleration",
+            NO_ACCELERATION,
             f"{case}: Slotine & Li's adaptive law, no measured acceleration",
-            variant=f"{case}/slotine-li",
+            variant=no_acceleration_variant(case, SLOTINE_LI),
             payload=load,
-            friction=case == "friction",
+            friction=case == FRICTION,
             scheme="slotine-li",
             gamma=gamma,
         )
-        for case, load, gamma in (
-            ("no-load", 0.0, (2.0, 2.0, 0.2)),
-            ("friction", 0.0, (2.0, 2.0, 0.2)),
-            ("full-load", 2.3, _LOAD_GAMMA),
-        )
+        for case, load, gamma in _NO_ACCELERATION
     ),
     *(
         Scenario(
-            "no-acceleration",
+            NO_ACCELERATION,
             f"{case}: Craig's scheme with W from differenced, quantised encoder positions "
             "(1e-4 rad)",
-            variant=f"{case}/craig-differenced",
+            variant=no_acceleration_variant(case, CRAIG_DIFFERENCED),
             payload=load,
-            friction=case == "friction",
+            friction=case == FRICTION,
             acceleration="differenced",
             encoder_resolution=1e-4,
             gamma=gamma,
         )
-        for case, load, gamma in (
-            ("no-load", 0.0, (2.0, 2.0, 0.2)),
-            ("friction", 0.0, (2.0, 2.0, 0.2)),
-            ("full-load", 2.3, _LOAD_GAMMA),
-        )
+        for case, load, gamma in _NO_ACCELERATION
     ),
     *(
         Scenario(
-            "excitation",
+            EXCITATION,
             f"convergence scenario on a {duration:g} s quintic",
             variant=f"T={duration:g}s",
             inertia_bias=0.0,
@@ -251,7 +305,7 @@ EXTENSIONS: tuple[Scenario, ...] = (
         for duration in (0.25, 0.5, 1.0, 2.0)
     ),
     Scenario(
-        "excitation",
+        EXCITATION,
         "convergence scenario on the designed path 0.1 -> 1.1 -> 0.1 rad in 0.5 s",
         variant="designed",
         inertia_bias=0.0,
@@ -262,14 +316,14 @@ EXTENSIONS: tuple[Scenario, ...] = (
 
 COMPARISON: tuple[Scenario, ...] = tuple(
     case.with_(
-        name="controllers",
+        name=CONTROLLERS,
         variant=case.name,
         description="every controller of chapter 5 (adaptive ones: trials 1-5): "
         + case.description.split(" (fig.")[0],
         scheme="comparison",
     )
     for case in THESIS_SCENARIOS
-    if case.name in ("no-load", "full-load", "friction", "inaccurate-load")
+    if case.name in (NO_LOAD, FULL_LOAD, FRICTION, INACCURATE_LOAD)
 )
 """The ``controllers`` family: every controller of :data:`COMPARED` on the no-load, full-load,
 friction and inaccurate-load cases with the thesis's settings (the variant names the case;
@@ -311,61 +365,61 @@ VARIANTS: tuple[Variant, ...] = (
         "trials of 1 s: the 0.5 s path, then 0.5 s holding its end",
         {"trial_length": 1.0},
     ),
-    Variant("hold-1ms", "the controller updated every 1 ms instead of 5 ms", {"period": 0.001}),
+    Variant(HOLD_1MS, "the controller updated every 1 ms instead of 5 ms", {"period": 0.001}),
     Variant(
-        "exact-start",
+        EXACT_START,
         "the adaptive estimates start on the truth (not +10 %): what moves them is the hold",
         {"initial_bias": 0.0},
-        ("convergence",),
+        (CONVERGENCE,),
         sensitivity=False,
     ),
     Variant(
         "im3-0.90",
         "initial Im3 estimate 0.90 as the thesis prints, not 0.9097 (+10 %)",
         {"initial": (1.254, 5.181, 0.90)},
-        ("convergence", "no-load", "friction"),
+        (CONVERGENCE, NO_LOAD, FRICTION),
     ),
     Variant(
         "load-bias-exact",
         "the +10 % bias left off the model's 1.0 kg load",
         {"load_bias": "exact"},
-        ("inaccurate-load",),
+        (INACCURATE_LOAD,),
     ),
     Variant(
-        "large-gamma",
+        LARGE_GAMMA,
         "the no-load Gamma diag(2, 2, 0.2) for the half and full load (the thesis reduced it)",
         {"gamma": (2.0, 2.0, 0.2)},
-        ("half-load", "full-load"),
+        (HALF_LOAD, FULL_LOAD),
     ),
     Variant(
-        "wide-bounds",
+        WIDE_BOUNDS,
         "upper bounds +50 % instead of +15 % for the half and full load",
         {"bounds": (-0.10, 0.50)},
-        ("half-load", "full-load"),
+        (HALF_LOAD, FULL_LOAD),
     ),
     Variant(
-        "friction-load",
+        FRICTION_LOAD,
         "the half and full load with the plant's friction too",
         {"friction": True},
-        ("half-load", "full-load"),
+        (HALF_LOAD, FULL_LOAD),
     ),
     Variant(
-        "link-inertias",
+        LINK_INERTIAS,
         "link inertias I1, I2, I6 (the arm's largest, on a11, a22, a33) adapted instead of Im1-Im3",
         {"adapted": ("I1", "I2", "I6")},
-        ("no-load",),
+        (NO_LOAD,),
     ),
     Variant(
-        "newton-euler",
+        NEWTON_EULER,
         "the non-adaptive controller's model by Newton-Euler instead of the explicit model",
         {"baseline_model": "newton_euler"},
-        ("no-load",),
+        (NO_LOAD,),
     ),
     Variant(
         "load-gamma",
         "Gamma = diag(0.5, 0.5, 0.05) for the inaccurate load, as for the other load cases",
         {"gamma": _LOAD_GAMMA},
-        ("inaccurate-load",),
+        (INACCURATE_LOAD,),
     ),
 )
 """The sensitivity variants (each changes one open setting)."""
@@ -432,7 +486,16 @@ OPEN_SETTINGS: tuple[tuple[str, str, str, str], ...] = (
 """(setting, the choice made, the thesis's words behind it, the variant measuring the other)."""
 
 
-def scenario(name: str, variant: str = "thesis", **overrides: Any) -> Scenario:
+def scenarios_named(name: str) -> tuple[Scenario, ...]:
+    """Every scenario of :data:`SCENARIOS` called ``name``, in order.
+
+    >>> [s.variant for s in scenarios_named(LOAD_ESTIMATION)]
+    ['half-load', 'full-load']
+    """
+    return tuple(s for (n, _), s in SCENARIOS.items() if n == name)
+
+
+def scenario(name: str, variant: str = THESIS, **overrides: Any) -> Scenario:
     """The scenario ``(name, variant)``, a sensitivity variant of a thesis scenario, with
     ``overrides`` applied.
 
@@ -444,7 +507,7 @@ def scenario(name: str, variant: str = "thesis", **overrides: Any) -> Scenario:
     if (name, variant) in SCENARIOS:
         base = SCENARIOS[(name, variant)]
     else:
-        thesis = SCENARIOS.get((name, "thesis"))
+        thesis = SCENARIOS.get((name, THESIS))
         var = next((v for v in VARIANTS if v.name == variant), None)
         if thesis is None or var is None or name not in var.scenarios:
             known = sorted({f"{n}/{v}" for n, v in SCENARIOS})
