@@ -4,6 +4,9 @@ Layer 6: may import every layer below (model, kinematics, dynamics, trajectory, 
 study); nothing below imports it.
 
 * :mod:`.text` -- parameter, constants and validation tables;
+* :mod:`.tables` -- the study's tables (CSV, JSON, ``table.md``, ``SUMMARY.md``, ``RANKING.md``);
+* :mod:`.markdown` -- the study's ``REPORT.md``;
+* :mod:`.study` -- writing the study's files; :mod:`.figures` -- its figures;
 * :mod:`.animation` -- :func:`animate`, a self-contained 3-D animation page of simulation results
   (the ``viz`` extra, MeshCat).
 """

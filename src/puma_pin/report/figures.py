@@ -213,7 +213,7 @@ def excitation_figure(paths: Sequence[Excitation], path: Path) -> Path:
     axes[0].set(
         xlabel="path duration (s)",
         ylabel="smallest eigenvalue of int W'W dt (rad$^2$/s$^3$)",
-        title="excitation",
+        title="path excitation",
     )
     axes[0].legend()
     axes[1].set(

@@ -361,7 +361,7 @@ def controllers_markdown(study: StudyResult) -> list[str]:
         "from trial to trial, run once, as trial 0.",
         "",
         format_table(
-            ["controllers", "setting", "choice", "rule"],
+            ["controller(s)", "setting", "choice", "rule"],
             [list(row) for row in CHAPTER5_SETTINGS],
             align="llll",
             markdown=True,
