@@ -134,3 +134,11 @@ def test_every_scheme_has_a_builder() -> None:
     assert tuple(SCHEMES) == scenarios.SCHEME_NAMES
     with pytest.raises(ValueError, match=r"Scenario\.scheme"):
         scenarios.scenario("no-load").with_(scheme="nope")
+
+
+def test_csv_headers_are_the_contract_literally(tmp_path: Path) -> None:
+    report.write_study(run_study([("no-load", "thesis")], trials=1), tmp_path, with_figures=False)
+    table = (tmp_path / "table.csv").read_text(encoding="utf-8").splitlines()[0]
+    estimates = (tmp_path / "estimates.csv").read_text(encoding="utf-8").splitlines()[0]
+    assert table == "scenario,variant,controller,trial,joint,max_abs_e_deg,final_e_deg,rms_e_deg"
+    assert estimates == "scenario,variant,trial,parameter,value,lower,upper"
