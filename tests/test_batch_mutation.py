@@ -955,7 +955,7 @@ def test_stack_arms_refuses(models: list[Any]) -> None:
         ),
         ({"gains": (100.0, 20.0)}, TypeError, r"^gains must be Gains for 6 joints$"),
         ({"gains": Gains.thesis(5)}, TypeError, r"^gains must be Gains for 6 joints$"),
-        ({"period": 0.0}, ValueError, r"^period must be > 0, got 0.0$"),
+        ({"period": 0.0}, ValueError, r"^period must be > 0, got 0$"),
         ({"period": -0.005}, ValueError, r"^period must be > 0, got -0.005$"),
         (
             {"adaptation": "craig"},
