@@ -16,7 +16,7 @@ from concurrent.futures import Executor
 from contextlib import contextmanager
 from typing import Any
 
-from .arguments import MAX_PAYLOAD, UsageError, count, payload, writable_folder
+from .arguments import MAX_PAYLOAD, UsageError, count, nonnegative_real, payload, writable_folder
 from .workers import process_pool
 
 __all__ = ["add_parser", "run"]
@@ -38,6 +38,17 @@ def _spread(text: str) -> float | str:
     return value
 
 
+def _controllers(text: str) -> tuple[str, ...]:
+    """Parser of ``--controllers``: registry names separated by commas, each runnable on the
+    explicit model."""
+    from ..study.robustness import check_controllers
+
+    try:
+        return check_controllers([n.strip() for n in text.split(",")], "expected")
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("expected: ")) from None
+
+
 FILES = ("table.md", "histograms.png")
 """What ``robustness`` writes into ``--out``."""
 
@@ -56,15 +67,20 @@ def _address(text: str) -> str:
 
 DESCRIPTION = """\
 Monte Carlo over parameter error on the thesis path: N arms whose inertial constants are off by
-up to +-S (relative, uniform) or by AKB86's quoted +- ('akb86'), each under computed torque on
-the nominal model and under Craig's adaptive control (Im1..Im3, T trials). Prints the table of
-maximum and final errors per joint; writes table.md and histograms.png into --out. The work is
-split into chunks on local processes, or with --scheduler on a Dask cluster (the cluster extra);
-the numbers are the same whichever runs them."""
+up to +-S (relative, uniform) or by AKB86's quoted +- ('akb86'), each under every controller of
+--controllers on the nominal model (default: computed torque, and Craig's adaptive control of
+Im1..Im3); a controller that learns runs T trials, its state carried over, and the last is
+reported. Prints the tables of maximum and final errors per joint; writes table.md and
+histograms.png into --out. The work is split into chunks on local processes, or with
+--scheduler on a Dask cluster (the cluster extra); the numbers are the same whichever runs
+them."""
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Register the ``robustness`` subcommand on ``sub`` (an argparse subparsers object)."""
+    from ..sim.simulate import VELOCITY_SOURCES
+    from ..study.robustness import DEFAULT_CONTROLLERS
+
     p: argparse.ArgumentParser = sub.add_parser("robustness")
     p.description = DESCRIPTION
     p.add_argument(
@@ -83,7 +99,31 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=count(0), default=0, metavar="SEED", help="seed (default 0)")
     p.add_argument(
-        "--trials", type=count(1), default=5, metavar="T", help="adaptive trials (default 5)"
+        "--controllers",
+        type=_controllers,
+        default=",".join(DEFAULT_CONTROLLERS),
+        metavar="NAME,NAME",
+        help="controllers by name, from puma_pin.control.registry (default %(default)s)",
+    )
+    p.add_argument(
+        "--trials",
+        type=count(1),
+        default=5,
+        metavar="T",
+        help="trials of a controller that learns (default 5)",
+    )
+    p.add_argument(
+        "--encoder-resolution",
+        type=nonnegative_real("rad"),
+        default=0.0,
+        metavar="RAD",
+        help="sensed positions rounded to a multiple of RAD (default 0: exact)",
+    )
+    p.add_argument(
+        "--velocity",
+        choices=VELOCITY_SOURCES,
+        default="true",
+        help="sensed velocity: the plant's, or differenced positions (default %(default)s)",
     )
     p.add_argument(
         "--payload",
@@ -144,6 +184,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the sweep, print the table, write ``table.md`` and ``histograms.png``."""
     from .._io import OutputError, atomic_output, write_text_atomic
     from ..report.robustness import format_robustness, robustness_figure
+    from ..sim.simulate import Sensing
     from ..study.robustness import RobustnessSettings, run_robustness
     from .progress import progress_bar
 
@@ -155,6 +196,8 @@ def run(args: argparse.Namespace) -> int:
         trials=args.trials,
         payload=args.payload,
         chunk=args.chunk,
+        controllers=args.controllers,
+        sensing=Sensing(args.encoder_resolution, args.velocity),
     )
     with (
         _executor(args) as executor,
