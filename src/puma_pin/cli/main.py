@@ -30,7 +30,7 @@ commands:
   study      the thesis's chapter 6 study reproduced and extended: report, tables, figures
   animate    a self-contained 3-D animation page (HTML) of saved simulation results
   bench      the benchmark suite in about a minute: one table of ratios measured in the run
-  robustness Monte Carlo over parameter error: computed torque against adaptive control
+  robustness Monte Carlo over parameter error: any controllers of the registry side by side
 """
 
 EPILOG = """\
