@@ -6,6 +6,6 @@ Layer 5: may import every layer below it (model to sim) and Pinocchio.
 * :mod:`.scenarios` -- the scenarios, their open settings and the sensitivity variants;
 * :mod:`.run` -- building and running scenarios, on any ``concurrent.futures.Executor``;
 * :mod:`.findings` -- each published finding beside the measured numbers, with a verdict.
-* :mod:`.robustness` -- Monte Carlo over parameter error, any controllers of the registry side
-  by side, in chunks on any executor.
+* :mod:`.robustness` -- Monte Carlo over parameter error, computed torque against adaptive
+  control, in chunks on any executor.
 """
