@@ -204,12 +204,12 @@ def test_the_refinement_stops_exactly_at_the_tolerance() -> None:
     with pytest.raises(ValueError) as info:
         straight_line(Q0, goal, DURATION, d2, max_points=2)
     assert str(info.value) == (
-        f"max_points: 2 via points keep the flange only within {d1:.3g} m of the line, "
-        f"not {d2:.3g} m"
+        f"tolerance, max_points: 2 via points keep the flange only within {d1:.3g} m of the "
+        f"line, not tolerance = {d2:.3g} m"
     )
     five = straight_line(Q0, goal, DURATION, d2 * (1.0 - 1e-9))
     assert len(five.knots) == 5
-    with pytest.raises(ValueError, match=r"^max_points: 4 via points keep the flange only"):
+    with pytest.raises(ValueError, match=r"^tolerance, max_points: 4 via points keep the flange"):
         straight_line(Q0, goal, DURATION, d2 * (1.0 - 1e-9), max_points=4)
     assert len(straight_line(Q0, goal, DURATION, d2 * (1.0 - 1e-9), max_points=5).knots) == 5
 

@@ -39,11 +39,12 @@ def test_single_calls_equal_the_numpy_path_bit_for_bit(
         ("bias_torques", (q, qd)),
     ):
         np.testing.assert_array_equal(getattr(fast, name)(*args), getattr(slow, name)(*args))
-    # Forward dynamics: own Cholesky against LAPACK's, so equal to rounding only.
+    # Forward dynamics: the same Cholesky solve on both paths (interface.cholesky_solve and the
+    # compiled cholesky_solve), so bit for bit too.
     tau = slow.inverse_dynamics(q, qd, qdd)
     np.testing.assert_allclose(fast.forward_dynamics(q, qd, tau), qdd, rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(
-        fast.forward_dynamics(q, qd, tau), slow.forward_dynamics(q, qd, tau), rtol=0, atol=1e-10
+    np.testing.assert_array_equal(
+        fast.forward_dynamics(q, qd, tau), slow.forward_dynamics(q, qd, tau)
     )
 
 
@@ -66,6 +67,16 @@ def test_batches_and_per_arm_constants_equal_the_numpy_path() -> None:
         )
         tau = slow.inverse_dynamics_batch(q, qd, qdd)
         np.testing.assert_allclose(fast.forward_dynamics_batch(q, qd, tau), qdd, atol=1e-9)
+        np.testing.assert_array_equal(
+            fast.forward_dynamics_batch(q, qd, tau), slow.forward_dynamics_batch(q, qd, tau)
+        )
+        np.testing.assert_array_equal(  # NumPy's batch rows are its single calls too
+            slow.forward_dynamics_batch(q, qd, tau)[3],
+            ExplicitDynamics(
+                np.atleast_2d(slow.constants_table)[3 if len(slow.constants_table) > 1 else 0],
+                np.atleast_2d(v)[3 if np.ndim(v) == 2 else 0], COULOMB, compiled=False,
+            ).forward_dynamics(q[3], qd[3], tau[3]),
+        )  # fmt: skip
     # A batch row equals the single call (the same compiled code) bit for bit.
     one = ExplicitDynamics(base, VISCOUS, COULOMB, compiled=True)
     tau = one.forward_dynamics_batch(q, qd, qdd)

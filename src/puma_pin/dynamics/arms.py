@@ -19,7 +19,7 @@ anything else                      a loop over the arms' kernels
 
 Either way row i is computed from arm i alone, and the same numbers as the arm's own
 one-state call (bit for bit: the explicit batch evaluates the same contractions and solves
-each row with the same LAPACK call), so a run does not depend on which arms share its batch.
+each row with the same Cholesky solve), so a run does not depend on which arms share its batch.
 
 :func:`arms_of` takes the kernels as given (sharing them: fine for a plant or a model whose
 parameters never change); :meth:`Arms.fork` makes private copies first (an adaptive law's).

@@ -11,9 +11,9 @@ copy for every path.
 
 Operations are those of the NumPy path in the same order, and numba keeps IEEE semantics (no
 ``fastmath``, no contraction into fused multiply-adds), so inverse dynamics, the mass matrix and
-gravity are bit-identical to the NumPy path (tests prove it). Forward dynamics solves with its own
-Cholesky factorisation where the NumPy path calls LAPACK: the two agree to rounding (about 1e-15
-relative), not bit for bit.
+gravity are bit-identical to the NumPy path (tests prove it), and so is forward dynamics: its
+Cholesky solve is the one :func:`~.interface.cholesky_solve` runs on NumPy, the same operations
+in the same order.
 
 The generated module is written to a cache directory (``$PUMA_PIN_CACHE_DIR``, default
 ``~/.cache/puma_pin``, else the temporary directory) under a name that hashes its source and the

@@ -978,7 +978,7 @@ class ExplicitKernel(KernelBase):
 
     def forward_dynamics_batch(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
         """Row by row the single call's numbers, bit for bit: the bias by the same contraction,
-        the mass matrix's same entries, the same LAPACK solve per row (so a run of N arms does
+        the mass matrix's same entries, the same Cholesky solve per row (so a run of N arms does
         not depend on which arms share its batch)."""
         t, shape = self._batch(q)
         h = self._inverse_dynamics(t, qd, np.zeros_like(qd), shape, with_mass=False)
@@ -1020,7 +1020,7 @@ class ExplicitDynamics(CheckedDynamics):
     compiled : bool, optional
         Run on the numba-compiled kernel (:class:`CompiledExplicitKernel`, the ``fast`` extra)
         or on NumPy; default: compiled when numba is installed and ``PUMA_PIN_COMPILED`` is not
-        ``0``. Both give the same numbers (:mod:`.compiled` says where, to rounding).
+        ``0``. Both give the same numbers, bit for bit (:mod:`.compiled`).
 
     >>> dyn = ExplicitDynamics.from_parameters(AKB86)
     >>> q = np.zeros(6)
@@ -1209,7 +1209,7 @@ class CompiledExplicitKernel(ExplicitKernel):
     """:class:`ExplicitKernel` on the compiled functions; ``table`` (1 or N, 33) the constants.
 
     Inverse dynamics, mass matrix and gravity equal the NumPy kernel's bit for bit; forward
-    dynamics to rounding (its own Cholesky solve instead of LAPACK's).
+    dynamics too (the same Cholesky solve, :func:`~.interface.cholesky_solve`).
     """
 
     def __init__(

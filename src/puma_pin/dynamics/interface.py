@@ -45,13 +45,13 @@ the same physical quantity on every backend (``Im1``..``Im6`` the motor inertias
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg.lapack import dposv as _dposv
 
 from .._checks import FloatArray, _as_real, check_batch, check_state, check_vector
 
@@ -64,6 +64,7 @@ __all__ = [
     "LinearInParameters",
     "NonFiniteResult",
     "SingularMassMatrix",
+    "cholesky_solve",
     "coupling_coefficients",
     "finite_result",
     "friction_names",
@@ -203,8 +204,54 @@ def friction_torque(viscous: FloatArray, coulomb: FloatArray, qd: FloatArray) ->
     return out
 
 
+def _cholesky_source(n: int, rows: bool) -> str:
+    """Straight-line source of :func:`cholesky_solve` for n x n (``rows``: entries are arrays)."""
+    positive = "np.all({} > 0.0)" if rows else "{} > 0.0"
+    root = "np.sqrt" if rows else "math.sqrt"
+    out = [f"def solve_{n}(a, b):"]
+    for j in range(n):
+        terms = "".join(f" - l{j}_{p} * l{j}_{p}" for p in range(j))
+        out += [f"    s = a[{j}][{j}]{terms}", f"    if not {positive.format('s')}:",
+                "        return None", f"    r{j} = 1.0 / {root}(s)"]  # fmt: skip
+        for i in range(j + 1, n):
+            terms = "".join(f" - l{i}_{p} * l{j}_{p}" for p in range(j))
+            out.append(f"    l{i}_{j} = (a[{i}][{j}]{terms}) * r{j}")
+    for i in range(n):
+        terms = "".join(f" - l{i}_{p} * y{p}" for p in range(i))
+        out.append(f"    y{i} = (b[{i}]{terms}) * r{i}")
+    for i in range(n - 1, -1, -1):
+        terms = "".join(f" - l{p}_{i} * x{p}" for p in range(i + 1, n))
+        out.append(f"    x{i} = (y{i}{terms}) * r{i}")
+    out.append("    return [" + ", ".join(f"x{i}" for i in range(n)) + "]")
+    return "\n".join(out) + "\n"
+
+
+@functools.cache
+def _cholesky(n: int, rows: bool) -> Any:
+    namespace: dict[str, Any] = {"math": math, "np": np}
+    exec(compile(_cholesky_source(n, rows), f"<cholesky {n}>", "exec"), namespace)
+    return namespace[f"solve_{n}"]
+
+
+def cholesky_solve(a: Any, b: Any) -> list[Any] | None:
+    """``x = a^{-1} b`` for symmetric positive definite ``a`` by Cholesky: ``a`` nested lists
+    (n x n, lower triangle read) and ``b`` a list of n, each entry a float or an (N,) array
+    (then N systems at once, each row on its own). ``None`` if a pivot is not positive (for
+    arrays: in some row).
+
+    Straight-line code, unrolled once per size (:func:`_cholesky_source`), whose operations and
+    order are those of the compiled model's ``cholesky_solve`` (:mod:`.compiled`: ``L`` with its
+    diagonal inverted, ``s - l l`` accumulated left to right, then the two substitutions): the
+    one-state call, the rows of a batch and the compiled solve give the same numbers, bit for
+    bit, whatever the batch's size.
+    """
+    out: list[Any] | None = _cholesky(len(b), isinstance(b[0], np.ndarray))(a, b)
+    return out
+
+
 def solve_spd(m: FloatArray, rhs: FloatArray) -> FloatArray:
-    """``x = M^{-1} rhs`` by a Cholesky factorisation (LAPACK ``dposv``; no inverse is formed).
+    """``x = M^{-1} rhs`` by a Cholesky factorisation (:func:`cholesky_solve`; no inverse is
+    formed).
 
     Raises
     ------
@@ -214,26 +261,24 @@ def solve_spd(m: FloatArray, rhs: FloatArray) -> FloatArray:
     >>> solve_spd(np.array([[4.0, 2.0], [2.0, 3.0]]), np.array([2.0, 1.0])).tolist()
     [0.5, 0.0]
     """
-    _, x, info = _dposv(m, rhs)
-    if info != 0:
-        raise SingularMassMatrix(
-            f"mass matrix is not positive definite (leading minor {info} is not positive)"
-        )
-    out: FloatArray = x
-    return out
+    x = cholesky_solve(m.tolist(), rhs.tolist())
+    if x is None:
+        raise SingularMassMatrix("mass matrix is not positive definite")
+    return np.array(x)
 
 
 def solve_spd_rows(m: FloatArray, rhs: FloatArray) -> FloatArray:
-    """``m[i] x[i] = rhs[i]`` for N symmetric positive definite ``m`` (N, n, n), ``rhs`` (N, n),
-    each row by :func:`solve_spd` (LAPACK's ``dposv``): a row's solution does not
-    depend on the others (a batched solve's would, to rounding, on the batch's size);
+    """``m[i] x[i] = rhs[i]`` for N symmetric positive definite ``m`` (N, n, n), ``rhs`` (N, n):
+    :func:`cholesky_solve` over the rows at once, each row the same numbers as its own
+    :func:`solve_spd` call (so a run does not depend on which arms share its batch);
     :class:`SingularMassMatrix` names the first row that is not positive definite."""
-    out = np.empty(rhs.shape)
-    for i in range(len(m)):
-        try:
-            out[i] = solve_spd(m[i], rhs[i])
-        except SingularMassMatrix as exc:
-            raise SingularMassMatrix(f"row {i} of the batch: {exc}") from None
+    n = m.shape[-1]
+    cols = np.moveaxis(m, 0, -1)  # (n, n, N): entry (i, j) is the rows' (N,) array
+    x = cholesky_solve([[cols[i, j] for j in range(n)] for i in range(n)], list(rhs.T))
+    if x is None:
+        bad = next(i for i in range(len(m)) if cholesky_solve(m[i].tolist(), [0.0] * n) is None)
+        raise SingularMassMatrix(f"row {bad} of the batch: mass matrix is not positive definite")
+    out: FloatArray = np.array(x).T
     return out
 
 

@@ -156,8 +156,8 @@ def straight_line(
         segments *= 2
         if segments + 1 > max_points:
             raise ValueError(
-                f"max_points: {max_points} via points keep the flange only within "
-                f"{deviation:.3g} m of the line, not {tolerance:.3g} m"
+                f"tolerance, max_points: {max_points} via points keep the flange only within "
+                f"{deviation:.3g} m of the line, not tolerance = {tolerance:.3g} m"
             )
 
 
