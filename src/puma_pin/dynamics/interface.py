@@ -273,6 +273,8 @@ def solve_spd_rows(m: FloatArray, rhs: FloatArray) -> FloatArray:
     :func:`solve_spd` call (so a run does not depend on which arms share its batch);
     :class:`SingularMassMatrix` names the first row that is not positive definite."""
     n = m.shape[-1]
+    if len(m) == 1:  # floats beat (1,) arrays; the same numbers
+        return solve_spd(m[0], rhs[0])[None]
     cols = np.moveaxis(m, 0, -1)  # (n, n, N): entry (i, j) is the rows' (N,) array
     x = cholesky_solve([[cols[i, j] for j in range(n)] for i in range(n)], list(rhs.T))
     if x is None:
