@@ -77,3 +77,21 @@ def test_cli_urdf_roundtrip(tmp_path: Path) -> None:
 def test_constants_doc_is_current() -> None:
     doc = Path(__file__).resolve().parents[1] / "docs" / "explicit_constants.md"
     assert doc.read_text(encoding="utf-8") == constants_report(), "run `puma-pin constants`"
+
+
+def test_a_failure_line_shows_the_error_against_its_own_allowance() -> None:
+    """The failure line prints the relative allowance (atol + rtol x scale), not atol alone."""
+    import dataclasses
+
+    from puma_pin.dynamics.validate import validate
+    from puma_pin.report.text import format_validation
+
+    report = validate(samples=2, backends=["explicit"])
+    assert report.passed and "FAILED" not in format_validation(report)
+    explicit = report.backends[1]
+    broken = dataclasses.replace(explicit, max_abs={**explicit.max_abs, "torque": 1.0})
+    failing = dataclasses.replace(report, backends=(report.backends[0], broken))
+    text = format_validation(failing)
+    allowed = failing.allowed(broken, "torque")
+    assert allowed > failing.tolerance  # the scale counts: the allowance is not atol alone
+    assert f"  explicit: torque error 1 > allowed {allowed:.3g}" in text.splitlines()

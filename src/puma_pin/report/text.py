@@ -133,11 +133,16 @@ def format_validation(report: ValidationReport) -> str:
     lines = [
         f"{report.params}: {report.samples} random states (seed {report.seed}); largest |error|",
         "against Pinocchio of torque, mass matrix M, gravity g, bias torques and forward",
-        f"dynamics qdd; tolerance {report.tolerance:g} (in each quantity's unit).",
+        f"dynamics qdd; tolerance {report.tolerance:g} + {report.rtol:g} x the quantity's scale",
+        "(its largest |entry|; for qdd times the largest cond(M)), in each quantity's unit.",
         format_table(headers, rows),
         "(k_ij = |M_ij| / sqrt(M_ii M_jj), the largest off-diagonal coupling coefficient;",
         "relative errors are in the JSON report, --out)",
         "PASSED" if report.passed else "FAILED: a backend disagrees beyond tolerance:",
     ]
-    lines += [f"  {b}: {k} error {e:.3g} > {report.tolerance:g}" for b, k, e in report.failures()]
+    by_name = {b.name: b for b in report.backends}
+    lines += [
+        f"  {b}: {k} error {e:.3g} > allowed {report.allowed(by_name[b], k):.3g}"
+        for b, k, e in report.failures()
+    ]
     return "\n".join(lines)
