@@ -15,6 +15,10 @@ gravity are bit-identical to the NumPy path (tests prove it). Forward dynamics s
 Cholesky factorisation where the NumPy path calls LAPACK: the two agree to rounding (about 1e-15
 relative), not bit for bit.
 
+Friction arrays ``v`` and ``c`` are one row per arm: ``c`` holds the 6 Coulomb levels
+(symmetric), or 12 for asymmetric friction, the levels for ``qd > 0`` then those for ``qd < 0``;
+the drivers' signatures are the same either way.
+
 The generated module is written to a cache directory (``$PUMA_PIN_CACHE_DIR``, default
 ``~/.cache/puma_pin``, else the temporary directory) under a name that hashes its source and the
 formula functions' source, so numba's on-disk cache (``cache=True``) stays valid exactly as long
@@ -114,8 +118,10 @@ def _source(
         "    return (" + ", ".join(f"k[{i}]" for i in range(33)) + ",)",
         "",
         jit,
-        "def sign(x):",
-        "    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)",
+        "def coulomb(x, c, cn):",
+        "    # the NumPy path's c * sign(x) when cn == c (symmetric; bit for bit, c * 1.0 is c),",
+        "    # else c for x > 0 and -cn for x < 0 (asymmetric)",
+        "    return c if x > 0.0 else (-cn if x < 0.0 else 0.0)",
         "",
         jit,
         "def inverse_into(t, kk, qd, qdd, v, c, friction, with_mass, motion, tau):",
@@ -126,7 +132,8 @@ def _source(
         "        motion[21 + i] = qd[i] * qd[i]",
         "    motion[27] = 1.0",
         "    for i in range(6):",
-        "        tau[i] = v[i] * qd[i] + c[i] * sign(qd[i]) if friction else 0.0",
+        "        cn = c[i + 6] if c.shape[0] == 12 else c[i]",
+        "        tau[i] = v[i] * qd[i] + coulomb(qd[i], c[i], cn) if friction else 0.0",
         "    if with_mass:",
         "        contract_mass(tau, mass_entries(t, kk), motion)",
         "    contract_velocity(tau, velocity_entries(t, kk), motion)",

@@ -60,6 +60,7 @@ from .interface import (
     SingularMassMatrix,
     finite_result,
     friction_names,
+    friction_of,
     friction_torque,
     solve_spd,
     solve_spd_rows,
@@ -70,6 +71,7 @@ __all__ = [
     "NAMES",
     "PAIRS",
     "PARAMETER_NAMES",
+    "PARAMETER_NAMES_ASYMMETRIC",
     "QUOTED_AKB86",
     "CompiledExplicitKernel",
     "ExplicitConstants",
@@ -777,25 +779,37 @@ class ExplicitKernel(KernelBase):
 
     ``k`` holds the 33 constants as floats (one arm) or as (N,) arrays (N arms: the batch
     methods then take exactly N rows and evaluate row i with arm i's constants); ``viscous`` and
-    ``coulomb`` are (6,) or (N, 6).
+    ``coulomb`` are (6,) or (N, 6), and so is ``coulomb_neg`` (asymmetric friction: ``coulomb``
+    the levels for ``qd > 0``, ``coulomb_neg`` those for ``qd < 0``) unless it is None.
     """
 
     n = 6
 
     def __init__(
-        self, k: tuple[Any, ...], viscous: FloatArray, coulomb: FloatArray, arms: int | None
+        self,
+        k: tuple[Any, ...],
+        viscous: FloatArray,
+        coulomb: FloatArray,
+        arms: int | None,
+        coulomb_neg: FloatArray | None = None,
     ) -> None:
         self._k = k
         self.arms = arms
-        self._set_friction(viscous, coulomb)
+        self._set_friction(viscous, coulomb, coulomb_neg)
 
     # -- the parameters, in place (an adaptive law's estimates) --------------------------------
     def parameter_table(self) -> FloatArray:
         """(rows, 45): each arm's constants, viscous and Coulomb coefficients (rows = 1 for one
-        arm), in :data:`PARAMETER_NAMES` order; a copy."""
+        arm), in :data:`PARAMETER_NAMES` order; a copy. With asymmetric friction (rows, 51), in
+        :data:`PARAMETER_NAMES_ASYMMETRIC` order."""
         rows = 1 if self.arms is None else self.arms
         table = np.array(self._k, dtype=np.float64).reshape(len(NAMES), -1).T
-        friction = (np.broadcast_to(x, (rows, 6)) for x in (self.viscous, self.coulomb))
+        coulomb = (
+            (self.coulomb_pos,)
+            if self.coulomb_neg is None
+            else (self.coulomb_neg, self.coulomb_pos)
+        )
+        friction = (np.broadcast_to(x, (rows, 6)) for x in (self.viscous, *coulomb))
         out: FloatArray = np.hstack([np.broadcast_to(table, (rows, len(NAMES))), *friction])
         return out
 
@@ -809,14 +823,20 @@ class ExplicitKernel(KernelBase):
         self._load(table)
 
     def _load(self, table: FloatArray) -> None:
-        """Take the constants and friction of ``table`` (rows, 45)."""
-        constants, viscous, coulomb = table[:, :33], table[:, 33:39], table[:, 39:]
+        """Take the constants and friction of ``table`` (rows, 45), or (rows, 51) with
+        asymmetric friction."""
+        constants, viscous = table[:, :33], table[:, 33:39]
+        coulomb, neg = (
+            (table[:, 45:51], table[:, 39:45]) if table.shape[1] > 45 else (table[:, 39:45], None)
+        )
         if self.arms is None:
             self._k = tuple(constants[0].tolist())
-            self._set_friction(viscous[0].copy(), coulomb[0].copy())
+            self._set_friction(
+                viscous[0].copy(), coulomb[0].copy(), None if neg is None else neg[0].copy()
+            )
         else:
             self._k = tuple(np.ascontiguousarray(constants.T))
-            self._set_friction(viscous.copy(), coulomb.copy())
+            self._set_friction(viscous.copy(), coulomb.copy(), None if neg is None else neg.copy())
 
     def fork(self) -> ExplicitKernel:
         """A private copy: setting its parameters leaves this kernel as it is."""
@@ -848,9 +868,14 @@ class ExplicitKernel(KernelBase):
         out = np.zeros((q.shape[0], 6, len(index)))
         t: tuple[Any, ...] | None = None
         for c, j in enumerate(index):
-            if j >= len(NAMES):  # friction
-                i = (j - len(NAMES)) % 6
-                out[:, i, c] = qd[:, i] if j < len(NAMES) + 6 else np.sign(qd[:, i])
+            if j >= len(NAMES):  # friction: viscous, then coulomb or coulomb_neg, coulomb_pos
+                kind, i = divmod(j - len(NAMES), 6)
+                if kind == 0:
+                    out[:, i, c] = qd[:, i]
+                elif self.coulomb_neg is None:
+                    out[:, i, c] = np.sign(qd[:, i])
+                else:
+                    out[:, i, c] = -1.0 * (qd[:, i] < 0.0) if kind == 1 else 1.0 * (qd[:, i] > 0.0)
             elif NAMES[j].startswith("Im"):
                 i = int(NAMES[j][2:]) - 1
                 out[:, i, c] = qdd[:, i]
@@ -890,7 +915,7 @@ class ExplicitKernel(KernelBase):
             motion[21:27] = (qd * qd).T
             motion[27] = 1.0
             tau: Any = (
-                friction_torque(self.viscous, self.coulomb, qd).T.copy()
+                friction_torque(self.viscous, self.coulomb_pos, qd, self.coulomb_neg).T.copy()
                 if self.has_friction
                 else np.zeros((6, *shape))
             )
@@ -898,7 +923,7 @@ class ExplicitKernel(KernelBase):
             v = qd.tolist()
             motion = [*qdd.tolist(), *(v[j] * v[k] for j, k in PAIRS), *(x * x for x in v), 1.0]
             tau = (
-                friction_torque(self.viscous, self.coulomb, qd).tolist()
+                friction_torque(self.viscous, self.coulomb_pos, qd, self.coulomb_neg).tolist()
                 if self.has_friction
                 else [0.0] * 6
             )
@@ -966,7 +991,9 @@ class ExplicitKernel(KernelBase):
 PARAMETER_NAMES: tuple[str, ...] = (*NAMES, *friction_names(6))
 """The explicit backend's parameters: the 33 constants, then ``viscous1..6``, ``coulomb1..6``."""
 
-_PARAMETER_INDEX = {name: j for j, name in enumerate(PARAMETER_NAMES)}
+PARAMETER_NAMES_ASYMMETRIC: tuple[str, ...] = (*NAMES, *friction_names(6, asymmetric=True))
+"""Its parameters with asymmetric friction: the 33 constants, ``viscous1..6``,
+``coulomb_neg1..6``, ``coulomb_pos1..6``."""
 
 
 def _torque_many(t: tuple[Any, ...], k: tuple[float, ...], qd: FloatArray, qdd: FloatArray) -> Any:
@@ -998,6 +1025,9 @@ class ExplicitDynamics(CheckedDynamics):
         Run on the numba-compiled kernel (:class:`CompiledExplicitKernel`, the ``fast`` extra)
         or on NumPy; default: compiled when numba is installed and ``PUMA_PIN_COMPILED`` is not
         ``0``. Both give the same numbers (:mod:`.compiled` says where, to rounding).
+    coulomb_neg : (6,) or (N, 6) float, optional
+        Asymmetric Coulomb friction: the levels for ``qd < 0``; ``coulomb`` is then the levels
+        for ``qd > 0`` and the parameters are :data:`PARAMETER_NAMES_ASYMMETRIC`.
 
     >>> dyn = ExplicitDynamics.from_parameters(AKB86)
     >>> q = np.zeros(6)
@@ -1016,6 +1046,7 @@ class ExplicitDynamics(CheckedDynamics):
         viscous: ArrayLike | None = None,
         coulomb: ArrayLike | None = None,
         compiled: bool | None = None,
+        coulomb_neg: ArrayLike | None = None,
     ) -> None:
         if isinstance(constants, ExplicitConstants):
             table = constants.vector[None, :]
@@ -1039,11 +1070,13 @@ class ExplicitDynamics(CheckedDynamics):
         self.constants_table = table
         k = tuple(table[0].tolist()) if arms is None else tuple(np.ascontiguousarray(table.T))
         friction = self._friction_arg("viscous", viscous), self._friction_arg("coulomb", coulomb)
+        neg = None if coulomb_neg is None else self._friction_arg("coulomb_neg", coulomb_neg)
+        self.parameter_names = PARAMETER_NAMES if neg is None else PARAMETER_NAMES_ASYMMETRIC
         self.compiled = _use_compiled(compiled)
         self.unchecked = (
-            CompiledExplicitKernel(k, *friction, arms, table)
+            CompiledExplicitKernel(k, *friction, arms, table, neg)
             if self.compiled
-            else ExplicitKernel(k, *friction, arms)
+            else ExplicitKernel(k, *friction, arms, neg)
         )
 
     def _friction_arg(self, name: str, x: ArrayLike | None) -> FloatArray:
@@ -1065,7 +1098,8 @@ class ExplicitDynamics(CheckedDynamics):
     ) -> ExplicitDynamics:
         """Constants computed from ``params``, friction taken from it too."""
         c = ExplicitConstants.from_parameters(params)
-        return cls(c, params.viscous, params.coulomb, compiled=compiled)
+        viscous, coulomb, neg = friction_of(params)
+        return cls(c, viscous, coulomb, compiled=compiled, coulomb_neg=neg)
 
     # -- the model's matrices ----------------------------------------------------------------
     def matrices(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -1084,17 +1118,19 @@ class ExplicitDynamics(CheckedDynamics):
 
     # -- linear in the parameters -------------------------------------------------------------
     def parameters(self) -> FloatArray:
-        """theta : (45,) the 33 constants, then the viscous and Coulomb coefficients."""
+        """theta : (45,) the 33 constants, then the viscous and Coulomb coefficients (asymmetric
+        friction: (51,), the Coulomb levels for ``qd < 0``, then for ``qd > 0``)."""
         self.unchecked._single()
-        k = self.unchecked
-        return np.concatenate([self.constants_table[0], k.viscous, k.coulomb])
+        out: FloatArray = self.unchecked.parameter_table()[0]
+        return out
 
     def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """Y : (6, 45) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``.
 
         Column ``j < 33`` is the torque the model gives with constant ``NAMES[j]`` set to 1 and
         all others to 0: the same formulas, evaluated on unit vectors of constants. Then
-        ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb).
+        ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb; asymmetric: ``-diag(qd < 0)``
+        for ``coulomb_neg``, ``diag(qd > 0)`` for ``coulomb_pos``).
         """
         q = check_vector("q", q, 6)
         qd = check_vector("qd", qd, 6)
@@ -1102,7 +1138,11 @@ class ExplicitDynamics(CheckedDynamics):
         basis = tuple(np.eye(len(NAMES)))
         a, b, c, g = _matrices(_trig_one(q), basis, (len(NAMES),))
         y: FloatArray = (a @ qdd + b @ velocity_products(qd) + c @ (qd * qd) + g).T
-        return finite_result("regressor", np.hstack([y, np.diag(qd), np.diag(np.sign(qd))]))
+        if self.unchecked.coulomb_neg is None:
+            coulomb = [np.diag(np.sign(qd))]
+        else:
+            coulomb = [-np.diag((qd < 0.0).astype(float)), np.diag((qd > 0.0).astype(float))]
+        return finite_result("regressor", np.hstack([y, np.diag(qd), *coulomb]))
 
     def regressor_columns(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
@@ -1118,18 +1158,22 @@ class ExplicitDynamics(CheckedDynamics):
         names = check_names("names", names)
         index = []
         for name in names:
-            j = _PARAMETER_INDEX.get(name)
-            if j is None:
-                raise ValueError(f"names: {name!r} is not one of {PARAMETER_NAMES}")
-            index.append(j)
+            if name not in self.parameter_names:
+                raise ValueError(f"names: {name!r} is not one of {self.parameter_names}")
+            index.append(self.parameter_names.index(name))
         return finite_result(
             "regressor_columns", self.unchecked.regressor_columns(q, qd, qdd, index)
         )
 
     def with_parameters(self, theta: ArrayLike) -> ExplicitDynamics:
-        """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order."""
-        th = check_vector("theta", theta, len(PARAMETER_NAMES))
-        return ExplicitDynamics(th[:33], th[33:39], th[39:], compiled=self.compiled)
+        """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order
+        ((51,) in :data:`PARAMETER_NAMES_ASYMMETRIC` order with asymmetric friction)."""
+        th = check_vector("theta", theta, len(self.parameter_names))
+        if self.unchecked.coulomb_neg is None:
+            return ExplicitDynamics(th[:33], th[33:39], th[39:], compiled=self.compiled)
+        return ExplicitDynamics(
+            th[:33], th[33:39], th[45:], compiled=self.compiled, coulomb_neg=th[39:45]
+        )
 
 
 def _finite_matrices(
@@ -1196,17 +1240,23 @@ class CompiledExplicitKernel(ExplicitKernel):
         coulomb: FloatArray,
         arms: int | None,
         table: FloatArray,
+        coulomb_neg: FloatArray | None = None,
     ) -> None:
-        super().__init__(k, viscous, coulomb, arms)
+        super().__init__(k, viscous, coulomb, arms, coulomb_neg)
         self._fn = compiled_functions()
         self._compiled_tables(table)
 
     def _compiled_tables(self, table: FloatArray) -> None:
+        """The compiled functions' arrays: ``_v2`` (rows, 6), ``_c2`` (rows, 6) Coulomb levels,
+        or (rows, 12) with asymmetric friction (the levels for ``qd > 0``, then ``qd < 0``)."""
         self._table = np.ascontiguousarray(table, dtype=np.float64)
         self._k1 = self._table[0]
-        v, c = self.viscous, self.coulomb
-        rows = max(np.atleast_2d(v).shape[0], np.atleast_2d(c).shape[0])
-        self._v2, self._c2 = (np.ascontiguousarray(np.broadcast_to(x, (rows, 6))) for x in (v, c))
+        v, c, cn = self.viscous, self.coulomb_pos, self.coulomb_neg
+        parts = (v, c) if cn is None else (v, c, cn)
+        rows = max(np.atleast_2d(x).shape[0] for x in parts)
+        v2, *c2 = (np.broadcast_to(x, (rows, 6)) for x in parts)
+        self._v2 = np.ascontiguousarray(v2)
+        self._c2 = np.ascontiguousarray(np.hstack(c2))
 
     def _load(self, table: FloatArray) -> None:
         super()._load(table)
@@ -1216,14 +1266,14 @@ class CompiledExplicitKernel(ExplicitKernel):
     def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
         self._single()
         out: FloatArray = self._fn.inverse_one(
-            q, qd, qdd, self._k1, self.viscous, self.coulomb, self.has_friction, True
+            q, qd, qdd, self._k1, self._v2[0], self._c2[0], self.has_friction, True
         )
         return out
 
     def bias_torques(self, q: FloatArray, qd: FloatArray) -> FloatArray:
         self._single()
         out: FloatArray = self._fn.inverse_one(
-            q, qd, _ZERO6, self._k1, self.viscous, self.coulomb, self.has_friction, False
+            q, qd, _ZERO6, self._k1, self._v2[0], self._c2[0], self.has_friction, False
         )
         return out
 
@@ -1240,7 +1290,7 @@ class CompiledExplicitKernel(ExplicitKernel):
     def forward_dynamics(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
         self._single()
         out, ok = self._fn.forward_one(
-            q, qd, tau, self._k1, self.viscous, self.coulomb, self.has_friction
+            q, qd, tau, self._k1, self._v2[0], self._c2[0], self.has_friction
         )
         if not ok:
             raise SingularMassMatrix("mass matrix is not positive definite")

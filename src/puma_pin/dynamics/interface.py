@@ -7,6 +7,10 @@ DYPUMA). The model of every backend is
     tau = M(q) qdd + c(q, qd) + g(q) + tau_f(qd),
     tau_f = viscous * qd + coulomb * sign(qd)          (thesis eq. 4.26, FRIC)
 
+or, with asymmetric Coulomb friction (levels ``coulomb_neg``, ``coulomb_pos`` >= 0 for the two
+directions, as the Corke & Armstrong-Helouvry consensus set has), ``tau_f = viscous * qd +
+coulomb_pos`` for ``qd > 0`` and ``viscous * qd - coulomb_neg`` for ``qd < 0`` (0 at rest),
+
 with ``M`` the rigid-body mass matrix plus the reflected motor inertias ``diag(Im)`` (Pinocchio's
 armature), ``c`` the Coriolis and centrifugal torque, ``g`` the holding torque against gravity.
 
@@ -40,7 +44,9 @@ wrapped by a :class:`CheckedDynamics` subclass (validation, shared by all).
 Backends that are linear in their parameters also satisfy :class:`LinearInParameters`:
 ``regressor(q, qd, qdd) @ parameters() == inverse_dynamics(q, qd, qdd)``, with the same name for
 the same physical quantity on every backend (``Im1``..``Im6`` the motor inertias,
-``viscous1``..``viscous6`` and ``coulomb1``..``coulomb6`` the friction coefficients).
+``viscous1``..``viscous6`` and ``coulomb1``..``coulomb6`` the friction coefficients; a backend
+with asymmetric friction has ``coulomb_neg1``..``coulomb_neg6`` and ``coulomb_pos1``..
+``coulomb_pos6`` in place of ``coulomb1``..``coulomb6``, see :func:`friction_names`).
 """
 
 from __future__ import annotations
@@ -67,6 +73,7 @@ __all__ = [
     "coupling_coefficients",
     "finite_result",
     "friction_names",
+    "friction_of",
     "friction_torque",
     "kinetic_energy",
     "mass_matrix_from_inverse",
@@ -75,13 +82,28 @@ __all__ = [
 ]
 
 
-def friction_names(n: int) -> tuple[str, ...]:
-    """Parameter names of the friction coefficients: ``viscous1..n``, then ``coulomb1..n``.
+def friction_names(n: int, asymmetric: bool = False) -> tuple[str, ...]:
+    """Parameter names of the friction coefficients: ``viscous1..n``, then ``coulomb1..n``
+    (asymmetric: ``coulomb_neg1..n``, then ``coulomb_pos1..n``).
 
     >>> friction_names(2)
     ('viscous1', 'viscous2', 'coulomb1', 'coulomb2')
+    >>> friction_names(1, asymmetric=True)
+    ('viscous1', 'coulomb_neg1', 'coulomb_pos1')
     """
-    return (*(f"viscous{i}" for i in range(1, n + 1)), *(f"coulomb{i}" for i in range(1, n + 1)))
+    kinds = ("coulomb_neg", "coulomb_pos") if asymmetric else ("coulomb",)
+    return tuple(f"{kind}{i}" for kind in ("viscous", *kinds) for i in range(1, n + 1))
+
+
+def friction_of(params: Any) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+    """``(viscous, coulomb, coulomb_neg)`` of a parameter set, as a kernel holds them.
+
+    ``coulomb`` is the symmetric levels, or for asymmetric friction the levels for ``qd > 0``;
+    ``coulomb_neg`` is None (symmetric) or the levels for ``qd < 0``.
+    """
+    if params.asymmetric_friction:
+        return params.viscous, params.coulomb_pos, params.coulomb_neg
+    return params.viscous, params.coulomb, None
 
 
 class DynamicsError(ValueError):
@@ -190,16 +212,30 @@ class LinearInParameters(Protocol):
 # --------------------------------------------------------------------------------------------
 # Shared numerics
 # --------------------------------------------------------------------------------------------
-def friction_torque(viscous: FloatArray, coulomb: FloatArray, qd: FloatArray) -> FloatArray:
+def friction_torque(
+    viscous: FloatArray,
+    coulomb: FloatArray,
+    qd: FloatArray,
+    coulomb_neg: FloatArray | None = None,
+) -> FloatArray:
     """Joint friction, thesis eq. 4.26 (FRIC): ``viscous * qd + coulomb * sign(qd)``.
+
+    With ``coulomb_neg`` (asymmetric Coulomb friction): ``viscous * qd + coulomb`` where
+    ``qd > 0``, ``viscous * qd - coulomb_neg`` where ``qd < 0``.
 
     Works on ``(n,)`` and, broadcasting, on ``(N, n)`` velocities. ``sign(0) = 0``: a joint at
     rest carries no friction torque (static friction is not modelled).
 
     >>> friction_torque(np.array([0.1]), np.array([0.5]), np.array([-2.0]))
     array([-0.7])
+    >>> friction_torque(np.array([0.1]), np.array([0.5]), np.array([-2.0]), np.array([0.3]))
+    array([-0.5])
     """
-    out: FloatArray = viscous * qd + coulomb * np.sign(qd)
+    if coulomb_neg is None:
+        out: FloatArray = viscous * qd + coulomb * np.sign(qd)
+        return out
+    level = np.where(qd > 0.0, coulomb, np.where(qd < 0.0, -coulomb_neg, 0.0))
+    out = viscous * qd + level
     return out
 
 
@@ -240,8 +276,9 @@ def solve_spd_rows(m: FloatArray, rhs: FloatArray) -> FloatArray:
 class KernelBase:
     """Defaults every kernel gets for free; a backend overrides what it computes faster.
 
-    A subclass sets ``n``, ``viscous`` and ``coulomb`` ((n,) or, for per-arm batches, (N, n))
-    and implements ``inverse_dynamics`` and ``mass_matrix``. Then ``gravity`` is inverse dynamics
+    A subclass sets ``n`` and its friction (:meth:`_set_friction`: ``viscous``, ``coulomb`` and,
+    for asymmetric friction, ``coulomb_neg``; (n,) or, for per-arm batches, (N, n)) and
+    implements ``inverse_dynamics`` and ``mass_matrix``. Then ``gravity`` is inverse dynamics
     at rest, ``bias_torques`` inverse dynamics at ``qdd = 0``, ``forward_dynamics`` a Cholesky
     solve with ``M``, and each batch method a loop over single calls (so a batch row equals the
     single call exactly).
@@ -249,17 +286,40 @@ class KernelBase:
 
     n: int
     viscous: FloatArray
-    coulomb: FloatArray
+    coulomb_pos: FloatArray
+    """Symmetric Coulomb levels; with asymmetric friction, the levels for ``qd > 0``."""
+    coulomb_neg: FloatArray | None = None
+    """None (symmetric friction), or the Coulomb levels for ``qd < 0``."""
 
-    def _set_friction(self, viscous: FloatArray, coulomb: FloatArray) -> None:
-        self.viscous, self.coulomb = viscous, coulomb
-        self.has_friction = bool(np.any(viscous) or np.any(coulomb))
+    def _set_friction(
+        self, viscous: FloatArray, coulomb: FloatArray, coulomb_neg: FloatArray | None = None
+    ) -> None:
+        self.viscous, self.coulomb_pos, self.coulomb_neg = viscous, coulomb, coulomb_neg
+        self.has_friction = bool(
+            np.any(viscous) or np.any(coulomb) or (coulomb_neg is not None and np.any(coulomb_neg))
+        )
+
+    @property
+    def asymmetric(self) -> bool:
+        """True when the Coulomb friction has a level per direction."""
+        return self.coulomb_neg is not None
+
+    @property
+    def coulomb(self) -> FloatArray:
+        """The symmetric Coulomb levels; an asymmetric kernel refuses (so that nothing copies
+        its friction as symmetric): its levels are ``coulomb_neg`` and ``coulomb_pos``."""
+        if self.coulomb_neg is not None:
+            raise ValueError(
+                "this model has asymmetric Coulomb friction: read coulomb_neg and coulomb_pos, "
+                "not coulomb"
+            )
+        return self.coulomb_pos
 
     def friction(self, qd: FloatArray) -> FloatArray:
         """tau_f : friction torque (eq. 4.26); zeros when the model has none."""
         if not self.has_friction:
             return np.zeros(qd.shape)
-        return friction_torque(self.viscous, self.coulomb, qd)
+        return friction_torque(self.viscous, self.coulomb_pos, qd, self.coulomb_neg)
 
     def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
         raise NotImplementedError
@@ -367,7 +427,8 @@ class CheckedDynamics:
         return finite_result("gravity", self.unchecked.gravity(check_vector("q", q, self.n)))
 
     def friction(self, qd: ArrayLike) -> FloatArray:
-        """tau_f : (n,) N m = ``viscous * qd + coulomb * sign(qd)`` (eq. 4.26)."""
+        """tau_f : (n,) N m = ``viscous * qd + coulomb * sign(qd)`` (eq. 4.26; asymmetric:
+        ``coulomb_pos`` for ``qd > 0``, ``-coulomb_neg`` for ``qd < 0``)."""
         return finite_result("friction", self.unchecked.friction(check_vector("qd", qd, self.n)))
 
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:

@@ -27,7 +27,7 @@ from .._checks import FloatArray
 from ..kinematics.rotations import rigid_inverse
 from ..model.dh import link_transform
 from ..model.parameters import AKB86, ArmParameters
-from .interface import CheckedDynamics, KernelBase
+from .interface import CheckedDynamics, KernelBase, friction_of
 
 __all__ = ["LagrangeEulerDynamics", "LagrangeEulerKernel", "pseudo_inertia"]
 
@@ -58,7 +58,7 @@ class LagrangeEulerKernel(KernelBase):
     def __init__(self, params: ArmParameters) -> None:
         self.params = params
         self.n = params.n
-        self._set_friction(params.viscous, params.coulomb)
+        self._set_friction(*friction_of(params))
         self._j = np.array(
             [pseudo_inertia(k.mass, k.com_array, k.inertia_matrix) for k in params.links]
         )

@@ -4,7 +4,8 @@ The model is built from :func:`puma_pin.model.urdf.urdf_string` of a parameter s
 ``model.armature`` is set to the reflected motor inertias (URDF has no field for them) and
 ``model.gravity`` to ``-gravity * z0``. Pinocchio's RNEA, CRBA and ABA include the armature
 (``armature * qdd`` and ``diag(armature)`` on M). Pinocchio ignores joint friction in its
-dynamics, so the backend adds ``tau_f = viscous * qd + coulomb * sign(qd)`` on the torque side.
+dynamics, so the backend adds ``tau_f = viscous * qd + coulomb * sign(qd)`` on the torque side
+(asymmetric Coulomb friction: ``coulomb_pos`` for ``qd > 0``, ``-coulomb_neg`` for ``qd < 0``).
 
 References
 ----------
@@ -27,7 +28,7 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray, check_names, check_real, check_state, check_vector
 from ..model.parameters import AKB86, ArmParameters
 from ..model.urdf import urdf_string
-from .interface import CheckedDynamics, KernelBase, finite_result, friction_names
+from .interface import CheckedDynamics, KernelBase, finite_result, friction_names, friction_of
 
 __all__ = ["LINK_PARAMETERS", "PinocchioDynamics", "build_model", "example_robot_urdf"]
 
@@ -86,14 +87,30 @@ def _inertia(pi: FloatArray, link: int) -> pin.Inertia:
     return pin.Inertia(0.0, np.zeros(3), i_o)
 
 
+def _friction_from(
+    theta: FloatArray, n: int, asymmetric: bool
+) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+    """(viscous, coulomb, coulomb_neg) from the tail of a parameter vector (13 n or 14 n)."""
+    viscous = theta[11 * n : 12 * n].copy()
+    if asymmetric:
+        return viscous, theta[13 * n : 14 * n].copy(), theta[12 * n : 13 * n].copy()
+    return viscous, theta[12 * n : 13 * n].copy(), None
+
+
 class PinocchioKernel(KernelBase):
     """Unchecked Pinocchio calls on a private ``pin.Data`` (the :class:`Kernel` contract)."""
 
-    def __init__(self, model: pin.Model, viscous: FloatArray, coulomb: FloatArray) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        viscous: FloatArray,
+        coulomb: FloatArray,
+        coulomb_neg: FloatArray | None = None,
+    ) -> None:
         self.model = model
         self.data = model.createData()
         self.n = int(model.nv)
-        self._set_friction(viscous, coulomb)
+        self._set_friction(viscous, coulomb, coulomb_neg)
 
     def inverse_dynamics(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
         tau: FloatArray = pin.rnea(self.model, self.data, q, qd, qdd)
@@ -124,10 +141,14 @@ class PinocchioKernel(KernelBase):
     # -- the parameters, in place (an adaptive law's estimates) --------------------------------
     def parameter_table(self) -> FloatArray:
         """(1, 13 n): the link parameters, armatures, viscous and Coulomb coefficients (the
-        checked backend's ``parameter_names`` order); a copy."""
+        checked backend's ``parameter_names`` order; asymmetric friction: (1, 14 n), the
+        Coulomb levels for ``qd < 0``, then for ``qd > 0``); a copy."""
         m = self.model
         links = [m.inertias[j].toDynamicParameters() for j in range(1, m.njoints)]
-        return np.concatenate([*links, m.armature, self.viscous, self.coulomb])[None, :]
+        coulomb = (
+            [self.coulomb_pos] if self.coulomb_neg is None else [self.coulomb_neg, self.coulomb_pos]
+        )
+        return np.concatenate([*links, m.armature, self.viscous, *coulomb])[None, :]
 
     def set_parameters(
         self, index: Sequence[int] | np.ndarray[Any, Any], values: FloatArray
@@ -140,11 +161,14 @@ class PinocchioKernel(KernelBase):
         for link in sorted({int(j) // 10 + 1 for j in index if j < 10 * n}):
             m.inertias[link] = _inertia(theta[10 * (link - 1) : 10 * link], link)
         m.armature = theta[10 * n : 11 * n].copy()
-        self._set_friction(theta[11 * n : 12 * n].copy(), theta[12 * n :].copy())
+        self._set_friction(*_friction_from(theta, n, self.asymmetric))
 
     def fork(self) -> PinocchioKernel:
         """A private copy (its own ``pin.Model`` and ``pin.Data``)."""
-        return PinocchioKernel(pin.Model(self.model), self.viscous.copy(), self.coulomb.copy())
+        neg = None if self.coulomb_neg is None else self.coulomb_neg.copy()
+        return PinocchioKernel(
+            pin.Model(self.model), self.viscous.copy(), self.coulomb_pos.copy(), neg
+        )
 
     def regressor_columns(
         self,
@@ -155,7 +179,11 @@ class PinocchioKernel(KernelBase):
     ) -> FloatArray:
         """Columns ``index`` of the regressor (n, p), unchecked."""
         y = pin.computeJointTorqueRegressor(self.model, self.data, q, qd, qdd)
-        full = np.hstack([y, np.diag(qdd), np.diag(qd), np.diag(np.sign(qd))])
+        if self.coulomb_neg is None:
+            coulomb = [np.diag(np.sign(qd))]
+        else:
+            coulomb = [-np.diag((qd < 0.0).astype(float)), np.diag((qd > 0.0).astype(float))]
+        full = np.hstack([y, np.diag(qdd), np.diag(qd), *coulomb])
         out: FloatArray = full[:, list(index)]
         return out
 
@@ -170,6 +198,9 @@ class PinocchioDynamics(CheckedDynamics):
         ``nq == nv``) is used as given, its armature included; it is copied.
     viscous, coulomb : (n,) float, optional
         Friction for a ``pin.Model`` source; a parameter set carries its own.
+    coulomb_neg : (n,) float, optional
+        For a ``pin.Model`` source: asymmetric Coulomb friction, the levels for ``qd < 0``
+        (``coulomb`` is then the levels for ``qd > 0``).
     inertia_bias : float
         For a parameter set: the thesis's biased controller model (see :func:`build_model`).
 
@@ -193,13 +224,17 @@ class PinocchioDynamics(CheckedDynamics):
         viscous: ArrayLike | None = None,
         coulomb: ArrayLike | None = None,
         inertia_bias: float = 0.0,
+        coulomb_neg: ArrayLike | None = None,
     ) -> None:
         self.params: ArmParameters | None
+        cn: FloatArray | None
         if isinstance(source, ArmParameters):
-            if viscous is not None or coulomb is not None:
-                raise ValueError("viscous and coulomb come from the parameter set; pass neither")
+            if viscous is not None or coulomb is not None or coulomb_neg is not None:
+                raise ValueError(
+                    "viscous, coulomb and coulomb_neg come from the parameter set; pass neither"
+                )
             model = build_model(source, inertia_bias)
-            v, c = source.viscous, source.coulomb
+            v, c, cn = friction_of(source)
             self.params = source
         elif isinstance(source, pin.Model):
             if inertia_bias != 0.0:
@@ -213,19 +248,20 @@ class PinocchioDynamics(CheckedDynamics):
             n = int(model.nv)
             v = np.zeros(n) if viscous is None else check_vector("viscous", viscous, n).copy()
             c = np.zeros(n) if coulomb is None else check_vector("coulomb", coulomb, n).copy()
+            cn = None if coulomb_neg is None else check_vector("coulomb_neg", coulomb_neg, n).copy()
             self.params = None
         else:
             raise TypeError(
                 f"source must be an ArmParameters or a pinocchio.Model, got {type(source).__name__}"
             )
         self.inertia_bias = float(inertia_bias)
-        self.unchecked = PinocchioKernel(model, v, c)
+        self.unchecked = PinocchioKernel(model, v, c, cn)
         self.model = model
         self.n = self.unchecked.n
         self.parameter_names = (
             *(f"{p}{j}" for j in range(1, self.n + 1) for p in LINK_PARAMETERS),
             *(f"Im{j}" for j in range(1, self.n + 1)),
-            *friction_names(self.n),
+            *friction_names(self.n, asymmetric=cn is not None),
         )
 
     @classmethod
@@ -290,7 +326,8 @@ class PinocchioDynamics(CheckedDynamics):
 
         Per link, :data:`LINK_PARAMETERS` (Pinocchio's dynamic parameters ``[m, m c, I_o]``, the
         inertia about the joint frame's origin, in that frame); then the ``n`` armatures
-        (``Im``), the ``n`` viscous and the ``n`` Coulomb coefficients.
+        (``Im``), the ``n`` viscous and the ``n`` Coulomb coefficients (asymmetric friction:
+        (14 n,), the ``n`` levels for ``qd < 0``, then the ``n`` for ``qd > 0``).
         """
         out: FloatArray = self.unchecked.parameter_table()[0]
         return out
@@ -299,7 +336,8 @@ class PinocchioDynamics(CheckedDynamics):
         """Y : (n, 13 n) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``.
 
         Pinocchio's joint-torque regressor (which has neither armature nor friction) followed by
-        ``diag(qdd)`` (armature), ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb).
+        ``diag(qdd)`` (armature), ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb;
+        asymmetric: ``-diag(qd < 0)`` for ``coulomb_neg``, ``diag(qd > 0)`` for ``coulomb_pos``).
         """
         q, qd, qdd = check_state(self.n, q, qd, qdd)
         every = range(len(self.parameter_names))
@@ -319,7 +357,8 @@ class PinocchioDynamics(CheckedDynamics):
         return finite_result("regressor_columns", self.unchecked.regressor_columns(q, qd, qdd, idx))
 
     def with_parameters(self, theta: ArrayLike) -> PinocchioDynamics:
-        """A new backend with parameters ``theta`` (13 n,) in ``parameter_names`` order.
+        """A new backend with parameters ``theta`` (13 n,), or (14 n,) with asymmetric friction,
+        in ``parameter_names`` order.
 
         Link inertias need not be physically consistent (adaptive estimates need not be); the
         result keeps this backend's kinematics and gravity.
@@ -331,11 +370,13 @@ class PinocchioDynamics(CheckedDynamics):
         5.0
         """
         n = self.n
-        th = check_vector("theta", theta, 13 * n)
+        asymmetric = self.unchecked.asymmetric
+        th = check_vector("theta", theta, len(self.parameter_names))
         model = pin.Model(self.model)
         for j in range(1, model.njoints):
             model.inertias[j] = _inertia(th[10 * (j - 1) : 10 * j], j)
         model.armature = th[10 * n : 11 * n].copy()
-        out = PinocchioDynamics(model, th[11 * n : 12 * n], th[12 * n :])
+        v, c, cn = _friction_from(th, n, asymmetric)
+        out = PinocchioDynamics(model, v, c, coulomb_neg=cn)
         out.params = None
         return out

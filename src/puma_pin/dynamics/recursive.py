@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, check_choice, check_state, check_vector
 from ..model.parameters import AKB86, ArmParameters
-from .interface import CheckedDynamics, KernelBase, finite_result
+from .interface import CheckedDynamics, KernelBase, finite_result, friction_of
 from .newton_euler import ZERO, build_chain, rne
 from .vec3 import Vec
 from .walker_orin import cholesky_solve, mass_matrix_1, mass_matrix_3
@@ -37,7 +37,7 @@ class NewtonEulerKernel(KernelBase):
         self._up: Vec = (0.0, 0.0, params.gravity)
         self._im = params.motor_inertias
         self._zero = [0.0] * self.n
-        self._set_friction(params.viscous, params.coulomb)
+        self._set_friction(*friction_of(params))
 
     def rigid_torques(
         self, q: FloatArray, qd: FloatArray, qdd: FloatArray, tip: tuple[Vec, Vec] = (ZERO, ZERO)

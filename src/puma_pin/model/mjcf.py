@@ -17,6 +17,10 @@ What the file holds, as MuJoCo reads it:
   exactly as Pinocchio's ``model.armature``);
 * viscous friction as joint ``damping``; Coulomb friction as ``frictionloss``, which MuJoCo treats
   as a soft constraint (not exactly ``coulomb * sign(qd)``); both zero unless the set has friction;
+  ``frictionloss`` is one level, so an asymmetric joint gets the mean of its two and an XML comment
+  with both, as does a rotor inertia and gear ratio (:func:`~.urdf.joint_notes`; the ``armature``
+  is the reflected ``Jm G^2``, and the motors keep ``gear="1"`` so that ``ctrl`` stays the joint
+  torque);
 * gravity ``-gravity`` along ``z``; joint limits as ``range``; one unbounded ``motor`` per joint
   (``gear="1"``: ``ctrl`` is the joint torque, N m); a ``site`` named ``tool0`` at frame 6;
 * small visual capsules along the links (``contype="0" conaffinity="0"``: no contacts, and no
@@ -37,7 +41,7 @@ import numpy as np
 from .._io import destination, write_text_atomic
 from .dh import link_transform
 from .parameters import AKB86_PHYSICAL, ArmParameters
-from .urdf import MODELS_DIR, TOOL_FRAME, check_xml_name, xml_comment
+from .urdf import MODELS_DIR, TOOL_FRAME, check_xml_name, coulomb_level, joint_notes, xml_comment
 
 __all__ = ["check_mujoco_valid", "mjcf_path", "mjcf_string", "write_mjcf"]
 
@@ -153,7 +157,8 @@ def mjcf_string(params: ArmParameters = AKB86_PHYSICAL, model_name: str = "puma5
         lines += [
             f'{indent}<joint name="joint{i}" type="hinge" axis="0 0 1" '
             f'range="{_num(link.q_min)} {_num(link.q_max)}" armature="{_num(link.motor_inertia)}" '
-            f'damping="{_num(link.viscous)}" frictionloss="{_num(link.coulomb)}"/>',
+            f'damping="{_num(link.viscous)}" frictionloss="{_num(coulomb_level(link))}"/>',
+            *([f"{indent}<!-- {notes} -->"] if (notes := joint_notes(link)) else []),
             f'{indent}<inertial pos="{_vec(link.com)}" mass="{_num(link.mass)}" '
             f'fullinertia="{_vec(link.inertia)}"/>',
         ]

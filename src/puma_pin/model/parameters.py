@@ -20,8 +20,13 @@ mass           kg                    link mass
 com            m                     centre of mass (x, y, z) in frame i
 inertia        kg m^2                (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) about the centre of mass
 motor_inertia  kg m^2                reflected motor and drive inertia (Pinocchio armature)
-viscous        N m s / rad           viscous friction alpha_i (thesis eq. 4.26)
-coulomb        N m                   Coulomb friction beta_i (thesis eq. 4.26)
+viscous        N m s / rad           viscous friction alpha_i (thesis eq. 4.26), at the joint
+coulomb        N m                   Coulomb friction beta_i (thesis eq. 4.26), at the joint:
+                                     one level (symmetric), or a pair (negative, positive) of
+                                     levels, both >= 0, for ``qd < 0`` and ``qd > 0``
+rotor_inertia  kg m^2                motor rotor inertia Jm at the motor (0: not given)
+gear_ratio     1                     gear ratio G, motor over joint speed, signed (0: not
+                                     given); ``motor_inertia = Jm G^2`` where both are given
 q_min, q_max   rad                   joint limits
 waiver         text                  non-empty: why a failed triangle inequality is accepted
 ============== ===================== =====================================================
@@ -45,11 +50,12 @@ import math
 import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import check_real, check_vector
+from .._checks import check_batch, check_real, check_vector
 from .._table import format_table, num
 
 __all__ = [
@@ -90,6 +96,21 @@ gives the same torques (the centre of mass is on joint 1's vertical axis)."""
 def _as_tuple(name: str, value: ArrayLike, length: int) -> tuple[float, ...]:
     """``value`` as a tuple of ``length`` finite floats (no text, complex or booleans)."""
     return tuple(check_vector(name, value, length).tolist())
+
+
+def _coulomb_level(name: str, value: Any) -> float | tuple[float, float]:
+    """A Coulomb level >= 0, or a (negative, positive) pair of them (a tuple, list or array)."""
+    if isinstance(value, (tuple, list, np.ndarray)):
+        pair = check_vector(name, value, 2)
+        if np.any(pair < 0.0):
+            raise ValueError(
+                f"{name} must be levels >= 0 (negative, positive), got {pair.tolist()}"
+            )
+        return (float(pair[0]), float(pair[1]))
+    level = check_real(name, value)
+    if level < 0.0:
+        raise ValueError(f"{name} must be >= 0, got {level}")
+    return level
 
 
 def _nearest_rigid_inertia(
@@ -154,11 +175,13 @@ class Link:
     inertia: tuple[float, float, float, float, float, float]
     motor_inertia: float = 0.0
     viscous: float = 0.0
-    coulomb: float = 0.0
+    coulomb: float | tuple[float, float] = 0.0
     theta: float = 0.0
     q_min: float = -math.pi
     q_max: float = math.pi
     waiver: str = ""
+    rotor_inertia: float = 0.0
+    gear_ratio: float = 0.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -169,18 +192,20 @@ class Link:
             "mass",
             "motor_inertia",
             "viscous",
-            "coulomb",
             "q_min",
             "q_max",
+            "rotor_inertia",
+            "gear_ratio",
         ):
             object.__setattr__(self, name, check_real(f"Link.{name}", getattr(self, name)))
+        object.__setattr__(self, "coulomb", _coulomb_level("Link.coulomb", self.coulomb))
         if not isinstance(self.waiver, str):
             raise TypeError(f"Link.waiver must be a string, got {self.waiver!r}")
         object.__setattr__(self, "com", _as_tuple("Link.com", self.com, 3))
         object.__setattr__(self, "inertia", _as_tuple("Link.inertia", self.inertia, 6))
         if self.mass < 0.0:
             raise ValueError(f"Link.mass must be >= 0 kg, got {self.mass}")
-        for name in ("motor_inertia", "viscous", "coulomb"):
+        for name in ("motor_inertia", "viscous", "rotor_inertia"):
             if getattr(self, name) < 0.0:
                 raise ValueError(f"Link.{name} must be >= 0, got {getattr(self, name)}")
         if not self.q_min < self.q_max:
@@ -208,6 +233,21 @@ class Link:
     def com_array(self) -> FloatArray:
         """(3,) centre of mass, m, in the link frame."""
         return np.array(self.com, dtype=np.float64)
+
+    @property
+    def asymmetric(self) -> bool:
+        """True when the Coulomb friction is a (negative, positive) pair."""
+        return isinstance(self.coulomb, tuple)
+
+    @property
+    def coulomb_neg(self) -> float:
+        """Coulomb level, N m, for ``qd < 0`` (the torque is ``-coulomb_neg``)."""
+        return self.coulomb[0] if isinstance(self.coulomb, tuple) else self.coulomb
+
+    @property
+    def coulomb_pos(self) -> float:
+        """Coulomb level, N m, for ``qd > 0``."""
+        return self.coulomb[1] if isinstance(self.coulomb, tuple) else self.coulomb
 
 
 @dataclass(frozen=True)
@@ -260,8 +300,35 @@ class ArmParameters:
 
     @property
     def coulomb(self) -> FloatArray:
-        """(n,) Coulomb friction levels, N m."""
+        """(n,) Coulomb friction levels, N m, of a set with symmetric friction.
+
+        Raises
+        ------
+        ValueError
+            If the set has asymmetric Coulomb friction (:attr:`asymmetric_friction`): then
+            :attr:`coulomb_neg` and :attr:`coulomb_pos` are its levels.
+        """
+        if self.asymmetric_friction:
+            raise ValueError(
+                f"{self.name} has asymmetric Coulomb friction (negative, positive); use "
+                "coulomb_neg and coulomb_pos"
+            )
         return self._column("coulomb")
+
+    @property
+    def asymmetric_friction(self) -> bool:
+        """True when any joint's Coulomb friction is a (negative, positive) pair."""
+        return any(k.asymmetric for k in self.links)
+
+    @property
+    def coulomb_neg(self) -> FloatArray:
+        """(n,) Coulomb levels for ``qd < 0``, N m (the symmetric levels if symmetric)."""
+        return self._column("coulomb_neg")
+
+    @property
+    def coulomb_pos(self) -> FloatArray:
+        """(n,) Coulomb levels for ``qd > 0``, N m (the symmetric levels if symmetric)."""
+        return self._column("coulomb_pos")
 
     @property
     def masses(self) -> FloatArray:
@@ -271,7 +338,7 @@ class ArmParameters:
     @property
     def has_friction(self) -> bool:
         """True when any viscous or Coulomb coefficient is non-zero."""
-        return bool(np.any(self.viscous) or np.any(self.coulomb))
+        return bool(np.any(self.viscous) or np.any(self.coulomb_neg) or np.any(self.coulomb_pos))
 
     @property
     def q_limits(self) -> FloatArray:
@@ -371,10 +438,21 @@ class ArmParameters:
         Parameters
         ----------
         viscous : (n,) float, N m s/rad
-        coulomb : (n,) float, N m
+        coulomb : (n,) or (n, 2) float, N m
+            Symmetric levels, or per joint the levels (negative, positive) for ``qd < 0`` and
+            ``qd > 0``: ``tau_f = viscous qd + coulomb_pos`` when ``qd > 0``, ``viscous qd -
+            coulomb_neg`` when ``qd < 0``. All >= 0.
         """
         v = _as_tuple("viscous", viscous, self.n)
-        c = _as_tuple("coulomb", coulomb, self.n)
+        c: Sequence[Any]
+        try:
+            pairs = np.ndim(coulomb) == 2
+        except ValueError:  # ragged: refused by name below
+            pairs = False
+        if pairs:
+            c = [tuple(row) for row in check_batch("coulomb", coulomb, 2, self.n).tolist()]
+        else:
+            c = _as_tuple("coulomb", coulomb, self.n)
         links = [
             replace(k, viscous=vi, coulomb=ci) for k, vi, ci in zip(self.links, v, c, strict=True)
         ]
@@ -406,6 +484,8 @@ class ArmParameters:
           link 3) gets the nearest valid inertia in the Frobenius norm: same principal axes,
           principal moments ``l1 <= l2 <= l3`` moved by ``d = (l3 - l1 - l2) / 3`` to
           ``(l1 + d, l2 + d, l3 - d)``, so that ``l1 + l2 = l3`` (a flat body); the waiver goes;
+          A massless first link's is mended by raising ``Ixx`` and ``Iyy`` to at least
+          ``Izz / 2`` instead, since only ``Izz`` enters its torques;
         * a massless first link (AKB86 did not measure m1) gets ``first_link_mass`` kg. That
           changes no torque only when its centre of mass is on joint 1's axis and that axis is
           vertical (gravity along it), which is checked: the mass then has no lever arm about
@@ -426,6 +506,12 @@ class ArmParameters:
         links = list(self.links)
         for i, link in enumerate(links):
             inertia = _nearest_rigid_inertia(link.inertia_matrix)
+            ixx, iyy, izz, *off = link.inertia
+            if inertia is not None and i == 0 and link.mass == 0.0 and not any(off):
+                # only Izz1 enters the torques of a massless link 1 on a vertical axis (checked
+                # below): keep it, raise Ixx1 and Iyy1 to a valid body instead (the consensus
+                # set's I1 = (0, 0, 0.35) becomes AKB86's flat disc)
+                inertia = (max(ixx, izz / 2), max(iyy, izz / 2), izz, 0.0, 0.0, 0.0)
             if inertia is not None:
                 links[i] = replace(link, inertia=inertia, waiver="")
             if link.mass == 0.0:
@@ -455,7 +541,10 @@ class ArmParameters:
         """The parameter table with units (links numbered 1..n as in AKB86)."""
         k_head = ["link", "alpha\n[deg]", "a\n[m]", "d\n[m]", "theta\n[deg]"]
         k_head += ["q_min\n[deg]", "q_max\n[deg]", "Im\n[kg m^2]"]
-        k_head += ["viscous\n[N m s/rad]", "Coulomb\n[N m]"]
+        k_head += [
+            "viscous\n[N m s/rad]",
+            "Coulomb (-, +)\n[N m]" if self.asymmetric_friction else "Coulomb\n[N m]",
+        ]
         k_rows = [
             [
                 str(i),
@@ -465,7 +554,9 @@ class ArmParameters:
                 *(num(math.degrees(x)) for x in (k.theta, k.q_min, k.q_max)),
                 num(k.motor_inertia),
                 num(k.viscous),
-                num(k.coulomb),
+                f"{num(k.coulomb_neg)}, {num(k.coulomb_pos)}"
+                if k.asymmetric
+                else num(k.coulomb_pos),
             ]
             for i, k in enumerate(self.links, start=1)
         ]
@@ -599,6 +690,7 @@ _NAMED.update(AKB86=AKB86, AKB86_PHYSICAL=AKB86_PHYSICAL)
 """AKB86 made acceptable to every rigid-body engine (:meth:`ArmParameters.physical`): link 3's
 inertia (0.066, 0.0125, 0.086) becomes (0.0685, 0.015, 0.0835) kg m^2, link 1 gets 1 kg on its
 axis. Used by the MJCF export and ``models/puma560_physical.urdf``; AKB86 stays the default."""
+
 
 HALF_LOAD = 1.15
 """Thesis half load, kg (half the PUMA 560's 2.3 kg rated payload)."""

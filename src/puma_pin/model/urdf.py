@@ -13,7 +13,15 @@ written in the link frames: centre of mass and inertia about it. Visual shapes c
 URDF has no field for reflected motor inertia;
 :func:`puma_pin.dynamics.pinocchio_backend.build_model` sets ``model.armature`` from the same
 parameters. Friction is written to ``<dynamics>`` for other
-tools' sake; Pinocchio ignores it in its dynamics and the library adds it explicitly. A massless
+tools' sake; Pinocchio ignores it in its dynamics and the library adds it explicitly.
+
+What URDF cannot carry, and what is written instead: ``<dynamics friction>`` is one Coulomb
+level, so a joint with asymmetric Coulomb friction (negative, positive) gets the mean of its two
+levels there and an XML comment with both (:func:`joint_notes`); the asymmetric part, half their
+difference, is a constant torque while the joint moves, which no URDF field holds. A rotor inertia
+Jm and gear ratio G (the consensus set's) go to the same comment: URDF has no field for either
+(``<transmission>``'s ``mechanicalReduction`` is read by no dynamics library used here), and the
+reflected inertia ``Jm G^2`` is the armature the Pinocchio backend sets. A massless
 link ``tool0`` on a fixed joint marks frame 6 (AKB86's frame 6, at the wrist centre) as the tool
 frame: attach tools there.
 """
@@ -36,6 +44,8 @@ __all__ = [
     "MODELS_DIR",
     "TOOL_FRAME",
     "check_xml_name",
+    "coulomb_level",
+    "joint_notes",
     "urdf_path",
     "urdf_string",
     "write_urdf",
@@ -88,6 +98,33 @@ def xml_comment(text: str) -> str:
     while "--" in text:
         text = text.replace("--", "- -")
     return text.rstrip("-")
+
+
+def coulomb_level(link: Link) -> float:
+    """The one Coulomb level a URDF or MJCF joint can hold: the level, or for an asymmetric
+    joint the mean of its two levels (see the module docstring)."""
+    return link.coulomb_pos if not link.asymmetric else 0.5 * (link.coulomb_neg + link.coulomb_pos)
+
+
+def joint_notes(link: Link) -> str:
+    """What a URDF or MJCF joint cannot carry, as the text of an XML comment ('' if nothing).
+
+    >>> from dataclasses import replace
+    >>> joint_notes(replace(AKB86.links[0], coulomb=(0.2, 0.1)))
+    'Coulomb friction asymmetric: 0.2 N m for qd < 0, 0.1 N m for qd > 0; friction holds their mean'
+    """
+    notes = []
+    if link.asymmetric:
+        notes.append(
+            f"Coulomb friction asymmetric: {link.coulomb_neg:.6g} N m for qd < 0, "
+            f"{link.coulomb_pos:.6g} N m for qd > 0; friction holds their mean"
+        )
+    if link.gear_ratio != 0.0 or link.rotor_inertia != 0.0:
+        notes.append(
+            f"motor: rotor inertia Jm {link.rotor_inertia:.6g} kg m^2, gear ratio G "
+            f"{link.gear_ratio:.6g}; reflected inertia Jm G^2 {link.motor_inertia:.6g} kg m^2"
+        )
+    return xml_comment("; ".join(notes))
 
 
 def _num(x: float) -> str:
@@ -174,7 +211,9 @@ def urdf_string(params: ArmParameters = AKB86, robot_name: str = "puma560") -> s
             '    <axis xyz="0 0 1"/>',
             f'    <limit lower="{_num(link.q_min)}" upper="{_num(link.q_max)}" '
             f'effort="{_EFFORT_NOT_MODELLED:g}" velocity="{_VELOCITY_NOT_MODELLED:g}"/>',
-            f'    <dynamics damping="{_num(link.viscous)}" friction="{_num(link.coulomb)}"/>',
+            f'    <dynamics damping="{_num(link.viscous)}" '
+            f'friction="{_num(coulomb_level(link))}"/>',
+            *([f"    <!-- {notes} -->"] if (notes := joint_notes(link)) else []),
             "  </joint>",
         ]
     lines += [
