@@ -17,7 +17,6 @@ from hypothesis import example, given
 from backends import BACKENDS
 from conftest import accelerations, angles, velocities
 from puma_pin import AKB86, ExplicitDynamics, LinearInParameters, PinocchioDynamics
-from puma_pin.dynamics import compiled
 from puma_pin.dynamics.arms import Arms
 from puma_pin.dynamics.backends import make
 from puma_pin.dynamics.explicit import PARAMETER_NAMES, PARAMETER_NAMES_ASYMMETRIC
@@ -234,7 +233,6 @@ def test_explicit_arms_merge_with_asymmetric_friction() -> None:
     np.testing.assert_array_equal(merged.parameters()[0], arms[0].parameters())
 
 
-@pytest.mark.skipif(not compiled.available(), reason="the compiled path needs numba (extra fast)")
 def test_compiled_path_equals_numpy_with_asymmetric_friction() -> None:
     slow = ExplicitDynamics.from_parameters(ARM, compiled=False)
     fast = ExplicitDynamics.from_parameters(ARM, compiled=True)

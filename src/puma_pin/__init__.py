@@ -23,6 +23,7 @@ _PUBLIC: dict[str, str] = {
     # model
     "AKB86": "model.parameters",
     "AKB86_PHYSICAL": "model.parameters",
+    "CONSENSUS": "model.parameters",
     "FULL_LOAD": "model.parameters",
     "HALF_LOAD": "model.parameters",
     "POSES": "model.parameters",
@@ -193,6 +194,7 @@ if TYPE_CHECKING:  # static checkers see the names eagerly
     from .model.parameters import (
         AKB86,
         AKB86_PHYSICAL,
+        CONSENSUS,
         FULL_LOAD,
         HALF_LOAD,
         POSES,

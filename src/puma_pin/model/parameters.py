@@ -61,13 +61,18 @@ from .._table import format_table, num
 __all__ = [
     "AKB86",
     "AKB86_PHYSICAL",
+    "CONSENSUS",
+    "CONSENSUS_FRAMES",
     "FULL_LOAD",
     "HALF_LOAD",
     "MAX_PAYLOAD",
+    "PARAMETER_SETS",
     "PHYSICAL_LINK1_MASS",
     "POSES",
+    "TOOLBOX_PUMA560",
     "ArmParameters",
     "Link",
+    "ToolboxLink",
     "parallel_axis",
 ]
 
@@ -691,6 +696,148 @@ _NAMED.update(AKB86=AKB86, AKB86_PHYSICAL=AKB86_PHYSICAL)
 inertia (0.066, 0.0125, 0.086) becomes (0.0685, 0.015, 0.0835) kg m^2, link 1 gets 1 kg on its
 axis. Used by the MJCF export and ``models/puma560_physical.urdf``; AKB86 stays the default."""
 
+
+# --------------------------------------------------------------------------------------------
+# The consensus set (Corke & Armstrong-Helouvry 1994), as the Robotics Toolbox carries it
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ToolboxLink:
+    """One link of the Robotics Toolbox's ``Puma560`` (standard DH), transcribed as given.
+
+    All SI, in the toolbox's standard-DH link frame ``i`` (at the far end of link ``i``, on
+    joint ``i + 1``'s axis): ``A_i = Rz(q) Tz(d) Tx(a) Rx(alpha)``. ``inertia`` is its ``I``,
+    (Ixx, Iyy, Izz) about the centre of mass (its off-diagonal entries are all zero); ``jm``,
+    ``b`` and ``tc`` are measured at the motor, ``tc = (Tc+, Tc-)`` in the toolbox's ``Link``
+    order (its ``Puma560.py`` comment says "[-,+]"; the README explains why that label is wrong).
+    """
+
+    d: float
+    a: float
+    alpha: float
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[float, float, float]
+    jm: float
+    g: float
+    b: float
+    tc: tuple[float, float]
+
+
+TOOLBOX_PUMA560 = (
+    ToolboxLink(26.45 * 0.0254, 0.0, math.pi / 2, 0.0, (0.0, 0.0, 0.0), (0.0, 0.35, 0.0),
+                200e-6, -62.6111, 1.48e-3, (0.395, -0.435)),
+    ToolboxLink(0.0, 0.4318, 0.0, 17.4, (-0.3638, 0.006, 0.2275), (0.13, 0.524, 0.539),
+                200e-6, 107.815, 0.817e-3, (0.126, -0.071)),
+    ToolboxLink(0.15005, 0.0203, -math.pi / 2, 4.8, (-0.0203, -0.0141, 0.070),
+                (0.066, 0.086, 0.0125), 200e-6, -53.7063, 1.38e-3, (0.132, -0.105)),
+    ToolboxLink(0.4318, 0.0, math.pi / 2, 0.82, (0.0, 0.019, 0.0), (1.8e-3, 1.3e-3, 1.8e-3),
+                33e-6, 76.0364, 71.2e-6, (11.2e-3, -16.9e-3)),
+    ToolboxLink(0.0, 0.0, -math.pi / 2, 0.34, (0.0, 0.0, 0.0), (0.3e-3, 0.4e-3, 0.3e-3),
+                33e-6, 71.923, 82.6e-6, (9.26e-3, -14.5e-3)),
+    ToolboxLink(0.0, 0.0, 0.0, 0.09, (0.0, 0.0, 0.032), (0.15e-3, 0.15e-3, 0.04e-3),
+                33e-6, 76.686, 36.7e-6, (3.96e-3, -10.5e-3)),
+)  # fmt: skip
+"""The toolbox's ``roboticstoolbox/models/DH/Puma560.py`` (robotics-toolbox-python 1.5.0, the
+same numbers as its MATLAB ``mdl_puma560.m``), value for value: d1 is its 26.45 inch pedestal
+(mounting surface to shoulder axis); every other value is Corke & Armstrong-Helouvry's consensus
+(ICRA 1994) as the toolbox gives it: masses, centres of mass and inertias AKB86's moved to its
+frames (with its 8/95 centre-of-mass corrections for links 2 and 3), motor inertias ``Jm``,
+gear ratios ``G``, viscous ``B`` and Coulomb ``Tc`` friction at the motor. A test compares every
+value with the installed toolbox's."""
+
+_R_X = ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0))
+_R_Y = ((-1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, -1.0, 0.0))
+_CONSENSUS_D2 = 0.2435
+"""d2 of the consensus set in this library's frames: AKB86's, so that frame 2 sits where AKB86's
+does; d3 takes the rest of the toolbox's 0.15005 m shoulder offset."""
+
+CONSENSUS_FRAMES: tuple[tuple[tuple[tuple[float, ...], ...], tuple[float, float, float]], ...] = (
+    (_R_X, (0.0, 0.0, 0.0)),
+    (((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), (0.4318, 0.0, -_CONSENSUS_D2)),
+    (_R_Y, (-0.0203, 0.0, 0.0)),
+    (_R_X, (0.0, 0.0, 0.0)),
+    (_R_Y, (0.0, 0.0, 0.0)),
+    (((-1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0)), (0.0, 0.0, 0.0)),
+)
+"""The toolbox's standard-DH frame ``i`` in this library's modified-DH frame ``i``: ``(R, p)``,
+its axes as the columns of ``R`` and its origin ``p`` (m). Both frames are fixed to link ``i``,
+so the transform is constant (a test recovers it from the two chains at random angles, through
+the joint mapping ``q = q_toolbox + (pi, pi, pi, 0, 0, 0)``):
+
+* frame 1: the toolbox's ``y1`` is our ``z1`` (joint 1's axis), its ``x1`` our ``-x1``;
+* frame 2: same axes; the toolbox's origin is at the elbow, ``a2 = 0.4318`` along ``x2``, and on
+  the plane of joint 1's axis, ``d2 = 0.2435`` below our origin along the shoulder axis ``z2``;
+* frames 3 and 5: ``(x, y, z)_toolbox = (-x, -z, -y)``; frame 3's origin ``a3 = 0.0203`` m along
+  ``-x3`` (the toolbox's frame 3 sits on the forearm axis, ours on the elbow axis);
+* frame 4: ``(x, y, z)_toolbox = (-x, z, y)`` (the "Y and Z swapped" of the toolbox's notes);
+* frame 6: turned half a turn about ``z6``.
+
+A centre of mass ``r`` and an inertia ``I`` in the toolbox's frame are ``p + R r`` and
+``R I R^T`` in ours."""
+
+
+def _from_toolbox(i: int, t: ToolboxLink, **link: Any) -> Link:
+    """Link ``i`` (0-based) of the consensus set: the toolbox's values in this library's frame,
+    the drive reflected to the joint (``Jm G^2``, ``B G^2``, ``|G| Tc``)."""
+    rot, origin = (np.array(x) for x in CONSENSUS_FRAMES[i])
+    com = origin + rot @ np.array(t.com)
+    inertia = rot @ np.diag(t.inertia) @ rot.T
+    g = abs(t.g)
+    return Link(
+        mass=t.mass,
+        com=(float(com[0]), float(com[1]), float(com[2])),
+        inertia=(float(inertia[0, 0]), float(inertia[1, 1]), float(inertia[2, 2]), 0.0, 0.0, 0.0),
+        rotor_inertia=t.jm,
+        gear_ratio=t.g,
+        motor_inertia=t.jm * t.g**2,
+        viscous=t.b * t.g**2,
+        coulomb=(-g * t.tc[1], g * t.tc[0]),
+        **link,
+    )
+
+
+_CONSENSUS_LINK1 = (
+    "The toolbox's I1 = (0, 0.35, 0) gives only the moment about joint 1's axis (0.35 kg m^2, "
+    "AKB86's Izz1); the two others are zero, which no rigid body has. They do not enter the "
+    "dynamics (link 1 turns about that axis only and m1 = 0), so they are kept as given."
+)
+_CONSENSUS_LINK3 = (
+    "The toolbox's I3 = (0.066, 0.086, 0.0125) is AKB86's link 3 with Izz3 = 0.086 (about the "
+    "elbow axis); it exceeds Ixx3 + Iyy3 by 0.0075 kg m^2, as AKB86's does (see AKB86's waiver); "
+    "kept as published."
+)
+
+CONSENSUS = ArmParameters(
+    name="PUMA 560 (consensus, Corke & Armstrong-Helouvry 1994)",
+    source=(
+        "Corke & Armstrong-Helouvry, 'A search for consensus among model parameters reported for "
+        "the PUMA 560 robot', ICRA 1994, as the Robotics Toolbox's Puma560 carries it "
+        "(TOOLBOX_PUMA560), moved to this library's modified-DH frames (CONSENSUS_FRAMES): "
+        "d3 = 0.15005 - 0.2435 and d4 = 0.4318 (the toolbox's, against AKB86's 0.1501 and "
+        "0.4331), a3 = -0.0203; masses, centres of mass and inertias transformed; motor inertia "
+        "Jm G^2, viscous friction B G^2 and Coulomb friction |G| Tc reflected to the joint from "
+        "the motor-side values, Jm and G kept. Joint limits as AKB86's (Wang & Chen 1991)."
+    ),
+    links=tuple(
+        _from_toolbox(i, t, alpha=k.alpha, a=a, d=d, q_min=k.q_min, q_max=k.q_max, waiver=w)
+        for i, (t, k, a, d, w) in enumerate(
+            zip(
+                TOOLBOX_PUMA560,
+                AKB86.links,
+                (0.0, 0.0, 0.4318, -0.0203, 0.0, 0.0),
+                (0.0, _CONSENSUS_D2, 0.15005 - _CONSENSUS_D2, 0.4318, 0.0, 0.0),
+                (_CONSENSUS_LINK1, "", _CONSENSUS_LINK3, "", "", ""),
+                strict=True,
+            )
+        )
+    ),
+)
+"""The consensus PUMA 560 of the Robotics Toolbox (Corke & Armstrong-Helouvry 1994) in this
+library's frames, with its asymmetric Coulomb friction; provenance in ``CONSENSUS.source``."""
+_NAMED["CONSENSUS"] = CONSENSUS
+
+PARAMETER_SETS: dict[str, ArmParameters] = {"akb86": AKB86, "consensus": CONSENSUS}
+"""The named parameter sets by their command-line name (``--params``)."""
 
 HALF_LOAD = 1.15
 """Thesis half load, kg (half the PUMA 560's 2.3 kg rated payload)."""
