@@ -11,7 +11,7 @@ from importlib import metadata
 from pathlib import Path
 
 from .._io import OutputError, write_text_atomic
-from ..model.parameters import AKB86, ArmParameters
+from ..model.parameters import PARAMETER_SETS, ArmParameters
 from .arguments import MAX_PAYLOAD, Parser, UsageError, count, payload, writable_destination
 from .workers import Terminated
 
@@ -48,6 +48,16 @@ def _version() -> str:
 
 def _add_arm_options(p: argparse.ArgumentParser, physical_flag: bool = True) -> None:
     p.add_argument(
+        "--params",
+        choices=sorted(PARAMETER_SETS),
+        default="akb86",
+        help=(
+            "the parameter set: akb86 (Armstrong, Khatib & Burdick 1986) or consensus (Corke & "
+            "Armstrong-Helouvry 1994, the Robotics Toolbox's Puma560, with its own friction); "
+            "default %(default)s"
+        ),
+    )
+    p.add_argument(
         "--payload",
         type=payload,
         default=None,
@@ -71,7 +81,10 @@ def _add_arm_options(p: argparse.ArgumentParser, physical_flag: bool = True) -> 
 
 
 def _params(args: argparse.Namespace, physical: bool = False) -> ArmParameters:
-    params = AKB86.physical() if physical or getattr(args, "physical", False) else AKB86
+    params = PARAMETER_SETS[args.params]
+    if args.friction and params.has_friction:
+        raise UsageError("--friction", f"--params {args.params} has its own friction")
+    params = params.physical() if physical or getattr(args, "physical", False) else params
     if args.payload is not None:
         params = params.with_payload(args.payload)
     if args.friction:
