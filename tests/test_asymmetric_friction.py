@@ -268,3 +268,18 @@ def test_pinocchio_model_source_takes_negative_levels() -> None:
     np.testing.assert_allclose(dyn.friction(MIXED), expected(MIXED), rtol=1e-15)
     with pytest.raises(ValueError, match="pass neither"):
         PinocchioDynamics(AKB86, coulomb_neg=NEG)
+
+
+@pytest.mark.parametrize(
+    "bad", ["0.1", np.full(6, np.nan), np.ones(5), np.ones((2, 6, 1)), None.__class__, 1j]
+)
+def test_negative_levels_are_refused_by_name(bad: object) -> None:
+    c = ExplicitDynamics.from_parameters(AKB86).constants
+    assert c is not None
+    model = PinocchioDynamics().model
+    for build in (
+        lambda: ExplicitDynamics(c, VISCOUS, POS, coulomb_neg=bad),  # type: ignore[arg-type]
+        lambda: PinocchioDynamics(model, VISCOUS, POS, coulomb_neg=bad),  # type: ignore[arg-type]
+    ):
+        with pytest.raises((TypeError, ValueError), match="coulomb_neg"):
+            build()
