@@ -20,8 +20,13 @@ mass           kg                    link mass
 com            m                     centre of mass (x, y, z) in frame i
 inertia        kg m^2                (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) about the centre of mass
 motor_inertia  kg m^2                reflected motor and drive inertia (Pinocchio armature)
-viscous        N m s / rad           viscous friction alpha_i (thesis eq. 4.26)
-coulomb        N m                   Coulomb friction beta_i (thesis eq. 4.26)
+viscous        N m s / rad           viscous friction alpha_i (thesis eq. 4.26), at the joint
+coulomb        N m                   Coulomb friction beta_i (thesis eq. 4.26), at the joint:
+                                     one level (symmetric), or a pair (negative, positive) of
+                                     levels, both >= 0, for ``qd < 0`` and ``qd > 0``
+rotor_inertia  kg m^2                motor rotor inertia Jm at the motor (0: not given)
+gear_ratio     1                     gear ratio G, motor over joint speed, signed (0: not
+                                     given); ``motor_inertia = Jm G^2`` where both are given
 q_min, q_max   rad                   joint limits
 waiver         text                  non-empty: why a failed triangle inequality is accepted
 ============== ===================== =====================================================
@@ -45,23 +50,29 @@ import math
 import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import check_real, check_vector
+from .._checks import check_batch, check_real, check_vector
 from .._table import format_table, num
 
 __all__ = [
     "AKB86",
     "AKB86_PHYSICAL",
+    "CONSENSUS",
+    "CONSENSUS_FRAMES",
     "FULL_LOAD",
     "HALF_LOAD",
     "MAX_PAYLOAD",
+    "PARAMETER_SETS",
     "PHYSICAL_LINK1_MASS",
     "POSES",
+    "TOOLBOX_PUMA560",
     "ArmParameters",
     "Link",
+    "ToolboxLink",
     "parallel_axis",
 ]
 
@@ -90,6 +101,21 @@ gives the same torques (the centre of mass is on joint 1's vertical axis)."""
 def _as_tuple(name: str, value: ArrayLike, length: int) -> tuple[float, ...]:
     """``value`` as a tuple of ``length`` finite floats (no text, complex or booleans)."""
     return tuple(check_vector(name, value, length).tolist())
+
+
+def _coulomb_level(name: str, value: Any) -> float | tuple[float, float]:
+    """A Coulomb level >= 0, or a (negative, positive) pair of them (a tuple, list or array)."""
+    if isinstance(value, (tuple, list, np.ndarray)):
+        pair = check_vector(name, value, 2)
+        if np.any(pair < 0.0):
+            raise ValueError(
+                f"{name} must be levels >= 0 (negative, positive), got {pair.tolist()}"
+            )
+        return (float(pair[0]), float(pair[1]))
+    level = check_real(name, value)
+    if level < 0.0:
+        raise ValueError(f"{name} must be >= 0, got {level}")
+    return level
 
 
 def _nearest_rigid_inertia(
@@ -154,11 +180,13 @@ class Link:
     inertia: tuple[float, float, float, float, float, float]
     motor_inertia: float = 0.0
     viscous: float = 0.0
-    coulomb: float = 0.0
+    coulomb: float | tuple[float, float] = 0.0
     theta: float = 0.0
     q_min: float = -math.pi
     q_max: float = math.pi
     waiver: str = ""
+    rotor_inertia: float = 0.0
+    gear_ratio: float = 0.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -169,18 +197,20 @@ class Link:
             "mass",
             "motor_inertia",
             "viscous",
-            "coulomb",
             "q_min",
             "q_max",
+            "rotor_inertia",
+            "gear_ratio",
         ):
             object.__setattr__(self, name, check_real(f"Link.{name}", getattr(self, name)))
+        object.__setattr__(self, "coulomb", _coulomb_level("Link.coulomb", self.coulomb))
         if not isinstance(self.waiver, str):
             raise TypeError(f"Link.waiver must be a string, got {self.waiver!r}")
         object.__setattr__(self, "com", _as_tuple("Link.com", self.com, 3))
         object.__setattr__(self, "inertia", _as_tuple("Link.inertia", self.inertia, 6))
         if self.mass < 0.0:
             raise ValueError(f"Link.mass must be >= 0 kg, got {self.mass}")
-        for name in ("motor_inertia", "viscous", "coulomb"):
+        for name in ("motor_inertia", "viscous", "rotor_inertia"):
             if getattr(self, name) < 0.0:
                 raise ValueError(f"Link.{name} must be >= 0, got {getattr(self, name)}")
         if not self.q_min < self.q_max:
@@ -208,6 +238,21 @@ class Link:
     def com_array(self) -> FloatArray:
         """(3,) centre of mass, m, in the link frame."""
         return np.array(self.com, dtype=np.float64)
+
+    @property
+    def asymmetric(self) -> bool:
+        """True when the Coulomb friction is a (negative, positive) pair."""
+        return isinstance(self.coulomb, tuple)
+
+    @property
+    def coulomb_neg(self) -> float:
+        """Coulomb level, N m, for ``qd < 0`` (the torque is ``-coulomb_neg``)."""
+        return self.coulomb[0] if isinstance(self.coulomb, tuple) else self.coulomb
+
+    @property
+    def coulomb_pos(self) -> float:
+        """Coulomb level, N m, for ``qd > 0``."""
+        return self.coulomb[1] if isinstance(self.coulomb, tuple) else self.coulomb
 
 
 @dataclass(frozen=True)
@@ -260,8 +305,35 @@ class ArmParameters:
 
     @property
     def coulomb(self) -> FloatArray:
-        """(n,) Coulomb friction levels, N m."""
+        """(n,) Coulomb friction levels, N m, of a set with symmetric friction.
+
+        Raises
+        ------
+        ValueError
+            If the set has asymmetric Coulomb friction (:attr:`asymmetric_friction`): then
+            :attr:`coulomb_neg` and :attr:`coulomb_pos` are its levels.
+        """
+        if self.asymmetric_friction:
+            raise ValueError(
+                f"{self.name} has asymmetric Coulomb friction (negative, positive); use "
+                "coulomb_neg and coulomb_pos"
+            )
         return self._column("coulomb")
+
+    @property
+    def asymmetric_friction(self) -> bool:
+        """True when any joint's Coulomb friction is a (negative, positive) pair."""
+        return any(k.asymmetric for k in self.links)
+
+    @property
+    def coulomb_neg(self) -> FloatArray:
+        """(n,) Coulomb levels for ``qd < 0``, N m (the symmetric levels if symmetric)."""
+        return self._column("coulomb_neg")
+
+    @property
+    def coulomb_pos(self) -> FloatArray:
+        """(n,) Coulomb levels for ``qd > 0``, N m (the symmetric levels if symmetric)."""
+        return self._column("coulomb_pos")
 
     @property
     def masses(self) -> FloatArray:
@@ -271,7 +343,7 @@ class ArmParameters:
     @property
     def has_friction(self) -> bool:
         """True when any viscous or Coulomb coefficient is non-zero."""
-        return bool(np.any(self.viscous) or np.any(self.coulomb))
+        return bool(np.any(self.viscous) or np.any(self.coulomb_neg) or np.any(self.coulomb_pos))
 
     @property
     def q_limits(self) -> FloatArray:
@@ -371,10 +443,21 @@ class ArmParameters:
         Parameters
         ----------
         viscous : (n,) float, N m s/rad
-        coulomb : (n,) float, N m
+        coulomb : (n,) or (n, 2) float, N m
+            Symmetric levels, or per joint the levels (negative, positive) for ``qd < 0`` and
+            ``qd > 0``: ``tau_f = viscous qd + coulomb_pos`` when ``qd > 0``, ``viscous qd -
+            coulomb_neg`` when ``qd < 0``. All >= 0.
         """
         v = _as_tuple("viscous", viscous, self.n)
-        c = _as_tuple("coulomb", coulomb, self.n)
+        c: Sequence[Any]
+        try:
+            pairs = np.ndim(coulomb) == 2
+        except ValueError:  # ragged: refused by name below
+            pairs = False
+        if pairs:
+            c = [tuple(row) for row in check_batch("coulomb", coulomb, 2, self.n).tolist()]
+        else:
+            c = _as_tuple("coulomb", coulomb, self.n)
         links = [
             replace(k, viscous=vi, coulomb=ci) for k, vi, ci in zip(self.links, v, c, strict=True)
         ]
@@ -406,6 +489,8 @@ class ArmParameters:
           link 3) gets the nearest valid inertia in the Frobenius norm: same principal axes,
           principal moments ``l1 <= l2 <= l3`` moved by ``d = (l3 - l1 - l2) / 3`` to
           ``(l1 + d, l2 + d, l3 - d)``, so that ``l1 + l2 = l3`` (a flat body); the waiver goes;
+          A massless first link's is mended by raising ``Ixx`` and ``Iyy`` to at least
+          ``Izz / 2`` instead, since only ``Izz`` enters its torques;
         * a massless first link (AKB86 did not measure m1) gets ``first_link_mass`` kg. That
           changes no torque only when its centre of mass is on joint 1's axis and that axis is
           vertical (gravity along it), which is checked: the mass then has no lever arm about
@@ -426,6 +511,12 @@ class ArmParameters:
         links = list(self.links)
         for i, link in enumerate(links):
             inertia = _nearest_rigid_inertia(link.inertia_matrix)
+            ixx, iyy, izz, *off = link.inertia
+            if inertia is not None and i == 0 and link.mass == 0.0 and not any(off):
+                # only Izz1 enters the torques of a massless link 1 on a vertical axis (checked
+                # below): keep it, raise Ixx1 and Iyy1 to a valid body instead (the consensus
+                # set's I1 = (0, 0, 0.35) becomes AKB86's flat disc)
+                inertia = (max(ixx, izz / 2), max(iyy, izz / 2), izz, 0.0, 0.0, 0.0)
             if inertia is not None:
                 links[i] = replace(link, inertia=inertia, waiver="")
             if link.mass == 0.0:
@@ -455,7 +546,10 @@ class ArmParameters:
         """The parameter table with units (links numbered 1..n as in AKB86)."""
         k_head = ["link", "alpha\n[deg]", "a\n[m]", "d\n[m]", "theta\n[deg]"]
         k_head += ["q_min\n[deg]", "q_max\n[deg]", "Im\n[kg m^2]"]
-        k_head += ["viscous\n[N m s/rad]", "Coulomb\n[N m]"]
+        k_head += [
+            "viscous\n[N m s/rad]",
+            "Coulomb (-, +)\n[N m]" if self.asymmetric_friction else "Coulomb\n[N m]",
+        ]
         k_rows = [
             [
                 str(i),
@@ -465,7 +559,9 @@ class ArmParameters:
                 *(num(math.degrees(x)) for x in (k.theta, k.q_min, k.q_max)),
                 num(k.motor_inertia),
                 num(k.viscous),
-                num(k.coulomb),
+                f"{num(k.coulomb_neg)}, {num(k.coulomb_pos)}"
+                if k.asymmetric
+                else num(k.coulomb_pos),
             ]
             for i, k in enumerate(self.links, start=1)
         ]
@@ -599,6 +695,149 @@ _NAMED.update(AKB86=AKB86, AKB86_PHYSICAL=AKB86_PHYSICAL)
 """AKB86 made acceptable to every rigid-body engine (:meth:`ArmParameters.physical`): link 3's
 inertia (0.066, 0.0125, 0.086) becomes (0.0685, 0.015, 0.0835) kg m^2, link 1 gets 1 kg on its
 axis. Used by the MJCF export and ``models/puma560_physical.urdf``; AKB86 stays the default."""
+
+
+# --------------------------------------------------------------------------------------------
+# The consensus set (Corke & Armstrong-Helouvry 1994), as the Robotics Toolbox carries it
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ToolboxLink:
+    """One link of the Robotics Toolbox's ``Puma560`` (standard DH), transcribed as given.
+
+    All SI, in the toolbox's standard-DH link frame ``i`` (at the far end of link ``i``, on
+    joint ``i + 1``'s axis): ``A_i = Rz(q) Tz(d) Tx(a) Rx(alpha)``. ``inertia`` is its ``I``,
+    (Ixx, Iyy, Izz) about the centre of mass (its off-diagonal entries are all zero); ``jm``,
+    ``b`` and ``tc`` are measured at the motor, ``tc = (Tc+, Tc-)`` in the toolbox's ``Link``
+    order (its ``Puma560.py`` comment says "[-,+]"; the README explains why that label is wrong).
+    """
+
+    d: float
+    a: float
+    alpha: float
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[float, float, float]
+    jm: float
+    g: float
+    b: float
+    tc: tuple[float, float]
+
+
+TOOLBOX_PUMA560 = (
+    ToolboxLink(26.45 * 0.0254, 0.0, math.pi / 2, 0.0, (0.0, 0.0, 0.0), (0.0, 0.35, 0.0),
+                200e-6, -62.6111, 1.48e-3, (0.395, -0.435)),
+    ToolboxLink(0.0, 0.4318, 0.0, 17.4, (-0.3638, 0.006, 0.2275), (0.13, 0.524, 0.539),
+                200e-6, 107.815, 0.817e-3, (0.126, -0.071)),
+    ToolboxLink(0.15005, 0.0203, -math.pi / 2, 4.8, (-0.0203, -0.0141, 0.070),
+                (0.066, 0.086, 0.0125), 200e-6, -53.7063, 1.38e-3, (0.132, -0.105)),
+    ToolboxLink(0.4318, 0.0, math.pi / 2, 0.82, (0.0, 0.019, 0.0), (1.8e-3, 1.3e-3, 1.8e-3),
+                33e-6, 76.0364, 71.2e-6, (11.2e-3, -16.9e-3)),
+    ToolboxLink(0.0, 0.0, -math.pi / 2, 0.34, (0.0, 0.0, 0.0), (0.3e-3, 0.4e-3, 0.3e-3),
+                33e-6, 71.923, 82.6e-6, (9.26e-3, -14.5e-3)),
+    ToolboxLink(0.0, 0.0, 0.0, 0.09, (0.0, 0.0, 0.032), (0.15e-3, 0.15e-3, 0.04e-3),
+                33e-6, 76.686, 36.7e-6, (3.96e-3, -10.5e-3)),
+)  # fmt: skip
+"""The toolbox's ``roboticstoolbox/models/DH/Puma560.py`` (robotics-toolbox-python 1.5.0, the
+same numbers as its MATLAB ``mdl_puma560.m``), value for value: d1 is its 26.45 inch pedestal
+(mounting surface to shoulder axis); every other value is Corke & Armstrong-Helouvry's consensus
+(ICRA 1994) as the toolbox gives it: masses, centres of mass and inertias AKB86's moved to its
+frames (with its 8/95 centre-of-mass corrections for links 2 and 3), motor inertias ``Jm``,
+gear ratios ``G``, viscous ``B`` and Coulomb ``Tc`` friction at the motor. A test compares every
+value with the installed toolbox's."""
+
+_R_X = ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0))
+_R_Y = ((-1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, -1.0, 0.0))
+_CONSENSUS_D2 = 0.2435
+"""d2 of the consensus set in this library's frames: AKB86's, so that frame 2 sits where AKB86's
+does; d3 takes the rest of the toolbox's 0.15005 m shoulder offset."""
+
+CONSENSUS_FRAMES: tuple[tuple[tuple[tuple[float, ...], ...], tuple[float, float, float]], ...] = (
+    (_R_X, (0.0, 0.0, 0.0)),
+    (((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), (0.4318, 0.0, -_CONSENSUS_D2)),
+    (_R_Y, (-0.0203, 0.0, 0.0)),
+    (_R_X, (0.0, 0.0, 0.0)),
+    (_R_Y, (0.0, 0.0, 0.0)),
+    (((-1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0)), (0.0, 0.0, 0.0)),
+)
+"""The toolbox's standard-DH frame ``i`` in this library's modified-DH frame ``i``: ``(R, p)``,
+its axes as the columns of ``R`` and its origin ``p`` (m). Both frames are fixed to link ``i``,
+so the transform is constant (a test recovers it from the two chains at random angles, through
+the joint mapping ``q = q_toolbox + (pi, pi, pi, 0, 0, 0)``):
+
+* frame 1: the toolbox's ``y1`` is our ``z1`` (joint 1's axis), its ``x1`` our ``-x1``;
+* frame 2: same axes; the toolbox's origin is at the elbow, ``a2 = 0.4318`` along ``x2``, and on
+  the plane of joint 1's axis, ``d2 = 0.2435`` below our origin along the shoulder axis ``z2``;
+* frames 3 and 5: ``(x, y, z)_toolbox = (-x, -z, -y)``; frame 3's origin ``a3 = 0.0203`` m along
+  ``-x3`` (the toolbox's frame 3 sits on the forearm axis, ours on the elbow axis);
+* frame 4: ``(x, y, z)_toolbox = (-x, z, y)`` (the "Y and Z swapped" of the toolbox's notes);
+* frame 6: turned half a turn about ``z6``.
+
+A centre of mass ``r`` and an inertia ``I`` in the toolbox's frame are ``p + R r`` and
+``R I R^T`` in ours."""
+
+
+def _from_toolbox(i: int, t: ToolboxLink, **link: Any) -> Link:
+    """Link ``i`` (0-based) of the consensus set: the toolbox's values in this library's frame,
+    the drive reflected to the joint (``Jm G^2``, ``B G^2``, ``|G| Tc``)."""
+    rot, origin = (np.array(x) for x in CONSENSUS_FRAMES[i])
+    com = origin + rot @ np.array(t.com)
+    inertia = rot @ np.diag(t.inertia) @ rot.T
+    g = abs(t.g)
+    return Link(
+        mass=t.mass,
+        com=(float(com[0]), float(com[1]), float(com[2])),
+        inertia=(float(inertia[0, 0]), float(inertia[1, 1]), float(inertia[2, 2]), 0.0, 0.0, 0.0),
+        rotor_inertia=t.jm,
+        gear_ratio=t.g,
+        motor_inertia=t.jm * t.g**2,
+        viscous=t.b * t.g**2,
+        coulomb=(-g * t.tc[1], g * t.tc[0]),
+        **link,
+    )
+
+
+_CONSENSUS_LINK1 = (
+    "The toolbox's I1 = (0, 0.35, 0) gives only the moment about joint 1's axis (0.35 kg m^2, "
+    "AKB86's Izz1); the two others are zero, which no rigid body has. They do not enter the "
+    "dynamics (link 1 turns about that axis only and m1 = 0), so they are kept as given."
+)
+_CONSENSUS_LINK3 = (
+    "The toolbox's I3 = (0.066, 0.086, 0.0125) is AKB86's link 3 with Izz3 = 0.086 (about the "
+    "elbow axis); it exceeds Ixx3 + Iyy3 by 0.0075 kg m^2, as AKB86's does (see AKB86's waiver); "
+    "kept as published."
+)
+
+CONSENSUS = ArmParameters(
+    name="PUMA 560 (consensus, Corke & Armstrong-Helouvry 1994)",
+    source=(
+        "Corke & Armstrong-Helouvry, 'A search for consensus among model parameters reported for "
+        "the PUMA 560 robot', ICRA 1994, as the Robotics Toolbox's Puma560 carries it "
+        "(TOOLBOX_PUMA560), moved to this library's modified-DH frames (CONSENSUS_FRAMES): "
+        "d3 = 0.15005 - 0.2435 and d4 = 0.4318 (the toolbox's, against AKB86's 0.1501 and "
+        "0.4331), a3 = -0.0203; masses, centres of mass and inertias transformed; motor inertia "
+        "Jm G^2, viscous friction B G^2 and Coulomb friction |G| Tc reflected to the joint from "
+        "the motor-side values, Jm and G kept. Joint limits as AKB86's (Wang & Chen 1991)."
+    ),
+    links=tuple(
+        _from_toolbox(i, t, alpha=k.alpha, a=a, d=d, q_min=k.q_min, q_max=k.q_max, waiver=w)
+        for i, (t, k, a, d, w) in enumerate(
+            zip(
+                TOOLBOX_PUMA560,
+                AKB86.links,
+                (0.0, 0.0, 0.4318, -0.0203, 0.0, 0.0),
+                (0.0, _CONSENSUS_D2, 0.15005 - _CONSENSUS_D2, 0.4318, 0.0, 0.0),
+                (_CONSENSUS_LINK1, "", _CONSENSUS_LINK3, "", "", ""),
+                strict=True,
+            )
+        )
+    ),
+)
+"""The consensus PUMA 560 of the Robotics Toolbox (Corke & Armstrong-Helouvry 1994) in this
+library's frames, with its asymmetric Coulomb friction; provenance in ``CONSENSUS.source``."""
+_NAMED["CONSENSUS"] = CONSENSUS
+
+PARAMETER_SETS: dict[str, ArmParameters] = {"akb86": AKB86, "consensus": CONSENSUS}
+"""The named parameter sets by their command-line name (``--params``)."""
 
 HALF_LOAD = 1.15
 """Thesis half load, kg (half the PUMA 560's 2.3 kg rated payload)."""
