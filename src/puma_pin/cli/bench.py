@@ -1,17 +1,28 @@
-"""``puma-pin bench``: the benchmark suite in about a minute, one table of ratios from one run.
+"""``puma-pin bench``: the benchmark suite in a few minutes, tables of ratios from one run.
 
 The measuring code lives here (the CLI layer may import Pinocchio); ``benchmarks/*.py`` call it.
 Every ratio is of two times measured in the same run, best of a few repeats: the machine is
-shared, so compare ratios, not absolute times. Rows:
+shared, so compare ratios, not absolute times. Sections (``--only`` picks some, :data:`SECTIONS`):
 
-* inverse dynamics per state: explicit model single and batch, NumPy and compiled, against a
-  Python loop of ``pin.rnea`` and ``pin.rneaInParallel``;
-* the recursive algorithms against their Pinocchio counterparts (Newton–Euler / ``pin.rnea``,
-  Walker–Orin 1 and 3 / ``pin.crba``, forward dynamics / ``pin.aba``);
-* the closed loop's real-time factor per plant, controller model and integrator beside a bare
-  loop of raw Pinocchio calls;
-* :func:`~puma_pin.sim.batch.simulate_batch` against sequential :func:`~puma_pin.sim.simulate`
-  calls at N = 10 ... 10000 arms (sequential time: N times the time of one run, measured).
+* ``dynamics``: inverse dynamics per state, explicit model single and batch, NumPy and compiled,
+  against a Python loop of ``pin.rnea`` and ``pin.rneaInParallel``;
+* ``recursive``: the recursive algorithms against their Pinocchio counterparts (Newton–Euler /
+  ``pin.rnea``, Walker–Orin 1 and 3 / ``pin.crba``, forward dynamics / ``pin.aba``);
+* ``closed-loop``: the closed loop's real-time factor per plant, controller model and integrator
+  beside a bare loop of raw Pinocchio calls;
+* ``batch``: :func:`~puma_pin.sim.batch.simulate_batch` against sequential
+  :func:`~puma_pin.sim.simulate` calls at N = 10 ... 10000 arms (sequential time: N times the
+  time of one run, measured);
+* ``engines``: the engines a user would pick instead, on the MJCF that ships, at 1 ms steps with
+  open-loop torques: the explicit model's batch forward and inverse dynamics against
+  ``pin.abaInParallel`` / ``pin.rneaInParallel`` (1 thread) and MuJoCo's ``mj_forward`` /
+  ``mj_inverse`` loops, per state; the engine's open-loop rollout (:class:`HeldTorques`)
+  against ``mujoco.rollout`` (1 thread), per arm-step. The compiled engine's lead over each is
+  to stay at least :data:`LEAD` (issue 20); ``tests/test_bench.py`` checks that every engine
+  timed computes the same numbers on the inputs timed;
+* ``targets``: issue 20's targets for the engine, each a row with what it is measured from.
+
+``--arms`` and ``--steps`` size the last two (the tests run them tiny).
 """
 
 from __future__ import annotations
@@ -21,25 +32,41 @@ import os
 import platform
 import timeit
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
 
+from .._checks import FloatArray
 from .._table import format_table
-from .arguments import count
+from ..control.base import ArrayController, Reference, Sensed
+from .arguments import UsageError, count
 
 __all__ = [
+    "SECTIONS",
+    "HeldTorques",
     "add_parser",
     "bare_loop",
     "batch_rows",
     "best",
+    "best_within",
     "closed_loop_rows",
+    "dynamics_calls",
+    "engine_inputs",
+    "engine_rows",
     "explicit_rows",
     "machine",
+    "mujoco_model",
     "recursive_rows",
+    "rollout_calls",
+    "rollout_inputs",
     "run",
     "states",
+    "target_rows",
 ]
+
+SECTIONS = ("dynamics", "recursive", "closed-loop", "batch", "engines", "targets")
+"""The sections of a run, in order (``--only`` picks some)."""
 
 Row = tuple[str, float, str, float]
 """(what, its time in s, the reference's name, the reference's time in s)."""
@@ -78,10 +105,12 @@ def machine() -> str:
 
         numba = nb.__version__
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
+    mujoco = _module("mujoco")
     return (
         f"{cpu}, {os.cpu_count()} cores (load {load}); {platform.system()} "
         f"{platform.release()}; Python {platform.python_version()}, numpy {np.__version__}, "
-        f"pin {pin.__version__}, numba {numba}"
+        f"pin {pin.__version__}, numba {numba}, "
+        f"mujoco {'not installed' if mujoco is None else mujoco.__version__}"
     )
 
 
@@ -152,14 +181,15 @@ def recursive_rows(repeat: int) -> list[Row]:
     ]  # fmt: skip
 
 
-def bare_loop(model: Any, ctrl_model: Any, path: Any) -> None:
+def bare_loop(model: Any, ctrl_model: Any, path: Any, steps: int | None = None) -> None:
     """The floor: raw Pinocchio (``pin.aba`` plant, ``pin.rnea`` computed torque), the thesis's
-    integrator, the torque held for 5 steps, the reference sampled up front."""
+    integrator, the torque held for 5 steps, the reference sampled up front; ``steps`` of 1 ms
+    (default: the path's duration)."""
     import pinocchio as pin
 
     data, cdata = model.createData(), ctrl_model.createData()
     dt, m = 0.001, 5
-    steps = round(path.duration / dt)
+    steps = round(path.duration / dt) if steps is None else steps
     t = np.arange(steps + 1) * dt
     q_d, qd_d, qdd_d = path.evaluate(t)
     kp, kv = 100.0, 20.0
@@ -275,48 +305,443 @@ def batch_rows(sizes: tuple[int, ...], numpy_up_to: int, repeat: int) -> list[Ro
     return rows
 
 
-def _table(title: str, rows: list[Row], unit: str = "us") -> str:
+# -- the engines a user would pick instead (issue 20) -------------------------------------------
+Lead = tuple[str, float, str, float, float]
+"""(what, its time in s, the other engine, its time in s, the least speed-up wanted; 0: none)."""
+
+LEAD = 2.0
+"""The least speed-up the compiled engine keeps over each engine a user would pick instead."""
+
+DT = 0.001
+"""The plant step of every comparison, s."""
+
+
+def _module(name: str) -> Any:
+    """An optional package's module, or ``None`` when it is not installed."""
+    import importlib
+
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        return None
+
+
+def mujoco_model() -> Any:
+    """The shipped MJCF in MuJoCo at 1 ms steps, joint limits off (the explicit model has none:
+    MuJoCo would add constraint forces outside their range); ``None`` without ``mujoco``."""
+    from ..model.mjcf import mjcf_path
+
+    mujoco = _module("mujoco")
+    if mujoco is None:
+        return None
+    m = mujoco.MjModel.from_xml_path(str(mjcf_path()))
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    m.opt.timestep = DT
+    return m
+
+
+def _explicit_kernels() -> dict[str, Any]:
+    """The explicit model of the shipped MJCF's parameter set, unchecked, by path."""
+    from ..dynamics import compiled
+    from ..dynamics.explicit import ExplicitDynamics
+    from ..model.parameters import AKB86_PHYSICAL
+
+    out = {}
+    if compiled.enabled():
+        out["compiled"] = ExplicitDynamics.from_parameters(AKB86_PHYSICAL, compiled=True).unchecked
+    out["NumPy"] = ExplicitDynamics.from_parameters(AKB86_PHYSICAL, compiled=False).unchecked
+    return out
+
+
+def engine_inputs(n: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The states timed: ``n`` random (q, qd, qdd) and the torque ``tau`` that gives ``qdd``
+    (the explicit model's inverse dynamics), each (n, 6)."""
+    q, qd, qdd = states(n)
+    tau: FloatArray = _explicit_kernels()["NumPy"].inverse_dynamics_batch(q, qd, qdd)
+    return q, qd, qdd, tau
+
+
+def dynamics_calls(
+    q: FloatArray, qd: FloatArray, x: FloatArray, inverse: bool
+) -> dict[str, Callable[[], FloatArray]]:
+    """Name -> a call computing, for every state, the accelerations under torques ``x``
+    (forward dynamics) or, ``inverse``, the torques giving accelerations ``x``: (N, 6) each.
+    The explicit model's batch (compiled where numba is installed, and NumPy), Pinocchio's
+    ``abaInParallel`` / ``rneaInParallel`` on one thread and MuJoCo's ``mj_forward`` /
+    ``mj_inverse`` in a Python loop (with ``mujoco``), all on the shipped MJCF's arm."""
+    import pinocchio as pin
+
+    from ..model.mjcf import mjcf_path
+
+    calls: dict[str, Callable[[], FloatArray]] = {}
+    what = "inverse_dynamics_batch" if inverse else "forward_dynamics_batch"
+    for path, k in _explicit_kernels().items():
+        calls[f"explicit {path} batch"] = partial(getattr(k, what), q, qd, x)
+    name = "rneaInParallel" if inverse else "abaInParallel"
+    if hasattr(pin, name):
+        pool = pin.ModelPool(pin.buildModelFromMJCF(str(mjcf_path())), 1)
+        fn = getattr(pin, name)
+        qt, qdt, xt = q.T, qd.T, x.T  # (6, N) in column order: Eigen's, no copy
+
+        def parallel() -> FloatArray:
+            out: FloatArray = fn(1, pool, qt, qdt, xt).T
+            return out
+
+        calls[f"pin.{name}, 1 thread"] = parallel
+    m = mujoco_model()
+    if m is not None:
+        mujoco = _module("mujoco")
+        d = mujoco.MjData(m)
+        out = np.empty_like(x)
+        step, given, result = (
+            (mujoco.mj_inverse, d.qacc, d.qfrc_inverse)
+            if inverse
+            else (mujoco.mj_forward, d.ctrl, d.qacc)
+        )
+
+        def loop() -> FloatArray:
+            for i in range(len(q)):
+                d.qpos[:], d.qvel[:], given[:] = q[i], qd[i], x[i]
+                step(m, d)
+                out[i] = result
+            return out
+
+        calls[f"{'mj_inverse' if inverse else 'mj_forward'} loop"] = loop
+    return calls
+
+
+class HeldTorques(ArrayController):
+    """Open loop: arm i's torque at its k-th update is row k of its table, whatever it senses.
+
+    Parameters
+    ----------
+    table : (S, n) float, N m
+        One torque per update.
+    period : float, s
+    """
+
+    name = "held-torques"
+    per_arm = ("_table",)
+    transient = ("k",)
+
+    def __init__(self, table: FloatArray, period: float = DT) -> None:
+        self._table = np.array(table, dtype=np.float64)[None]
+        self.n, self.period = self._table.shape[2], period
+        self._init_state({"k": np.zeros(1)})
+
+    def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        k = self._rows["k"]
+        self._rows["k"] = k + 1.0
+        tau: FloatArray = self._table[:, int(k[0, 0])]
+        return tau
+
+
+def rollout_inputs(arms: int, steps: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The rollout timed: every arm starts at rest at the thesis path's start (q0, qd0, each
+    (6,)) under its own held torque sequence (arms, steps, 6): the explicit model's torque along
+    the path plus a constant offset per arm and joint, uniform in +-1 N m."""
+    from ..trajectory.paths import thesis_path
+
+    t = np.arange(steps) * DT
+    q_d, qd_d, qdd_d = thesis_path().evaluate(t)
+    base = _explicit_kernels()["NumPy"].inverse_dynamics_batch(q_d, qd_d, qdd_d)
+    rng = np.random.default_rng(1)
+    table: FloatArray = base[None] + rng.uniform(-1.0, 1.0, (arms, 1, 6))
+    return q_d[0], qd_d[0], table
+
+
+def rollout_calls(arms: int, steps: int) -> dict[str, Callable[[], tuple[FloatArray, FloatArray]]]:
+    """Name -> a call rolling :func:`rollout_inputs` out open loop at 1 ms steps (semi-implicit
+    Euler, MuJoCo's), returning the states after each step, q and qd (arms, steps, 6): the
+    engine (:func:`~puma_pin.sim.batch.simulate_batch` of :class:`HeldTorques`, trajectories
+    kept) on the explicit model, compiled and NumPy, and ``mujoco.rollout`` on one thread."""
+    from ..dynamics import compiled
+    from ..dynamics.explicit import ExplicitDynamics
+    from ..model.parameters import AKB86_PHYSICAL
+    from ..sim.batch import simulate_batch
+    from ..sim.simulate import SimulationSettings
+    from ..trajectory.paths import thesis_path
+
+    q0, qd0, table = rollout_inputs(arms, steps)
+    path = thesis_path()
+    s = SimulationSettings(dt=DT, integrator="euler", duration=steps * DT)
+    calls: dict[str, Callable[[], tuple[FloatArray, FloatArray]]] = {}
+    methods = (["compiled"] if compiled.enabled() else []) + ["numpy"]
+    for method in methods:
+        plant = ExplicitDynamics.from_parameters(AKB86_PHYSICAL, compiled=method == "compiled")
+        ctrls = [HeldTorques(x) for x in table]
+
+        def engine(p: Any = plant, c: Any = ctrls, how: str = method) -> Any:
+            r = simulate_batch(p, c, path, s, keep="trajectories", method=how)
+            assert r.q is not None and r.qd is not None
+            return r.q[:, 1:], r.qd[:, 1:]
+
+        calls[f"engine {'compiled' if method == 'compiled' else 'NumPy'}"] = engine
+    m = mujoco_model()
+    if m is not None:
+        mujoco, rollout = _module("mujoco"), _module("mujoco.rollout")
+        d = mujoco.MjData(m)
+        d.qpos[:], d.qvel[:] = q0, qd0
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        x0 = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, x0, spec)
+        start = np.tile(x0, (arms, 1))
+        nq, nv = m.nq, m.nv  # the state: time, qpos, qvel, ...
+
+        def mj() -> tuple[FloatArray, FloatArray]:
+            state, _ = rollout.rollout(m, d, start, table)
+            return state[:, :, 1 : 1 + nq], state[:, :, 1 + nq : 1 + nq + nv]
+
+        calls["mujoco.rollout, 1 thread"] = mj
+    return calls
+
+
+def best_within(fn: Callable[[], Any], repeat: int, budget: float = 3.0) -> float:
+    """Best time of up to ``repeat`` calls of ``fn``, s, stopping once they took ``budget`` s
+    (a call already warm: numba's compilation and caches are not timed)."""
+    times: list[float] = []
+    while len(times) < repeat and sum(times) < budget:
+        times.append(timeit.timeit(fn, number=1))
+    return min(times)
+
+
+def engine_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Lead]:
+    """The explicit model's batch against ``pin.abaInParallel`` / ``pin.rneaInParallel`` (1
+    thread) and MuJoCo's ``mj_forward`` / ``mj_inverse`` loops per state (``arms`` states), and
+    the engine's open-loop rollout against ``mujoco.rollout`` (1 thread) per arm-step."""
+    q, qd, qdd, tau = engine_inputs(arms)
+    rows: list[Lead] = []
+    for inverse, x in ((False, tau), (True, qdd)):
+        calls = dynamics_calls(q, qd, x, inverse)
+        number = max(1, 2000 // arms)
+        for fn in calls.values():  # warm: numba's compilation, caches
+            fn()
+        t = {name: best(fn, number, repeat) / arms for name, fn in calls.items()}
+        what = "inverse" if inverse else "forward"
+        ours = [k for k in t if k.startswith("explicit")]
+        for name in ours:
+            for other in (k for k in t if k not in ours):
+                goal = LEAD if "compiled" in name else 0.0
+                label = f"{what} dynamics, {name}, N = {arms}"
+                rows.append((label, t[name], other, t[other], goal))
+    for warm in rollout_calls(2, 2).values():  # numba's compilation, caches
+        warm()
+    rollouts = rollout_calls(arms, steps)
+    per = {name: best_within(fn, repeat) / (arms * steps) for name, fn in rollouts.items()}
+    mj = next((k for k in per if k.startswith("mujoco")), "")
+    for name in (k for k in per if k.startswith("engine") and mj):
+        goal = LEAD if "compiled" in name else 0.0
+        label = f"open-loop rollout, {name}, {arms} arms x {steps} steps, per arm-step"
+        rows.append((label, per[name], mj, per[mj], goal))
+    return rows
+
+
+# -- the engine's own targets (issue 20's table) ------------------------------------------------
+Target = tuple[str, str, str, str, bool]
+"""(what, the figure measured, the times it comes from, the target, whether it is met)."""
+
+
+def target_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Target]:
+    """Issue 20's targets: one ``simulate`` run's real-time factor (explicit plant and model,
+    compiled and NumPy; computed torque on the 0.1-biased model at 5 ms, the thesis path), the
+    same with Pinocchio plant and model against the bare raw-Pinocchio loop, and
+    ``simulate_batch`` of ``arms`` arms (each its own plant, within +-5 % of AKB86): Craig's
+    adaptive law compiled, MRAC, STR, LPAC, Slotine & Li (on Pinocchio models: it needs the
+    Coriolis matrix) and PID on the NumPy path, real time per arm. Runs of ``steps`` 1 ms."""
+    from ..control.adaptive import Adaptation
+    from ..control.base import Gains
+    from ..control.computed_torque import ComputedTorque
+    from ..control.registry import make_controller
+    from ..dynamics import compiled
+    from ..dynamics.explicit import ExplicitConstants, ExplicitDynamics
+    from ..dynamics.pinocchio_backend import PinocchioDynamics
+    from ..model.parameters import AKB86
+    from ..sim.batch import BatchControl, simulate_batch
+    from ..sim.simulate import SimulationSettings, simulate
+    from ..trajectory.paths import thesis_path
+
+    path, s = thesis_path(), SimulationSettings(dt=DT, duration=steps * DT)
+    seconds = steps * DT
+    models = _plants_and_models()
+    rows: list[Target] = []
+
+    def one(plant: Any, model: Any) -> float:
+        def go() -> None:
+            simulate(plant, ComputedTorque(model, Gains.thesis()), path, s)
+
+        go()  # warm
+        return best(go, 1, repeat)
+
+    for label, goal in (("explicit compiled", 150.0), ("explicit NumPy", 40.0)):
+        if label in models:
+            t = one(*models[label])
+            what = f"simulate, {label.replace('explicit ', 'explicit plant + model, ')}"
+            rows.append((f"{what}: real-time factor", f"{seconds / t:.3g}x",
+                         f"{t * 1e3:.2f} ms per {seconds:g} s run", f">= {goal:.0f}x",
+                         seconds / t >= goal))  # fmt: skip
+    pin_plant, pin_model = models["Pinocchio"]
+    t_sim = one(pin_plant, pin_model)
+    t_bare = best(lambda: bare_loop(pin_plant.model, pin_model.model, path, steps), 1, repeat)
+    rows.append(("simulate, Pinocchio plant and model / bare raw-Pinocchio loop",
+                 f"{t_sim / t_bare:.2f}x", f"{t_sim * 1e3:.2f} ms against {t_bare * 1e3:.2f} ms",
+                 "<= 1.3x", t_sim / t_bare <= 1.3))  # fmt: skip
+
+    c = ExplicitConstants.from_parameters(AKB86)
+    rng = np.random.default_rng(0)
+    table = np.tile(c.vector, (arms, 1)) * rng.uniform(0.95, 1.05, (arms, 1))
+
+    def batch(what: str, method: str, control: Any, goal: float) -> None:
+        flag = method == "compiled"
+        plant = ExplicitDynamics(table, compiled=flag)
+        run = partial(simulate_batch, plant, control, path, s, method=method,
+                      on_divergence="mark")  # fmt: skip
+        few = ExplicitDynamics(table[:2], compiled=flag)
+        simulate_batch(few, control, path, SimulationSettings(duration=5 * DT), method=method)
+        t = best_within(run, repeat)
+        rtf = arms * seconds / t
+        rows.append((f"simulate_batch, {arms} arms, {what}, {method}: real time per arm",
+                     f"{rtf:.3g}x", f"{t:.3f} s", f">= {goal:.0f}x", rtf >= goal))  # fmt: skip
+
+    gains = Gains.thesis()
+    if compiled.enabled():
+        model = ExplicitDynamics(c.scaled(0.1), compiled=True)
+        im = model.parameters()[[model.parameter_names.index(p) for p in ("Im1", "Im2", "Im3")]]
+        adaptation = Adaptation(("Im1", "Im2", "Im3"), (2.0, 2.0, 0.2), 0.5 * im, 1.5 * im)
+        batch("Craig adaptive", "compiled", BatchControl(model, gains, adaptation), 1500.0)
+    explicit = ExplicitDynamics(c.scaled(0.1), compiled=False)
+    pinocchio = PinocchioDynamics(AKB86, inertia_bias=0.1)
+    for name in ("mrac", "str", "lpac", "slotine-li", "pid"):
+        own = pinocchio if name == "slotine-li" else explicit
+        batch(name, "numpy", [make_controller(name, own, gains)], 200.0)
+    return rows
+
+
+def _table(title: str, rows: list[Row] | list[Lead], unit: str = "us") -> str:
     scale = {"us": 1e6, "ms": 1e3, "s": 1.0}[unit]
-    body = [
-        [what, f"{t * scale:.3f}", ref, f"{tr * scale:.3f}", f"{tr / t:.3g}x"]
-        for what, t, ref, tr in rows
-    ]
+    leads = any(len(r) > 4 for r in rows)
+    body = []
+    for what, t, ref, tr, *goal in rows:
+        cells = [what, f"{t * scale:.3f}", ref, f"{tr * scale:.3f}", f"{tr / t:.3g}x"]
+        if leads:
+            wanted = goal[0] if goal else 0.0
+            met = "yes" if tr / t >= wanted else "**no**"
+            cells += [f">= {wanted:g}x", met] if wanted else ["", ""]
+        body.append(cells)
+    headers = ["measured", f"time\n[{unit}]", "against", f"time\n[{unit}]", "speed-up"]
     table = format_table(
-        ["measured", f"time\n[{unit}]", "against", f"time\n[{unit}]", "speed-up"],
+        headers + (["target", "met"] if leads else []),
         body,
-        align="lrlrr",
+        align="lrlrr" + ("ll" if leads else ""),
         markdown=True,
     )
     return f"## {title}\n\n{table}\n"
+
+
+def _targets(rows: list[Target]) -> str:
+    body = [[w, m, t, g, "yes" if ok else "**no**"] for w, m, t, g, ok in rows]
+    table = format_table(
+        ["target", "measured", "from", "wanted", "met"], body, align="lrlll", markdown=True
+    )
+    return f"## Issue 20's targets\n\n{table}\n"
+
+
+def _sections(text: str) -> tuple[str, ...]:
+    """``--only``'s value: section names, comma-separated, each once."""
+    names = tuple(x.strip() for x in text.split(","))
+    bad = [x for x in names if x not in SECTIONS]
+    if bad or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(
+            f"expected section names from {', '.join(SECTIONS)}, comma-separated, each once; "
+            f"got {text!r}"
+        )
+    return names
+
+
+def _at_most(high: int) -> Callable[[str], int]:
+    """Parser of an integer option in ``1..high``."""
+    low = count(1)
+
+    def parse(text: str) -> int:
+        value = low(text)
+        if value > high:
+            raise argparse.ArgumentTypeError(
+                f"expected an integer >= 1 and <= {high}, got {text!r}"
+            )
+        return value
+
+    parse.__name__ = f"integer in 1..{high}"
+    return parse
+
+
+MAX_ARM_STEPS = 5_000_000
+"""The largest ``--arms`` x ``--steps`` of a run: the rollout keeps every arm's states (the
+engine's q, qd, qdd, tau and MuJoCo's 13 numbers per step), about 1 GB at this size."""
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Register the ``bench`` subcommand."""
     p: argparse.ArgumentParser = sub.add_parser("bench")
     p.description = (
-        "The benchmark suite in about a minute: explicit model (NumPy and compiled) against\n"
+        "The benchmark suite, about two minutes: explicit model (NumPy and compiled) against\n"
         "Pinocchio, the recursive algorithms, closed-loop real-time factors beside a bare loop,\n"
-        "batched against sequential simulation. One Markdown table of ratios, all measured in\n"
-        "this run (read the ratios, not the absolute times: machines are noisy)."
+        "batched against sequential simulation, the engines a user would pick instead\n"
+        "(Pinocchio's parallel calls, MuJoCo) and issue 20's targets. Markdown tables of ratios,\n"
+        "all measured in this run (read the ratios, not the absolute times: machines are noisy)."
     )
     p.add_argument(
         "--repeat", type=count(1), default=5, metavar="N", help="repeats, best taken (default 5)"
     )
     p.add_argument("--quick", action="store_true", help="fewer repeats and sizes (a smoke run)")
+    p.add_argument(
+        "--only",
+        type=_sections,
+        default=SECTIONS,
+        metavar="A,B",
+        help=f"the sections to run, of {','.join(SECTIONS)} (default all)",
+    )
+    p.add_argument(
+        "--arms",
+        type=_at_most(100_000),
+        default=1000,
+        metavar="N",
+        help="states per call, arms per rollout and batch (engines, targets; default 1000)",
+    )
+    p.add_argument(
+        "--steps",
+        type=_at_most(100_000),
+        default=500,
+        metavar="S",
+        help="1 ms steps of a rollout or a run (engines, targets; default 500: the 0.5 s path)",
+    )
     p.set_defaults(handler=run)
     return p
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run every benchmark and print the tables (markdown)."""
+    """Run the sections asked for and print their tables (markdown)."""
+    if args.arms * args.steps > MAX_ARM_STEPS:
+        raise UsageError(
+            "--arms", f"--arms x --steps must be <= {MAX_ARM_STEPS}, got {args.arms * args.steps}"
+        )
     repeat = 2 if args.quick else max(1, args.repeat)
     sizes = (10, 100) if args.quick else (10, 100, 1000, 10000)
+    only = set(args.only)
     print("# puma-pin bench\n")
     print(f"Machine: {machine()}\n")
     print("Ratios of two times measured in this run (best of the repeats); speed-up > 1: the")
     print("measured row is faster than the one it is set against.\n")
-    print(_table("Inverse dynamics per state", explicit_rows(repeat)), flush=True)
-    print(_table("Recursive algorithms per call", recursive_rows(repeat)), flush=True)
-    print(_table("Closed loop, one 0.5 s run", closed_loop_rows(repeat), "ms"), flush=True)
-    print(_table("Batched against sequential simulation", batch_rows(sizes, 1000, repeat), "s"))
+    if "dynamics" in only:
+        print(_table("Inverse dynamics per state", explicit_rows(repeat)), flush=True)
+    if "recursive" in only:
+        print(_table("Recursive algorithms per call", recursive_rows(repeat)), flush=True)
+    if "closed-loop" in only:
+        print(_table("Closed loop, one 0.5 s run", closed_loop_rows(repeat), "ms"), flush=True)
+    if "batch" in only:
+        rows = batch_rows(sizes, 1000, repeat)
+        print(_table("Batched against sequential simulation", rows, "s"), flush=True)
+    if "engines" in only:
+        title = "The engines a user would pick instead (the shipped MJCF, 1 ms steps)"
+        print(_table(title, engine_rows(repeat, args.arms, args.steps)), flush=True)
+    if "targets" in only:
+        print(_targets(target_rows(repeat, args.arms, args.steps)), flush=True)
     return 0
