@@ -61,6 +61,7 @@ __all__ = [
     "rollout_calls",
     "rollout_inputs",
     "run",
+    "side_by_side",
     "states",
     "target_rows",
 ]
@@ -499,10 +500,25 @@ def rollout_calls(arms: int, steps: int) -> dict[str, Callable[[], tuple[FloatAr
 def best_within(fn: Callable[[], Any], repeat: int, budget: float = 3.0) -> float:
     """Best time of up to ``repeat`` calls of ``fn``, s, stopping once they took ``budget`` s
     (a call already warm: numba's compilation and caches are not timed)."""
-    times: list[float] = []
-    while len(times) < repeat and sum(times) < budget:
-        times.append(timeit.timeit(fn, number=1))
-    return min(times)
+    return side_by_side({"": fn}, 1, repeat, budget)[""]
+
+
+def side_by_side(
+    calls: dict[str, Callable[[], Any]], number: int, repeat: int, budget: float = 3.0
+) -> dict[str, float]:
+    """Best time of one call of each of ``calls``, s, timed in turn (``number`` calls each, in
+    up to ``repeat`` rounds, no new round once they took ``budget`` s): the calls compared see
+    the same load on a shared machine."""
+    times: dict[str, list[float]] = {name: [] for name in calls}
+    spent = 0.0
+    for _ in range(repeat):
+        for name, fn in calls.items():
+            t = timeit.timeit(fn, number=number)
+            times[name].append(t / number)
+            spent += t
+        if spent >= budget:
+            break
+    return {name: min(t) for name, t in times.items()}
 
 
 def engine_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Lead]:
@@ -513,10 +529,10 @@ def engine_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Lead]:
     rows: list[Lead] = []
     for inverse, x in ((False, tau), (True, qdd)):
         calls = dynamics_calls(q, qd, x, inverse)
-        number = max(1, 2000 // arms)
         for fn in calls.values():  # warm: numba's compilation, caches
             fn()
-        t = {name: best(fn, number, repeat) / arms for name, fn in calls.items()}
+        each = side_by_side(calls, max(1, 2000 // arms), repeat, budget=10.0)
+        t = {name: x / arms for name, x in each.items()}
         what = "inverse" if inverse else "forward"
         ours = [k for k in t if k.startswith("explicit")]
         for name in ours:
@@ -527,7 +543,8 @@ def engine_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Lead]:
     for warm in rollout_calls(2, 2).values():  # numba's compilation, caches
         warm()
     rollouts = rollout_calls(arms, steps)
-    per = {name: best_within(fn, repeat) / (arms * steps) for name, fn in rollouts.items()}
+    each = side_by_side(rollouts, 1, repeat, budget=10.0)
+    per = {name: x / (arms * steps) for name, x in each.items()}
     mj = next((k for k in per if k.startswith("mujoco")), "")
     for name in (k for k in per if k.startswith("engine") and mj):
         goal = LEAD if "compiled" in name else 0.0
@@ -580,8 +597,13 @@ def target_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Target]
                          f"{t * 1e3:.2f} ms per {seconds:g} s run", f">= {goal:.0f}x",
                          seconds / t >= goal))  # fmt: skip
     pin_plant, pin_model = models["Pinocchio"]
-    t_sim = one(pin_plant, pin_model)
-    t_bare = best(lambda: bare_loop(pin_plant.model, pin_model.model, path, steps), 1, repeat)
+    one(pin_plant, pin_model)  # warm
+    pair = {
+        "simulate": lambda: simulate(pin_plant, ComputedTorque(pin_model, Gains.thesis()), path, s),
+        "bare": lambda: bare_loop(pin_plant.model, pin_model.model, path, steps),
+    }
+    both = side_by_side(pair, 1, repeat, budget=10.0)
+    t_sim, t_bare = both["simulate"], both["bare"]
     rows.append(("simulate, Pinocchio plant and model / bare raw-Pinocchio loop",
                  f"{t_sim / t_bare:.2f}x", f"{t_sim * 1e3:.2f} ms against {t_bare * 1e3:.2f} ms",
                  "<= 1.3x", t_sim / t_bare <= 1.3))  # fmt: skip
