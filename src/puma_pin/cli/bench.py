@@ -724,16 +724,16 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--arms",
         type=_at_most(100_000),
-        default=1000,
         metavar="N",
-        help="states per call, arms per rollout and batch (engines, targets; default 1000)",
+        help="states per call, arms per rollout and batch (engines, targets; default 1000, "
+        "--quick 100)",
     )
     p.add_argument(
         "--steps",
         type=_at_most(100_000),
-        default=500,
         metavar="S",
-        help="1 ms steps of a rollout or a run (engines, targets; default 500: the 0.5 s path)",
+        help="1 ms steps of a rollout or a run (engines, targets; default 500: the 0.5 s path; "
+        "--quick 100)",
     )
     p.set_defaults(handler=run)
     return p
@@ -741,9 +741,11 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sections asked for and print their tables (markdown)."""
-    if args.arms * args.steps > MAX_ARM_STEPS:
+    arms = args.arms or (100 if args.quick else 1000)
+    steps = args.steps or (100 if args.quick else 500)
+    if arms * steps > MAX_ARM_STEPS:
         raise UsageError(
-            "--arms", f"--arms x --steps must be <= {MAX_ARM_STEPS}, got {args.arms * args.steps}"
+            "--arms", f"--arms x --steps must be <= {MAX_ARM_STEPS}, got {arms * steps}"
         )
     repeat = 2 if args.quick else max(1, args.repeat)
     sizes = (10, 100) if args.quick else (10, 100, 1000, 10000)
@@ -763,7 +765,7 @@ def run(args: argparse.Namespace) -> int:
         print(_table("Batched against sequential simulation", rows, "s"), flush=True)
     if "engines" in only:
         title = "The engines a user would pick instead (the shipped MJCF, 1 ms steps)"
-        print(_table(title, engine_rows(repeat, args.arms, args.steps)), flush=True)
+        print(_table(title, engine_rows(repeat, arms, steps)), flush=True)
     if "targets" in only:
-        print(_targets(target_rows(repeat, args.arms, args.steps)), flush=True)
+        print(_targets(target_rows(repeat, arms, steps)), flush=True)
     return 0
