@@ -53,7 +53,7 @@ def test_the_engine_and_target_sections_run_on_tiny_sizes(
     argv = ["bench", "--only", "engines,targets", "--arms", "3", "--steps", "10", "--repeat", "1"]
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
-    assert "mujoco 4" in out or "mujoco 3" in out  # the machine line names the versions
+    assert f"mujoco {mujoco.__version__}" in out  # the machine line names the versions
     found = tables(out)
     engines = "The engines a user would pick instead (the shipped MJCF, 1 ms steps)"
     assert list(found) == [engines, "Issue 20's targets"]  # only the sections asked for
