@@ -543,9 +543,13 @@ def engine_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Lead]:
     for warm in rollout_calls(2, 2).values():  # numba's compilation, caches
         warm()
     rollouts = rollout_calls(arms, steps)
-    each = side_by_side(rollouts, 1, repeat, budget=10.0)
+    mj = next((k for k in rollouts if k.startswith("mujoco")), "")
+    # the lead's pair gets the rounds (the NumPy rollout, twice as slow, is not a lead)
+    pair = {k: fn for k, fn in rollouts.items() if k == mj or "compiled" in k}
+    each = side_by_side(pair, 1, repeat, budget=15.0)
+    rest = {k: fn for k, fn in rollouts.items() if k not in pair}
+    each.update(side_by_side(rest, 1, repeat, budget=3.0))
     per = {name: x / (arms * steps) for name, x in each.items()}
-    mj = next((k for k in per if k.startswith("mujoco")), "")
     for name in (k for k in per if k.startswith("engine") and mj):
         goal = LEAD if "compiled" in name else 0.0
         label = f"open-loop rollout, {name}, {arms} arms x {steps} steps, per arm-step"
