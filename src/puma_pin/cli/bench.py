@@ -231,7 +231,8 @@ def _plants_and_models() -> dict[str, Any]:
 
 def closed_loop_rows(repeat: int) -> list[Row]:
     """Time of one closed-loop run (thesis path, 5 ms computed torque, 1 ms plant) per plant,
-    controller model and integrator, against the bare raw-Pinocchio loop."""
+    controller model and integrator, against the bare raw-Pinocchio loop (timed in turn, round
+    by round: :func:`side_by_side`)."""
     from ..control.base import Gains
     from ..control.computed_torque import ComputedTorque
     from ..sim.simulate import SimulationSettings, simulate
@@ -240,26 +241,31 @@ def closed_loop_rows(repeat: int) -> list[Row]:
     path = thesis_path()
     models = _plants_and_models()
     pin_plant, pin_model = models["Pinocchio"]
-    bare = best(lambda: bare_loop(pin_plant.model, pin_model.model, path), 1, repeat)
-    ref = "bare raw-Pinocchio loop"
-    rows: list[Row] = [(f"bare loop ({path.duration / bare:.0f}x real time)", bare, ref, bare)]
+    calls: dict[str, Callable[[], Any]] = {
+        "bare loop": lambda: bare_loop(pin_plant.model, pin_model.model, path)
+    }
 
-    def run(plant: Any, model: Any, integrator: str) -> float:
+    def run(plant: Any, model: Any, integrator: str) -> Callable[[], Any]:
         ctrl = ComputedTorque(model, Gains.thesis())
         s = SimulationSettings(integrator=integrator)
-        return best(lambda: simulate(plant, ctrl, path, s), 1, repeat)
+        return lambda: simulate(plant, ctrl, path, s)
 
     for pname, (plant, _) in models.items():
         for mname, (_, model) in models.items():
-            t = run(plant, model, "thesis")
-            rows.append(
-                (f"simulate: {pname} plant, {mname} model ({path.duration / t:.0f}x)", t, ref, bare)
-            )
+            calls[f"simulate: {pname} plant, {mname} model"] = run(plant, model, "thesis")
     for integrator in ("euler", "rk4"):
-        t = run(pin_plant, pin_model, integrator)
-        label = f"simulate: Pinocchio plant and model, {integrator} ({path.duration / t:.0f}x)"
-        rows.append((label, t, ref, bare))
-    return rows
+        calls[f"simulate: Pinocchio plant and model, {integrator}"] = run(
+            pin_plant, pin_model, integrator
+        )
+    for fn in calls.values():  # warm
+        fn()
+    t = side_by_side(calls, 1, repeat, budget=float("inf"))
+    ref, bare = "bare raw-Pinocchio loop", t["bare loop"]
+    return [
+        (f"{name} ({path.duration / x:.0f}x{' real time' if name == 'bare loop' else ''})", x,
+         ref, bare)
+        for name, x in t.items()
+    ]  # fmt: skip
 
 
 def batch_rows(sizes: tuple[int, ...], numpy_up_to: int, repeat: int) -> list[Row]:
