@@ -110,6 +110,7 @@ def test_the_engine_and_target_sections_run_on_tiny_sizes(
         (["--only", ""], "--only"),
         (["--arms", "0"], "--arms"),
         (["--steps", "100001"], "--steps"),
+        (["--steps", "9"], "--steps"),  # a run needs two 5 ms updates
         (["--arms", "100000", "--steps", "100"], "--arms"),
     ],
 )

@@ -628,7 +628,7 @@ def target_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Target]
         run = partial(simulate_batch, plant, control, path, s, method=method,
                       on_divergence="mark")  # fmt: skip
         few = ExplicitDynamics(table[:2], compiled=flag)
-        simulate_batch(few, control, path, SimulationSettings(duration=5 * DT), method=method)
+        simulate_batch(few, control, path, SimulationSettings(duration=10 * DT), method=method)
         t = best_within(run, repeat)
         rtf = arms * seconds / t
         rows.append((f"simulate_batch, {arms} arms, {what}, {method}: real time per arm",
@@ -689,19 +689,21 @@ def _sections(text: str) -> tuple[str, ...]:
     return names
 
 
-def _at_most(high: int) -> Callable[[str], int]:
-    """Parser of an integer option in ``1..high``."""
-    low = count(1)
+def _between(low: int, high: int) -> Callable[[str], int]:
+    """Parser of an integer option in ``low..high``."""
 
     def parse(text: str) -> int:
-        value = low(text)
-        if value > high:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if not low <= value <= high:
             raise argparse.ArgumentTypeError(
-                f"expected an integer >= 1 and <= {high}, got {text!r}"
+                f"expected an integer >= {low} and <= {high}, got {text!r}"
             )
         return value
 
-    parse.__name__ = f"integer in 1..{high}"
+    parse.__name__ = f"integer in {low}..{high}"
     return parse
 
 
@@ -733,17 +735,17 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--arms",
-        type=_at_most(100_000),
+        type=_between(1, 100_000),
         metavar="N",
         help="states per call, arms per rollout and batch (engines, targets; default 1000, "
         "--quick 100)",
     )
     p.add_argument(
         "--steps",
-        type=_at_most(100_000),
+        type=_between(10, 100_000),
         metavar="S",
-        help="1 ms steps of a rollout or a run (engines, targets; default 500: the 0.5 s path; "
-        "--quick 100)",
+        help="1 ms steps of a rollout or a run, >= 10: two 5 ms updates (engines, targets; "
+        "default 500: the 0.5 s path; --quick 100)",
     )
     p.set_defaults(handler=run)
     return p
