@@ -51,9 +51,11 @@ def test_compiled_hold_equals_the_python_hold_bit_for_bit(integrator: str, arms:
     np.testing.assert_array_equal(q, _state(arms, 7)[0])  # the input state is not changed
 
 
-def test_numpy_plants_take_the_python_hold() -> None:
-    plant = arms_of(_plants(2, compiled=False))
-    q, qd, tau = _state(2, 3)
+@pytest.mark.parametrize("arms", [1, 2])
+def test_numpy_plants_take_the_python_hold(arms: int) -> None:
+    """NumPy plants step in Python: one arm on its kernel's one-state call, more on rows."""
+    plant = arms_of(_plants(arms, compiled=False))
+    q, qd, tau = _state(arms, 3)
     got = holder(plant, "rk4", DT)(q, qd, tau, 3)
     want = _python_hold(INTEGRATORS["rk4"], plant.forward_dynamics, DT)(q, qd, tau, 3)
     for x, y in zip(got[:5], want[:5], strict=True):

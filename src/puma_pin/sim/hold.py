@@ -63,6 +63,27 @@ def _python_hold(step: Any, f: Any, dt: float) -> Hold:
     return hold
 
 
+def _python_hold_one(step: Any, f: Any, dt: float) -> Hold:
+    """:func:`_python_hold` for one arm on its kernel's one-state call (the same numbers, without
+    the rows' indexing at every step)."""
+
+    def hold(q: FloatArray, qd: FloatArray, tau: FloatArray, count: int) -> tuple[Any, ...]:
+        shape = (1, count, q.shape[1])
+        rec_q, rec_qd, rec_qdd = np.empty(shape), np.empty(shape), np.empty(shape)
+        x, v, u = q[0], qd[0], tau[0]
+        out_q, out_qd, out_qdd = rec_q[0], rec_qd[0], rec_qdd[0]
+        for j in range(count):
+            out_q[j], out_qd[j] = x, v
+            try:
+                x, v, a = step(f, x, v, u, dt)
+            except _FAILURES as exc:
+                return rec_q, rec_qd, rec_qdd, x[None], v[None], j, exc
+            out_qdd[j] = a
+        return rec_q, rec_qd, rec_qdd, x[None], v[None], count, None
+
+    return hold
+
+
 class _Rename(ast.NodeTransformer):
     """``f(x, y, tau)`` -> ``accel(x, y, tau, k, v, c, friction)``; ``f`` leaves the signature."""
 
@@ -171,6 +192,8 @@ def holder(plant: Arms, integrator: str, dt: float) -> Hold:
         and _compiled.enabled()
     )
     if not fast:
+        if plant.arms == 1:
+            return _python_hold_one(INTEGRATORS[integrator], kernel.forward_dynamics, dt)
         return _python_hold(INTEGRATORS[integrator], plant.forward_dynamics, dt)
     assert isinstance(kernel, CompiledExplicitKernel)
     module = _compiled_hold(integrator)
