@@ -196,16 +196,14 @@ def test_results_json_holds_the_runs_settings_and_estimates(
         s = scenario(entry["scenario"], entry["variant"], trials=TRIALS)
         assert entry["settings"] == json.loads(json.dumps(s.settings()))
         if isinstance(r, ComparisonResult):
-            assert [entry[k] for k in ("parameters", "truth", "initial", "lower", "upper")] == [
-                []
-            ] * 5
+            adapted = ("parameters", "truth", "initial", "lower", "upper")
+            assert all(entry[k] == [] for k in adapted)  # each controller records its own
             assert entry["diverged"] == []
         else:
             assert entry["parameters"] == ["Im1", "Im2", "Im3"]
-            for key, want in (("truth", truth), ("initial", start)):
+            for key, want in (("truth", truth), ("initial", start), ("lower", lower),
+                              ("upper", upper)):  # fmt: skip
                 np.testing.assert_allclose(entry[key], want, rtol=1e-14, err_msg=key)
-            np.testing.assert_allclose(entry["lower"], lower, rtol=1e-14)
-            np.testing.assert_allclose(entry["upper"], upper, rtol=1e-14)
         assert [(x["controller"], x["trial"]) for x in entry["runs"]] == [
             (run.controller, run.trial) for run in r.runs
         ]
