@@ -23,11 +23,12 @@ LAYERS = {
     "trajectory": 2,
     "control": 3,
     "sim": 4,
-    "study": 5,
-    "report": 6,
-    "cli": 7,
-    "__init__": 8,  # the package root re-exports everything, lazily
-    "__main__": 8,
+    "identify": 5,
+    "study": 6,
+    "report": 7,
+    "cli": 8,
+    "__init__": 9,  # the package root re-exports everything, lazily
+    "__main__": 9,
 }
 """Top-level part of the package -> layer; a module may import only lower layers or its own part
 (dynamics and trajectory are siblings: neither imports the other)."""

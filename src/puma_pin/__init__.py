@@ -5,7 +5,7 @@ Joints are indexed 0..5 in code (1..6 in the thesis and in AKB86). SI units, rad
 Every public name is importable from here; each is loaded from its subpackage on first use, so
 ``from puma_pin import ExplicitDynamics`` does not load Pinocchio. The layers, bottom up (imports
 only go down): ``model`` < ``kinematics`` < ``dynamics``, ``trajectory`` < ``control`` < ``sim``
-< ``study`` < ``report`` < ``cli``.
+< ``identify`` < ``study`` < ``report`` < ``cli``.
 """
 
 from __future__ import annotations
@@ -120,7 +120,8 @@ _PUBLIC: dict[str, str] = {
 _ALIASES = {"make_backend": "make"}
 
 _SUBPACKAGES = (
-    "model", "kinematics", "dynamics", "trajectory", "control", "sim", "study", "report", "cli",
+    "model", "kinematics", "dynamics", "trajectory", "control", "sim", "identify", "study",
+    "report", "cli",
 )  # fmt: skip
 """The layers, bottom up; each is imported on first use as an attribute too."""
 

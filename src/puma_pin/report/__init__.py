@@ -1,7 +1,7 @@
 """Reports for people: text tables, the animation page and, later, figures and the study's report.
 
-Layer 6: may import every layer below (model, kinematics, dynamics, trajectory, control, sim,
-study); nothing below imports it.
+Layer 7: may import every layer below (model, kinematics, dynamics, trajectory, control, sim,
+identify, study); nothing below imports it.
 
 * :mod:`.text` -- parameter, constants and validation tables;
 * :mod:`.animation` -- :func:`animate`, a self-contained 3-D animation page of simulation results

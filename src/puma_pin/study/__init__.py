@@ -1,7 +1,7 @@
 """The study of the thesis's chapter 6, reproduced and extended: scenarios as data, runs,
 and the published findings checked against what a run measures.
 
-Layer 5: may import every layer below it (model to sim) and Pinocchio.
+Layer 6: may import every layer below it (model to identify) and Pinocchio.
 
 * :mod:`.scenarios` -- the scenarios, their open settings and the sensitivity variants;
 * :mod:`.run` -- building and running scenarios, on any ``concurrent.futures.Executor``;

@@ -1,0 +1,138 @@
+"""Identification (puma_pin.identify): base parameters, exciting paths, data, estimates."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from puma_pin import AKB86, PinocchioDynamics
+from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
+from puma_pin.identify import base_parameters, random_states, stacked_regressor
+
+L1 = 0.7
+"""Length of the planar arm's first link, m (joint 2 sits at x = L1 in link 1's frame)."""
+
+PLANAR_URDF = f"""<?xml version="1.0"?>
+<robot name="planar2">
+  <link name="base"/>
+  <link name="link1">
+    <inertial><origin xyz="0.3 0.02 0"/><mass value="2.0"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.06"/></inertial>
+  </link>
+  <link name="link2">
+    <inertial><origin xyz="0.25 -0.01 0"/><mass value="1.5"/>
+      <inertia ixx="0.008" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.035"/></inertial>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="100" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="link2"/>
+    <origin xyz="{L1} 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="100" velocity="5"/></joint>
+</robot>
+"""
+
+
+def planar_arm() -> PinocchioDynamics:
+    """Two links turning about parallel z axes in the vertical x-y plane (gravity along -y),
+    with motor inertias and friction on both joints."""
+    model = pin.buildModelFromXML(PLANAR_URDF)
+    model.gravity = pin.Motion(np.array([0.0, -9.81, 0.0, 0.0, 0.0, 0.0]))
+    model.armature = np.array([0.3, 0.2])
+    return PinocchioDynamics(model, viscous=[0.5, 0.4], coulomb=[0.2, 0.1])
+
+
+def _rank_svd(w: np.ndarray) -> int:
+    s = np.linalg.svd(w / np.linalg.norm(w, axis=0).clip(1e-300), compute_uv=False)
+    return int(np.sum(s > 1e-8 * s[0]))
+
+
+# --------------------------------------------------------------------------------------------
+# 1. Base parameters
+# --------------------------------------------------------------------------------------------
+def test_planar_arm_combinations_are_the_hand_derived_ones() -> None:
+    """The 2-link planar arm's base parameters, derived by hand.
+
+    Link i's standard parameters are about its joint frame's origin O_i, in that frame; O_2 is
+    at distance L1 on link 1's x axis, both joints turn about z, gravity lies in the x-y plane.
+    Rotation only about z: no XX, YY, XY, XZ, YZ appears, and MZ (along the axes) does not
+    either; m1 (at O_1, on the fixed axis) does nothing. Link 2's mass enters only through the
+    motion of O_2: kinetic energy ``0.5 m2 L1^2 qd1^2`` (the same regressor column as ZZ1: the
+    torque ``qdd1`` on joint 1) and potential energy ``m2 g . O_2`` (L1 times MX1's column);
+    the motor inertia of joint 1 acts as ``Im1 qdd1``, ZZ1's column again. So (Khalil &
+    Dombre, *Modeling, Identification and Control of Robots*, 2002, sec. 12.4's planar example):
+
+    ``ZZ1R = ZZ1 + Im1 + L1^2 m2``, ``MX1R = MX1 + L1 m2``, ``MY1``, ``ZZ2``, ``MX2``, ``MY2``,
+    ``Im2`` (joint 2's column ``(0, qdd2)`` is not ZZ2's ``(qdd1 + qdd2)(1, 1)``), and the four
+    friction coefficients: 11 base parameters.
+    """
+    bp = base_parameters(planar_arm(), states=30)
+    expected = {
+        "ZZ1": {"ZZ1": 1.0, "Im1": 1.0, "m2": L1**2},
+        "MX1": {"MX1": 1.0, "m2": L1},
+        "MY1": {"MY1": 1.0},
+        "ZZ2": {"ZZ2": 1.0},
+        "MX2": {"MX2": 1.0},
+        "MY2": {"MY2": 1.0},
+        "Im2": {"Im2": 1.0},
+        **{f: {f: 1.0} for f in ("viscous1", "viscous2", "coulomb1", "coulomb2")},
+    }
+    got = {}
+    for row, j in zip(bp.matrix, bp.independent, strict=True):
+        got[bp.standard_names[j]] = {
+            bp.standard_names[k]: float(c) for k, c in enumerate(row) if c != 0.0
+        }
+    assert got.keys() == expected.keys()
+    for key, combo in expected.items():
+        assert got[key].keys() == combo.keys(), key
+        for name, c in combo.items():
+            assert got[key][name] == pytest.approx(c, rel=1e-12), (key, name)
+    named = dict(zip(bp.labels, bp.names, strict=True))
+    assert named["ZZ1R"] == "ZZ1 + 0.49 m2 + Im1"
+    assert named["MX1R"] == "MX1 + 0.7 m2"
+    assert named["MY1"] == "MY1"
+
+
+@pytest.mark.parametrize("rigid_only", [False, True])
+def test_puma_count_agrees_with_an_svd_rank_on_other_states(rigid_only: bool) -> None:
+    dyn = PinocchioDynamics(AKB86.with_thesis_friction())
+    rigid = [m for m in dyn.parameter_names if not m.startswith(("Im", "viscous", "coulomb"))]
+    bp = base_parameters(dyn, seed=1, subset=rigid if rigid_only else None)
+    cols = [dyn.parameter_names.index(m) for m in bp.standard_names]
+    w = stacked_regressor(dyn, *random_states(6, 80, seed=99))[:, cols]
+    assert bp.count == _rank_svd(w)
+    assert bp.count == (36 if rigid_only else 52)  # Gautier & Khalil's 36, + Im3..6 + 12 friction
+    assert len(bp.independent) + len(bp.dependent) + len(bp.zero) == len(bp.standard_names)
+
+
+@pytest.mark.parametrize("which", ["puma", "ur5", "planar"])
+def test_base_regressor_times_base_parameters_is_the_torque(which: str) -> None:
+    if which == "puma":
+        dyn = PinocchioDynamics(AKB86.with_thesis_friction())
+    elif which == "ur5":
+        dyn = PinocchioDynamics.from_urdf(
+            example_robot_urdf(), armature=[0.1] * 6, viscous=[1.0] * 6, coulomb=[0.5] * 6
+        )
+    else:
+        dyn = planar_arm()
+    bp = base_parameters(dyn)
+    q, qd, qdd = random_states(dyn.n, 40, seed=7)
+    tau = dyn.inverse_dynamics_batch(q, qd, qdd).ravel()
+    w = stacked_regressor(dyn, q, qd, qdd)
+    assert bp.count == _rank_svd(w)
+    err = np.abs(bp.reduce(w) @ bp.of(dyn.parameters()) - tau)
+    assert err.max() <= 1e-10 * np.abs(tau).max()
+
+
+def test_base_parameters_refuse_bad_input_by_name() -> None:
+    dyn = planar_arm()
+    with pytest.raises(TypeError, match="model must be a LinearInParameters"):
+        base_parameters(object())
+    with pytest.raises(ValueError, match="rtol"):
+        base_parameters(dyn, rtol=2.0)
+    with pytest.raises(ValueError, match="states"):
+        base_parameters(dyn, states=1)
+    with pytest.raises(ValueError, match="subset"):
+        base_parameters(dyn, subset=["ZZ1", "nope"])
+    with pytest.raises(ValueError, match="theta"):
+        base_parameters(dyn).of([1.0, 2.0])
