@@ -6,9 +6,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from puma_pin import AKB86, PinocchioDynamics
+from puma_pin import AKB86, PinocchioDynamics, thesis_path
 from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
 from puma_pin.identify import base_parameters, random_states, stacked_regressor
+from puma_pin.identify.excitation import (
+    FourierPath,
+    Limits,
+    condition_number,
+    optimise_excitation,
+)
 
 L1 = 0.7
 """Length of the planar arm's first link, m (joint 2 sits at x = L1 in link 1's frame)."""
@@ -136,3 +142,54 @@ def test_base_parameters_refuse_bad_input_by_name() -> None:
         base_parameters(dyn, subset=["ZZ1", "nope"])
     with pytest.raises(ValueError, match="theta"):
         base_parameters(dyn).of([1.0, 2.0])
+
+
+# --------------------------------------------------------------------------------------------
+# 2. Exciting trajectories
+# --------------------------------------------------------------------------------------------
+def test_fourier_path_derivatives_and_rest_at_the_ends() -> None:
+    rng = np.random.default_rng(3)
+    path = FourierPath.at_rest(4.0, [0.2, -0.1], rng.normal(size=(2, 3)), rng.normal(size=(2, 3)))
+    t = np.linspace(0.1, 3.9, 50)
+    h = 1e-6
+    _, qd, qdd = path.evaluate(t)
+    qp, qdp, _ = path.evaluate(t + h)
+    qm, qdm, _ = path.evaluate(t - h)
+    assert np.allclose((qp - qm) / (2 * h), qd, atol=1e-7)
+    assert np.allclose((qdp - qdm) / (2 * h), qdd, atol=1e-6)
+    for at in (0.0, path.duration):
+        q0, qd0, qdd0 = path.evaluate([at])
+        assert np.allclose(q0, [0.2, -0.1], atol=1e-12)
+        assert np.allclose(qd0, 0.0, atol=1e-12) and np.allclose(qdd0, 0.0, atol=1e-12)
+    q_late, qd_late, _ = path.evaluate([path.duration + 1.0])
+    assert np.allclose(q_late, [0.2, -0.1]) and np.all(qd_late == 0.0)
+
+
+def test_optimised_path_excites_ten_times_better_than_the_thesis_quintic_within_limits() -> None:
+    dyn = PinocchioDynamics(AKB86.with_thesis_friction())
+    bp = base_parameters(dyn)
+    lim = Limits.default(dyn, speed=1.5, acceleration=6.0)
+    path = optimise_excitation(dyn, bp, lim, period=8.0, harmonics=3, samples=30, maxiter=6)
+    optimised = condition_number(dyn, bp, path)
+    quintic = condition_number(dyn, bp, thesis_path())
+    assert 10.0 * optimised <= quintic
+    assert optimised < 1e4  # every base parameter excited, not merely less degenerate
+    q, qd, qdd = path.evaluate(np.linspace(0.0, path.duration, 4001))
+    slack = 1e-6
+    assert np.all(q >= lim.q_min - slack) and np.all(q <= lim.q_max + slack)
+    assert np.all(np.abs(qd) <= lim.qd_max + slack)
+    assert np.all(np.abs(qdd) <= lim.qdd_max + slack)
+
+
+def test_excitation_refuses_bad_input_by_name() -> None:
+    dyn = planar_arm()
+    with pytest.raises(ValueError, match="harmonics"):
+        optimise_excitation(dyn, harmonics=1)
+    with pytest.raises(ValueError, match="limits has 1 joints"):
+        optimise_excitation(dyn, limits=Limits([-1.0], [1.0], [1.0], [1.0]))
+    with pytest.raises(ValueError, match=r"Limits\.q_max must exceed"):
+        Limits([0.0, 0.0], [1.0, -1.0], [1.0, 1.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match=r"Limits\.qd_max"):
+        Limits([0.0], [1.0], [0.0], [1.0])
+    with pytest.raises(ValueError, match="b must have the shape"):
+        FourierPath(1.0, [0.0], [[1.0, 2.0]], [[1.0]])
