@@ -2,19 +2,40 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from puma_pin import AKB86, PinocchioDynamics, thesis_path
+from puma_pin import AKB86, AKB86_PHYSICAL, PinocchioDynamics, thesis_path
 from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
-from puma_pin.identify import base_parameters, random_states, stacked_regressor
+from puma_pin.identify import BaseParameters, base_parameters, random_states, stacked_regressor
+from puma_pin.identify.data import (
+    Measurements,
+    decimate,
+    filter_measurements,
+    load_measurements,
+    simulate_measurements,
+)
+from puma_pin.identify.estimate import (
+    consistent,
+    link_blocks,
+    log_cholesky,
+    observation,
+    ols,
+    pseudo_inertia,
+    theta_from_log_cholesky,
+    wls,
+)
 from puma_pin.identify.excitation import (
     FourierPath,
     Limits,
     condition_number,
     optimise_excitation,
 )
+from puma_pin.identify.validate import cross_validate
 
 L1 = 0.7
 """Length of the planar arm's first link, m (joint 2 sits at x = L1 in link 1's frame)."""
@@ -193,3 +214,178 @@ def test_excitation_refuses_bad_input_by_name() -> None:
         Limits([0.0], [1.0], [0.0], [1.0])
     with pytest.raises(ValueError, match="b must have the shape"):
         FourierPath(1.0, [0.0], [[1.0, 2.0]], [[1.0]])
+
+
+# --------------------------------------------------------------------------------------------
+# 3-5. Data, estimates, validation (simulated data with a known truth)
+# --------------------------------------------------------------------------------------------
+FACTOR = 50
+"""Decimation: 1 kHz to 20 Hz, the decimation filter at 8 Hz."""
+
+
+@dataclass
+class Experiment:
+    plant: PinocchioDynamics
+    model: PinocchioDynamics
+    base: BaseParameters
+    measured: Measurements
+    exact: Measurements
+    fresh: Measurements
+
+
+@pytest.fixture(scope="module")
+def puma() -> Experiment:
+    """The physical AKB86 with the thesis friction as the plant, computed torque on AKB86 as
+    published, 5 s of an optimised Fourier path; a fresh path for cross-validation."""
+    plant = PinocchioDynamics(AKB86_PHYSICAL.with_thesis_friction())
+    model = PinocchioDynamics(AKB86)
+    bp = base_parameters(plant)
+    path = optimise_excitation(plant, bp, period=5.0, harmonics=4, samples=40, maxiter=12)
+    other = optimise_excitation(plant, bp, period=5.0, harmonics=4, samples=40, maxiter=3, seed=5)
+    measured, exact = simulate_measurements(plant, model, path, encoder=1e-4, torque_noise=0.005)
+    fresh, _ = simulate_measurements(plant, model, other, seed=9)
+    return Experiment(plant, model, bp, measured, exact, fresh)
+
+
+def _relative_error(estimate: np.ndarray, truth: np.ndarray) -> np.ndarray:
+    """|estimate - truth| / |truth|, a truth of exactly zero (an off-diagonal inertia of AKB86)
+    measured against the largest parameter instead."""
+    big = np.abs(truth).max()
+    scale = np.where(np.abs(truth) > 1e-9 * big, np.abs(truth), big)
+    out: np.ndarray = np.abs(estimate - truth) / scale
+    return out
+
+
+def test_noise_free_data_recover_the_base_parameters(puma: Experiment) -> None:
+    truth = puma.base.of(puma.plant.parameters())
+    w, y = observation(puma.plant, puma.base, puma.exact, FACTOR)
+    for est in (ols(w, y, 6), wls(w, y, 6)):
+        assert _relative_error(est.values, truth).max() <= 1e-6, est.method
+
+
+def test_realistic_noise_truth_within_three_sigma(puma: Experiment) -> None:
+    """WLS's standard deviations are those of the noise (each joint weighted by its own), so
+    the truth lies within 3 of them; OLS pools one residual variance over joints whose noise
+    differs 100-fold, so its are only roughly right (checked on average)."""
+    truth = puma.base.of(puma.plant.parameters())
+    filtered = filter_measurements(puma.measured, cutoff=20.0)
+    w, y = observation(puma.plant, puma.base, filtered, FACTOR)
+    weighted = wls(w, y, 6)
+    z = (weighted.values - truth) / weighted.std
+    well = weighted.well_identified
+    assert well.sum() >= 15
+    assert np.all(np.abs(z[well]) <= 3.0), z[well]
+    for est in (ols(w, y, 6), weighted):
+        z = (est.values - truth) / est.std
+        assert np.sqrt(np.mean(z**2)) <= 1.5, est.method
+
+
+def test_consistent_estimate_is_physical_and_predicts_like_wls(puma: Experiment) -> None:
+    filtered = filter_measurements(puma.measured, cutoff=20.0)
+    w, y = observation(puma.plant, puma.base, filtered, FACTOR)
+    weighted = wls(w, y, 6)
+    # the prior is AKB86 as published: a massless link 1, link 3 breaking the triangle inequality
+    est = consistent(puma.plant, puma.base, w, y, weighted.sigma, prior=puma.model.parameters())
+    assert est.theta is not None
+    blocks = link_blocks(puma.base.standard_names)
+    assert len(blocks) == 6
+    for b in blocks:
+        assert np.linalg.eigvalsh(pseudo_inertia(est.theta[b])).min() > 0.0
+    names = puma.base.standard_names
+    assert all(est.theta[i] >= 0.0 for i, m in enumerate(names) if m[:2] in ("Im", "vi", "co"))
+    for e in (weighted, est):
+        ratio = cross_validate(puma.plant, puma.base, e, puma.fresh, factor=FACTOR).ratio
+        assert ratio is not None and np.all(ratio <= 1.2), (e.method, ratio)
+
+
+def test_log_cholesky_round_trip() -> None:
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        x = rng.normal(size=10)
+        pi = theta_from_log_cholesky(x)
+        assert np.linalg.eigvalsh(pseudo_inertia(pi)).min() > 0
+        assert np.allclose(log_cholesky(pi, floor=0.0), x, atol=1e-9)
+
+
+def test_ur5_pipeline_recovers_the_simulated_truth() -> None:
+    urdf = example_robot_urdf()
+    plant = PinocchioDynamics.from_urdf(
+        urdf, armature=[0.3] * 6, viscous=[2.0] * 6, coulomb=[1.0] * 6
+    )
+    model = PinocchioDynamics.from_urdf(urdf)
+    bp = base_parameters(plant)
+    path = optimise_excitation(plant, bp, period=4.0, harmonics=3, samples=30, maxiter=4)
+    _, exact = simulate_measurements(plant, model, path)
+    w, y = observation(plant, bp, exact, FACTOR)
+    est = ols(w, y, 6)
+    assert _relative_error(est.values, bp.of(plant.parameters())).max() <= 1e-6
+    sure = consistent(plant, bp, w, y, np.ones(6))
+    assert sure.theta is not None
+    for b in link_blocks(bp.standard_names):
+        assert np.linalg.eigvalsh(pseudo_inertia(sure.theta[b])).min() > 0.0
+
+
+def test_filtering_recovers_velocity_and_acceleration() -> None:
+    t = np.arange(0.0, 4.0, 0.001)
+    q = np.column_stack([np.sin(2 * t), 0.5 * np.cos(3 * t)])
+    meas = Measurements(t, 1e-4 * np.round(q / 1e-4), np.zeros_like(q))
+    f = filter_measurements(meas, cutoff=20.0)
+    assert f.qd is not None and f.qdd is not None
+    qd = np.column_stack([2 * np.cos(2 * f.t), -1.5 * np.sin(3 * f.t)])
+    qdd = np.column_stack([-4 * np.sin(2 * f.t), -4.5 * np.cos(3 * f.t)])
+    assert np.abs(f.qd - qd).max() < 0.01
+    assert np.abs(decimate(f.qdd - qdd, f.dt, FACTOR)).max() < 0.02
+
+
+def test_load_csv_and_npz(tmp_path: Path) -> None:
+    t = np.arange(5) * 0.01
+    q = np.arange(10.0).reshape(5, 2)
+    tau = -q
+    lines = ["t,q1,q2,tau1,tau2"] + [
+        ",".join(f"{v:.17g}" for v in (t[k], *q[k], *tau[k])) for k in range(5)
+    ]
+    (tmp_path / "d.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    got = load_measurements(tmp_path / "d.csv")
+    assert np.array_equal(got.t, t) and np.array_equal(got.q, q) and np.array_equal(got.tau, tau)
+    assert not got.complete
+    Measurements(t, q, tau, q, q).save(tmp_path / "d.npz")
+    back = load_measurements(tmp_path / "d.npz")
+    assert back.qd is not None and np.array_equal(back.qd, q)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("t,q1,q2,tau1,tau2\n0,0,0,0,0\n0.01,0,abc,0,0\n0.02,0,0,0,0\n", "column q2, row 2"),
+        ("t,q1,q2,tau1\n0,0,0,0\n0.01,0,0,0\n0.02,0,0,0\n", "column tau2"),
+        ("t,q1,tau1\n0,0,0\n0.01,0,0\n0.01,0,0\n", "column t, row 2"),
+        ("t,q1,tau1\n0,0,0\n0.01,0,nan\n0.02,0,0\n", "column tau1, row 2"),
+        ("q1,tau1\n0,0\n", "column t is missing"),
+        ("t,q1,q3,tau1\n0,0,0,0\n", "column q2 is missing"),
+        ("t,q1,tau1\n0,0,0\n0.01,0\n", "row 2"),
+    ],
+)
+def test_bad_data_refused_by_column_and_row(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ValueError, match=message):
+        load_measurements(path)
+
+
+def test_bad_arrays_refused_by_name(tmp_path: Path) -> None:
+    t = np.arange(4) * 0.01
+    q = np.zeros((4, 2))
+    bad = q.copy()
+    bad[2, 1] = np.inf
+    with pytest.raises(ValueError, match="column q2, row 2"):
+        Measurements(t, bad, q)
+    with pytest.raises(ValueError, match="tau must have shape"):
+        Measurements(t, q, q[:, :1])
+    np.savez(tmp_path / "x.npz", t=t, q=q)
+    with pytest.raises(ValueError, match="no array 'tau'"):
+        load_measurements(tmp_path / "x.npz")
+    (tmp_path / "x.json").write_text("{}", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"must be a \.csv or \.npz"):
+        load_measurements(tmp_path / "x.json")
+    with pytest.raises(ValueError, match="is not a file"):
+        load_measurements(tmp_path / "none.csv")

@@ -9,22 +9,59 @@ module         what
 ============== ==============================================================================
 ``base``       base parameters: the identifiable combinations (QR with column pivoting)
 ``excitation`` exciting paths: Fourier series optimised for cond(Y_b) within joint limits
+``data``       measurements: CSV / .npz loading, simulated "measured" data, zero-phase filtering,
+               differentiation and decimation (the same filter on regressor and torques)
+``estimate``   OLS, WLS (standard deviations, relative %), physically consistent (log-Cholesky)
+``validate``   cross-validation on a fresh record, the estimates side by side
 ============== ==============================================================================
+
+A typical run (``puma-pin identify`` does this and writes the report)::
+
+    bp = base_parameters(plant)
+    path = optimise_excitation(plant, bp)
+    measured, _ = simulate_measurements(plant, model, path)       # or load_measurements(file)
+    w, y = observation(plant, bp, filter_measurements(measured), factor=50)
+    weighted = wls(w, y, plant.n)
+    physical = consistent(plant, bp, w, y, weighted.sigma)
+    cross_validate(plant, bp, weighted, fresh).ratio                 # RMS / noise, ~1
 """
 
 from __future__ import annotations
 
 from .base import RANK_TOLERANCE, BaseParameters, base_parameters, random_states, stacked_regressor
+from .data import (
+    Measurements,
+    decimate,
+    filter_measurements,
+    load_measurements,
+    simulate_measurements,
+)
+from .estimate import WELL_IDENTIFIED, Estimate, consistent, observation, ols, wls
 from .excitation import FourierPath, Limits, condition_number, optimise_excitation
+from .validate import Prediction, compare, cross_validate
 
 __all__ = [
     "RANK_TOLERANCE",
+    "WELL_IDENTIFIED",
     "BaseParameters",
+    "Estimate",
     "FourierPath",
     "Limits",
+    "Measurements",
+    "Prediction",
     "base_parameters",
+    "compare",
     "condition_number",
+    "consistent",
+    "cross_validate",
+    "decimate",
+    "filter_measurements",
+    "load_measurements",
+    "observation",
+    "ols",
     "optimise_excitation",
     "random_states",
+    "simulate_measurements",
     "stacked_regressor",
+    "wls",
 ]

@@ -1,0 +1,101 @@
+"""Validation of identified parameters: torque prediction on data not used to identify them,
+and the estimates side by side.
+
+Cross-validation predicts the torques of a fresh record from its positions (filtered and
+differentiated as for identification, the regressor decimated) and compares them with the raw
+measured torques at the decimated times: with a perfect model the RMS error is the torque
+noise, so ``RMS / sigma`` near 1 says the model explains the data down to the noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import FloatArray
+from .base import BaseParameters
+from .data import Measurements, decimation_rows, filter_measurements
+from .estimate import Estimate, observation
+
+__all__ = ["Prediction", "compare", "cross_validate"]
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Predicted against measured torques on a record.
+
+    ============ ========= ==============================================================
+    field        shape     meaning
+    ============ ========= ==============================================================
+    t            (M,)      s, the decimated times
+    measured     (M, n)    N m, the raw measured torques at those times
+    predicted    (M, n)    N m, ``Y_b beta`` of the estimate
+    sigma        (n,)      N m, the record's torque noise when known, or None
+    ============ ========= ==============================================================
+    """
+
+    t: FloatArray
+    measured: FloatArray
+    predicted: FloatArray
+    sigma: FloatArray | None
+
+    @property
+    def rms(self) -> FloatArray:
+        """(n,) RMS of ``measured - predicted`` per joint, N m."""
+        out: FloatArray = np.sqrt(np.mean((self.measured - self.predicted) ** 2, axis=0))
+        return out
+
+    @property
+    def ratio(self) -> FloatArray | None:
+        """(n,) ``rms / sigma`` (None when the noise is not known)."""
+        if self.sigma is None or not np.all(self.sigma > 0):
+            return None
+        out: FloatArray = self.rms / self.sigma
+        return out
+
+
+def cross_validate(
+    model: object,
+    base: BaseParameters,
+    estimate: Estimate,
+    meas: Measurements,
+    cutoff: float = 20.0,
+    factor: int = 50,
+) -> Prediction:
+    """Predict the torques of the raw record ``meas`` with ``estimate``'s base parameters.
+
+    ``meas`` is filtered and decimated as for identification (``cutoff``, ``factor``); when it
+    carries ``qd`` and ``qdd`` (exact, simulated) they are used as they are."""
+    f = meas if meas.complete else filter_measurements(meas, cutoff)
+    w, _ = observation(model, base, f, factor)
+    rows = decimation_rows(len(f.t), f.dt, factor)
+    start = round((f.t[0] - meas.t[0]) / meas.dt)
+    idx = start + np.arange(len(f.t))[rows]
+    predicted = (w @ estimate.values).reshape(-1, meas.n)
+    return Prediction(meas.t[idx], meas.tau[idx], predicted, meas.tau_sigma)
+
+
+def compare(
+    base: BaseParameters,
+    estimates: list[Estimate],
+    references: dict[str, FloatArray],
+) -> list[dict[str, object]]:
+    """One row per base parameter: its label and combination, each reference's value (name ->
+    standard parameters (p,), e.g. AKB86 as published, the truth), then each estimate's value,
+    standard deviation and relative %, and whether WLS (else the first estimate) identifies it
+    well."""
+    ref_beta = {name: base.of(theta) for name, theta in references.items()}
+    judge = next((e for e in estimates if e.method == "WLS"), estimates[0])
+    rows: list[dict[str, object]] = []
+    for i, (label, combo) in enumerate(zip(base.labels, base.names, strict=True)):
+        row: dict[str, object] = {"label": label, "combination": combo}
+        for name, beta in ref_beta.items():
+            row[name] = float(beta[i])
+        for e in estimates:
+            row[e.method] = float(e.values[i])
+            row[f"{e.method} std"] = float(e.std[i])
+            row[f"{e.method} %"] = float(e.relative[i])
+        row["well identified"] = bool(judge.well_identified[i])
+        rows.append(row)
+    return rows
