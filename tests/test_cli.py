@@ -31,6 +31,7 @@ COMMANDS = (
     "animate",
     "bench",
     "robustness",
+    "identify",
 )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -9,7 +10,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from puma_pin import AKB86, AKB86_PHYSICAL, PinocchioDynamics, thesis_path
+from puma_pin import AKB86, AKB86_PHYSICAL, PinocchioDynamics, cli, thesis_path
+from puma_pin.cli.identify import FILES
 from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
 from puma_pin.identify import BaseParameters, base_parameters, random_states, stacked_regressor
 from puma_pin.identify.data import (
@@ -35,7 +37,7 @@ from puma_pin.identify.excitation import (
     condition_number,
     optimise_excitation,
 )
-from puma_pin.identify.validate import cross_validate
+from puma_pin.identify.validate import cross_validate, predict
 
 L1 = 0.7
 """Length of the planar arm's first link, m (joint 2 sits at x = L1 in link 1's frame)."""
@@ -293,9 +295,10 @@ def test_consistent_estimate_is_physical_and_predicts_like_wls(puma: Experiment)
         assert np.linalg.eigvalsh(pseudo_inertia(est.theta[b])).min() > 0.0
     names = puma.base.standard_names
     assert all(est.theta[i] >= 0.0 for i, m in enumerate(names) if m[:2] in ("Im", "vi", "co"))
-    for e in (weighted, est):
-        ratio = cross_validate(puma.plant, puma.base, e, puma.fresh, factor=FACTOR).ratio
-        assert ratio is not None and np.all(ratio <= 1.2), (e.method, ratio)
+    for method, p in predict(puma.plant, puma.base, [weighted, est], puma.fresh).items():
+        assert p.ratio is not None and np.all(p.ratio <= 1.2), (method, p.ratio)
+    single = cross_validate(puma.plant, puma.base, weighted, puma.fresh, factor=FACTOR)
+    assert single.ratio is not None and single.rms.shape == (6,)
 
 
 def test_log_cholesky_round_trip() -> None:
@@ -389,3 +392,73 @@ def test_bad_arrays_refused_by_name(tmp_path: Path) -> None:
         load_measurements(tmp_path / "x.json")
     with pytest.raises(ValueError, match="is not a file"):
         load_measurements(tmp_path / "none.csv")
+
+
+# --------------------------------------------------------------------------------------------
+# 6. The command
+# --------------------------------------------------------------------------------------------
+def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = cli.main(["identify", *argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_command_simulates_identifies_and_writes_every_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "id"
+    argv = ["--simulate", "--period", "4", "--iterations", "4", "--out", str(out)]
+    status, text, err = _cli(capsys, *argv)
+    assert status == 0, err
+    assert "52 base parameters" in text and "validation RMS / noise" in text
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    report = (out / "IDENTIFICATION.md").read_text(encoding="utf-8")
+    for heading in ("## Base parameters", "## Estimates", "## Validation", "truth", "AKB86"):
+        assert heading in report
+    rows = list(csv.reader((out / "parameters.csv").open(encoding="utf-8")))
+    assert rows[0][:6] == [
+        "name",
+        "combination",
+        "estimate",
+        "std",
+        "relative %",
+        "well identified",
+    ]
+    assert len(rows) == 53 and "truth" in rows[0]
+    base = list(csv.reader((out / "base_parameters.csv").open(encoding="utf-8")))
+    assert base[1][0] == "ZZ1R" and base[1][2].startswith("ZZ1 + ")
+
+
+def test_command_identifies_a_record_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], puma: Experiment
+) -> None:
+    puma.measured.save(tmp_path / "record.npz")
+    status, _, err = _cli(
+        capsys, str(tmp_path / "record.npz"), "--quiet", "--out", str(tmp_path / "o")
+    )
+    assert status == 0, err
+    report = (tmp_path / "o" / "IDENTIFICATION.md").read_text(encoding="utf-8")
+    assert "truth" not in report and "AKB86" in report
+    assert not (tmp_path / "o" / "path.png").exists()
+
+
+def test_command_refuses_bad_data_by_name_before_the_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,q1,tau1\n0,0,0\n0.001,x,0\n", encoding="utf-8")
+    status, _, err = _cli(capsys, str(bad), "--out", str(tmp_path / "o"))
+    assert status == 2 and "DATA" in err and "column q1, row 2" in err
+    status, _, err = _cli(capsys, str(bad), "--simulate", "--out", str(tmp_path / "o"))
+    assert status == 2 and "not both" in err
+    status, _, err = _cli(capsys, "--out", str(tmp_path / "o"))
+    assert status == 2 and "DATA" in err
+    blocker = tmp_path / "file"
+    blocker.write_text("", encoding="utf-8")
+    status, _, err = _cli(capsys, "--simulate", "--out", str(blocker))
+    assert status == 2 and "--out" in err and "not a folder" in err
+    short = tmp_path / "short.csv"
+    short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
+    status, _, err = _cli(capsys, str(short), "--out", str(tmp_path / "o"))
+    assert status == 2 and "6" in err
+    assert not (tmp_path / "o").exists()

@@ -31,6 +31,7 @@ commands:
   animate    a self-contained 3-D animation page (HTML) of saved simulation results
   bench      the benchmark suite in about a minute: one table of ratios measured in the run
   robustness Monte Carlo over parameter error: computed torque against adaptive control
+  identify   base parameters estimated from a record (or a simulated one) and validated
 """
 
 EPILOG = """\
@@ -148,12 +149,13 @@ def build_parser() -> Parser:
     _add_arm_options(p, physical_flag=False)
     _out_option(p, "puma560.xml", "the MJCF")
 
-    from . import animate, bench, robustness, study
+    from . import animate, bench, identify, robustness, study
 
     study.add_parser(sub)
     animate.add_parser(sub)
     bench.add_parser(sub)
     robustness.add_parser(sub)
+    identify.add_parser(sub)
     return parser
 
 

@@ -13,6 +13,7 @@ module         what
                differentiation and decimation (the same filter on regressor and torques)
 ``estimate``   OLS, WLS (standard deviations, relative %), physically consistent (log-Cholesky)
 ``validate``   cross-validation on a fresh record, the estimates side by side
+``pipeline``   :func:`~.pipeline.identify`: all of it, as ``puma-pin identify`` runs it
 ============== ==============================================================================
 
 A typical run (``puma-pin identify`` does this and writes the report)::

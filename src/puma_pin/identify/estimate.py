@@ -17,7 +17,8 @@ With ``W`` the base regressor stacked over the samples (N n, r) and ``y`` the to
   so any ten real numbers give a realisable link; :func:`scipy.optimize.least_squares`
   minimises the WLS residual over them (its bounds keep the motor inertias and friction >= 0)
   plus a small ridge ``gamma`` towards a prior (the model's own parameters, made consistent)
-  that fixes the combinations the data cannot see.
+  that fixes the combinations the data cannot see. A parameter that is a base parameter by
+  itself (a friction coefficient, ``Im3``) gets no ridge: the data alone determine it.
 
 References
 ----------
@@ -217,11 +218,9 @@ def _theta_of_j(j: FloatArray) -> FloatArray:
     )
 
 
-def theta_from_log_cholesky(x: ArrayLike) -> FloatArray:
-    """The link parameters (10,) of log-Cholesky coordinates ``(alpha, d1, d2, d3, s12, s23,
-    s13, t1, t2, t3)``: always a positive-definite pseudo-inertia (Rucker & Wensing 2022)."""
-    alpha, d1, d2, d3, s12, s23, s13, t1, t2, t3 = np.asarray(x, dtype=np.float64)
-    u = np.exp(alpha) * np.array(
+def _factor(x: FloatArray) -> FloatArray:
+    alpha, d1, d2, d3, s12, s23, s13, t1, t2, t3 = x
+    u: FloatArray = np.exp(alpha) * np.array(
         [
             [np.exp(d1), s12, s13, t1],
             [0.0, np.exp(d2), s23, t2],
@@ -229,7 +228,34 @@ def theta_from_log_cholesky(x: ArrayLike) -> FloatArray:
             [0.0, 0.0, 0.0, 1.0],
         ]
     )
+    return u
+
+
+def theta_from_log_cholesky(x: ArrayLike) -> FloatArray:
+    """The link parameters (10,) of log-Cholesky coordinates ``(alpha, d1, d2, d3, s12, s23,
+    s13, t1, t2, t3)``: always a positive-definite pseudo-inertia (Rucker & Wensing 2022)."""
+    u = _factor(np.asarray(x, dtype=np.float64))
     return _theta_of_j(u @ u.T)
+
+
+_ENTRY = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2), (0, 3), (1, 3), (2, 3))
+"""The entry of U each coordinate after ``alpha`` moves (d1, d2, d3, s12, s23, s13, t1..t3)."""
+
+
+def _theta_and_jacobian(x: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """theta (10,) of log-Cholesky ``x`` and its Jacobian d theta / d x (10, 10), exactly:
+    ``J = U U^T`` gives ``dJ = dU U^T + U dU^T``, and theta is linear in J."""
+    u = _factor(x)
+    jac = np.empty((10, 10))
+    du = [u]  # d/d alpha
+    for k, (r, c) in enumerate(_ENTRY):
+        d = np.zeros((4, 4))
+        d[r, c] = u[r, c] if k < 3 else np.exp(x[0])  # e^alpha e^d_i on the diagonal
+        du.append(d)
+    for k, d in enumerate(du):
+        dj = d @ u.T
+        jac[:, k] = _theta_of_j(dj + dj.T)
+    return _theta_of_j(u @ u.T), jac
 
 
 def log_cholesky(pi: ArrayLike, floor: float = 1e-6) -> FloatArray:
@@ -311,6 +337,9 @@ def consistent(
     e = base.matrix
     re = r @ e  # data residual of theta: R E theta - z
     ridge = g * float(np.linalg.norm(re, 2))
+    alone = {i for i in range(len(names)) if np.count_nonzero(e[:, i]) == 1}
+    alone = {i for i in alone if np.count_nonzero(e[np.flatnonzero(e[:, i])[0]]) == 1}
+    tied = np.array([i not in alone for i in range(len(names))])
     in_link = sorted(i for b in blocks for i in b)
     rest = [i for i in range(len(names)) if i not in set(in_link)]
     lower = np.array([0.0 if _NONNEGATIVE.match(names[i]) else -np.inf for i in rest])
@@ -319,16 +348,29 @@ def consistent(
     for b, pi in zip(blocks, prior_links, strict=True):
         theta_prior[b] = pi
 
-    def theta_of(x: FloatArray) -> FloatArray:
+    # residual A theta(x) - b: the weighted data, then the ridge on the tied parameters
+    a = np.vstack([re, ridge * np.eye(len(names))[tied]])
+    b_vec = np.concatenate([z, ridge * theta_prior[tied]])
+    links = len(blocks)
+
+    def theta_of(x: FloatArray) -> tuple[FloatArray, FloatArray]:
         th = np.empty(len(names))
-        for k, b in enumerate(blocks):
-            th[b] = theta_from_log_cholesky(x[10 * k : 10 * k + 10])
-        th[rest] = x[10 * len(blocks) :]
-        return th
+        d = np.zeros((len(names), len(x)))
+        for k, blk in enumerate(blocks):
+            th[blk], d[np.ix_(blk, range(10 * k, 10 * k + 10))] = _theta_and_jacobian(
+                x[10 * k : 10 * k + 10]
+            )
+        th[rest] = x[10 * links :]
+        d[rest, range(10 * links, len(x))] = 1.0
+        return th, d
 
     def residual(x: FloatArray) -> FloatArray:
-        th = theta_of(x)
-        return np.concatenate([re @ th - z, ridge * (th - theta_prior)])
+        out: FloatArray = a @ theta_of(x)[0] - b_vec
+        return out
+
+    def jacobian(x: FloatArray) -> FloatArray:
+        out: FloatArray = a @ theta_of(x)[1]
+        return out
 
     # start: the prior's links, the WLS values of the parameters outside links
     beta_wls = scipy.linalg.solve_triangular(r, z)
@@ -342,9 +384,15 @@ def consistent(
     lo = np.concatenate([box[:, 0], lower])
     hi = np.concatenate([box[:, 1], np.full(len(rest), np.inf)])
     fit = scipy.optimize.least_squares(
-        residual, np.clip(x0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), x_scale="jac", max_nfev=2000
+        residual,
+        np.clip(x0, lo + 1e-9, hi - 1e-9),
+        jac=jacobian,
+        bounds=(lo, hi),
+        x_scale="jac",
+        ftol=1e-6,  # the cost to 1e-6: a thousandth of the noise's share (tighter: 2x the time)
+        max_nfev=300,
     )
-    theta = theta_of(fit.x)
+    theta = theta_of(fit.x)[0]
     wls_std = np.sqrt(np.sum(scipy.linalg.solve_triangular(r, np.eye(r.shape[0])) ** 2, axis=1))
     res = y - w @ (e @ theta)
     return Estimate("consistent", e @ theta, wls_std, _per_joint_sigma(res, n, w.shape[1]), theta)

@@ -9,6 +9,7 @@ noise, so ``RMS / sigma`` near 1 says the model explains the data down to the no
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +19,7 @@ from .base import BaseParameters
 from .data import Measurements, decimation_rows, filter_measurements
 from .estimate import Estimate, observation
 
-__all__ = ["Prediction", "compare", "cross_validate"]
+__all__ = ["Prediction", "compare", "cross_validate", "predict"]
 
 
 @dataclass(frozen=True)
@@ -67,13 +68,29 @@ def cross_validate(
 
     ``meas`` is filtered and decimated as for identification (``cutoff``, ``factor``); when it
     carries ``qd`` and ``qdd`` (exact, simulated) they are used as they are."""
+    return predict(model, base, [estimate], meas, cutoff, factor)[estimate.method]
+
+
+def predict(
+    model: object,
+    base: BaseParameters,
+    estimates: Sequence[Estimate],
+    meas: Measurements,
+    cutoff: float = 20.0,
+    factor: int = 50,
+) -> dict[str, Prediction]:
+    """:func:`cross_validate` of several estimates at the cost of one (method -> result)."""
     f = meas if meas.complete else filter_measurements(meas, cutoff)
     w, _ = observation(model, base, f, factor)
     rows = decimation_rows(len(f.t), f.dt, factor)
     start = round((f.t[0] - meas.t[0]) / meas.dt)
     idx = start + np.arange(len(f.t))[rows]
-    predicted = (w @ estimate.values).reshape(-1, meas.n)
-    return Prediction(meas.t[idx], meas.tau[idx], predicted, meas.tau_sigma)
+    return {
+        e.method: Prediction(
+            meas.t[idx], meas.tau[idx], (w @ e.values).reshape(-1, meas.n), meas.tau_sigma
+        )
+        for e in estimates
+    }
 
 
 def compare(
