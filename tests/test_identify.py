@@ -37,6 +37,7 @@ from puma_pin.identify.excitation import (
     condition_number,
     optimise_excitation,
 )
+from puma_pin.identify.pipeline import Settings, identify
 from puma_pin.identify.validate import cross_validate, predict
 
 L1 = 0.7
@@ -462,3 +463,17 @@ def test_command_refuses_bad_data_by_name_before_the_work(
     status, _, err = _cli(capsys, str(short), "--out", str(tmp_path / "o"))
     assert status == 2 and "6" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_pipeline_refuses_bad_settings_and_arguments_by_name() -> None:
+    with pytest.raises(ValueError, match=r"Settings\.period"):
+        Settings(period=0.0)
+    with pytest.raises(ValueError, match=r"Settings\.harmonics"):
+        Settings(harmonics=1)
+    with pytest.raises(ValueError, match=r"Settings\.torque_noise"):
+        Settings(torque_noise=-1.0)
+    dyn = planar_arm()
+    with pytest.raises(ValueError, match="either data"):
+        identify(dyn)
+    with pytest.raises(TypeError, match="model must be"):
+        identify(object(), plant=dyn)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from .._checks import FloatArray
+from .._checks import FloatArray, check_real
 from ..dynamics.interface import Dynamics
 from ..trajectory.paths import thesis_path
 from ._threads import one_blas_thread
@@ -59,6 +59,18 @@ class Settings:
     encoder: float = 1e-4
     torque_noise: float = 0.005
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("period", "cutoff"):
+            check_real(f"Settings.{name}", getattr(self, name), low=0.0, strict=True)
+        for name in ("encoder", "torque_noise"):
+            check_real(f"Settings.{name}", getattr(self, name), low=0.0)
+        for name, low in (("harmonics", 2), ("maxiter", 1), ("samples", 2), ("factor", 1)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"Settings.{name} must be an integer >= {low}, got {value!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"Settings.seed must be an integer >= 0, got {self.seed!r}")
 
 
 @dataclass(frozen=True)
