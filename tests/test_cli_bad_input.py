@@ -35,6 +35,7 @@ from puma_pin import AKB86, ComputedTorque, ExplicitDynamics, Gains, Quintic, si
 from puma_pin.cli import bench, main
 from puma_pin.cli.main import DESCRIPTION, build_parser
 from puma_pin.dynamics import validate as validate_module
+from puma_pin.identify import pipeline as identify_module
 from puma_pin.report import animation as animation_module
 from puma_pin.study import robustness as robustness_module
 from puma_pin.study import run as run_module
@@ -59,6 +60,7 @@ RUNNERS = (  # the work of the long commands, replaced by _reached
     (validate_module, "validate"),
     (animation_module, "animate"),
     (bench, "explicit_rows"),
+    (identify_module, "identify"),
 )
 
 
@@ -94,6 +96,7 @@ def base(command: str, saved: Path) -> list[tuple[str | None, list[str]]]:
         "study": [("--jobs", ["1"]), ("--quiet", []), ("--out", ["study"])],
         "animate": [(None, [str(saved)]), ("--out", ["page.html"])],
         "robustness": [("--workers", ["0"]), ("--quiet", []), ("--out", ["sweep"])],
+        "identify": [("--simulate", []), ("--quiet", []), ("--out", ["id"])],
     }.get(command, [])
 
 
@@ -195,7 +198,8 @@ def test_a_hostile_value_ends_cleanly(command: str, option: str, value: str, sav
     check(argv_with(command, action, value, saved), action, value)
 
 
-@pytest.mark.parametrize("command", sorted(set(commands()) - {"animate"}))  # (its RESULTs: above)
+# animate's RESULTs and identify's DATA take a word: their hostile values are walked above
+@pytest.mark.parametrize("command", sorted(set(commands()) - {"animate", "identify"}))
 @pytest.mark.parametrize("value", HOSTILE)
 def test_a_stray_argument_is_a_usage_error_of_the_command(command: str, value: str) -> None:
     result = attempt([command, value] if value else [command, "--", value])
@@ -216,7 +220,7 @@ def test_the_walk_covers_every_command_and_option() -> None:
 
 def test_accepted_values_reach_the_run_with_what_was_given(saved: Path) -> None:
     # The walk's "reached" must mean something: a valid line gets to the replaced runner.
-    for command in ("study", "robustness", "validate", "animate", "bench"):
+    for command in ("study", "robustness", "validate", "animate", "bench", "identify"):
         argv = [command] + [
             x for opt, v in base(command, saved) for x in ([opt] if opt else []) + v
         ]

@@ -462,6 +462,9 @@ def test_command_refuses_bad_data_by_name_before_the_work(
     short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
     status, _, err = _cli(capsys, str(short), "--out", str(tmp_path / "o"))
     assert status == 2 and "6" in err
+    with pytest.raises(SystemExit):
+        cli.main(["identify", "-record.csv", "--out", str(tmp_path / "o")])
+    assert "DATA is a file name" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
 

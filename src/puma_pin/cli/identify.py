@@ -7,13 +7,13 @@ import csv
 import io
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
 from .._io import OutputError, atomic_output, write_text_atomic
 from .._table import format_table, num
-from .arguments import UsageError, count, writable_folder
+from .arguments import Parser, UsageError, count, writable_folder
 
 __all__ = ["FILES", "add_parser", "run"]
 
@@ -42,8 +42,18 @@ base parameter as its combination of standard parameters), standard_parameters.c
 physically consistent estimate), path.png and validation.png."""
 
 
+class _Parser(Parser):
+    """``identify``'s parser: a leftover word (``-x``, taken for an option) is a DATA error."""
+
+    def error(self, message: str) -> NoReturn:
+        if message.startswith("unrecognized arguments"):
+            message += " (DATA is a file name; write ./NAME for a name that starts with -)"
+        super().error(message)
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser("identify")
+    p.__class__ = _Parser
     p.description = DESCRIPTION
     p.add_argument("data", nargs="?", default=None, metavar="DATA", help="a .csv or .npz record")
     p.add_argument("--simulate", action="store_true", help="simulate the record instead of DATA")
