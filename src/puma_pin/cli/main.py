@@ -29,8 +29,9 @@ commands:
   mjcf       the MJCF (MuJoCo) model, physical variant, with the motor inertias as armature
   study      the thesis's chapter 6 study reproduced and extended: report, tables, figures
   animate    a self-contained 3-D animation page (HTML) of saved simulation results
-  bench      the benchmark suite in about a minute: one table of ratios measured in the run
+  bench      the benchmark suite (a few minutes): one table of ratios measured in the run
   robustness Monte Carlo over parameter error: any controllers of the registry side by side
+  identify   base parameters estimated from a record (or a simulated one) and validated
 """
 
 EPILOG = """\
@@ -161,12 +162,13 @@ def build_parser() -> Parser:
     _add_arm_options(p, physical_flag=False)
     _out_option(p, "puma560.xml", "the MJCF")
 
-    from . import animate, bench, robustness, study
+    from . import animate, bench, identify, robustness, study
 
     study.add_parser(sub)
     animate.add_parser(sub)
     bench.add_parser(sub)
     robustness.add_parser(sub)
+    identify.add_parser(sub)
     return parser
 
 
