@@ -76,7 +76,8 @@ class Arms:
         One unchecked kernel per arm, all with the same joint count.
     merge : bool, optional
         Whether explicit-model arms are evaluated as one kernel of N arms; default by their
-        number (:data:`MERGE_FROM`). Either way the numbers are the same.
+        number (:data:`MERGE_FROM`). Either way the numbers are the same. Arms of different
+        friction kinds (symmetric and asymmetric Coulomb) are never merged.
     """
 
     def __init__(self, kernels: Sequence[Any], merge: bool | None = None) -> None:
@@ -94,7 +95,8 @@ class Arms:
         if kind is not None and issubclass(kind, ExplicitKernel):
             least = 2 if issubclass(kind, CompiledExplicitKernel) else MERGE_FROM
             wanted = self.arms >= least if merge is None else merge and self.arms > 1
-            if wanted and all(k.arms is None for k in kernels):
+            widths = {k.parameter_table().shape[1] for k in kernels} if wanted else set()
+            if wanted and len(widths) == 1 and all(k.arms is None for k in kernels):
                 self._merged = _explicit_arms(kernels)
         if self.arms == 1:  # the simulator's hot call, without the general dispatch
             one = kernels[0].forward_dynamics

@@ -34,7 +34,7 @@ from ..dynamics.explicit import NAMES, QUOTED_AKB86, ExplicitConstants, Explicit
 from ..dynamics.interface import Dynamics
 from ..dynamics.pinocchio_backend import PinocchioDynamics
 from ..dynamics.recursive import NewtonEulerDynamics
-from ..model.parameters import AKB86, ArmParameters
+from ..model.parameters import AKB86, PARAMETER_SETS, ArmParameters
 from ..sim.engine import Mixed, as_array_controller
 from ..sim.metrics import final_error, max_abs_error, rms_error
 from ..sim.simulate import (
@@ -96,10 +96,11 @@ def _constants(params: ArmParameters, source: str) -> ExplicitConstants:
 
 def _model_constants(s: Scenario) -> ExplicitConstants:
     """The controller model's constants: +bias on every inertial constant, the model's load."""
-    loaded = _constants(AKB86.with_payload(s.model_payload), s.constants)
+    arm = PARAMETER_SETS[s.arm]
+    loaded = _constants(arm.with_payload(s.model_payload), s.constants)
     if s.load_bias == "scaled" or s.model_payload == 0.0:
         return loaded.scaled(s.inertia_bias)
-    bare = _constants(AKB86, s.constants)
+    bare = _constants(arm, s.constants)
     return ExplicitConstants.from_vector(
         bare.scaled(s.inertia_bias).vector + (loaded.vector - bare.vector)
     )
@@ -247,12 +248,15 @@ and settings are Craig's; its controllers are :func:`compared_controllers`'."""
 
 def build(s: Scenario) -> Setup:
     """The plant, controllers, path and settings of a scenario (see :class:`Scenario`)."""
-    plant_params = AKB86.with_payload(s.payload)
+    plant_params = PARAMETER_SETS[s.arm].with_payload(s.payload)
     if s.friction:
         plant_params = plant_params.with_thesis_friction()
-    plant = ExplicitDynamics(
-        _constants(plant_params, s.constants), plant_params.viscous, plant_params.coulomb
-    )
+    if s.arm == "akb86":
+        plant = ExplicitDynamics(
+            _constants(plant_params, s.constants), plant_params.viscous, plant_params.coulomb
+        )
+    else:  # another set's own friction, asymmetric Coulomb included
+        plant = ExplicitDynamics.from_parameters(plant_params)
     gains = Gains.thesis()
     scheme = SCHEMES[s.scheme](Basis(s, plant_params, plant, _model_constants(s), gains))
     baseline_model: Any = scheme.model
@@ -524,7 +528,9 @@ def _jobs(index: int, s: Scenario, setup: Setup) -> list[_Job]:
 def _grid_key(job: _Job, grid: Any) -> tuple[Any, ...]:
     """Jobs with equal keys step their plants as the arms of one batch."""
     reference = b"".join(x.tobytes() for x in grid.reference)
-    return (job.controller.n, job.controller.period, job.settings, reference)
+    kernel = job.plant.unchecked  # plants of one kind: one kernel of N arms where it pays
+    kind = (type(kernel).__name__, kernel.parameter_table().shape[1])
+    return (job.controller.n, job.controller.period, job.settings, reference, kind)
 
 
 def _law_key(job: _Job) -> tuple[Any, ...]:

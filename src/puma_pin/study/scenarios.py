@@ -22,10 +22,12 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 from .._checks import check_real
+from ..model.parameters import PARAMETER_SETS
 
 __all__ = [
     "COMPARED",
     "COMPARISON",
+    "CONSENSUS_ARM",
     "CONTROLLERS",
     "CONVERGENCE",
     "CRAIG_DIFFERENCED",
@@ -74,6 +76,8 @@ HOLD_1MS, EXACT_START, LARGE_GAMMA, WIDE_BOUNDS, FRICTION_LOAD, LINK_INERTIAS, N
     "hold-1ms", "exact-start", "large-gamma", "wide-bounds", "friction-load", "link-inertias",
     "newton-euler",
 )  # fmt: skip
+CONSENSUS_ARM = "consensus-arm"
+"""The variant with the consensus parameter set as the true arm (issue 25)."""
 """The names of the variants some findings read besides the thesis's (:data:`VARIANTS`)."""
 SLOTINE_LI, CRAIG_DIFFERENCED = "slotine-li", "craig-differenced"
 """The two ways of the ``no-acceleration`` extension: Slotine & Li's law, and Craig's scheme
@@ -140,6 +144,11 @@ class Scenario:
     path                  ``"quintic"`` (0.1 -> 1.1 rad) or ``"excitation"`` (0.1 -> 1.1 ->
                           0.1 rad, a path designed to excite the adapted inertias)
     trial_length          length of a trial, s; ``None``: the path's duration
+    arm                   the true arm's parameter set, a name of
+                          :data:`~puma_pin.model.parameters.PARAMETER_SETS`: ``"akb86"`` (the
+                          thesis's) or ``"consensus"`` (the Robotics Toolbox's, with its own
+                          friction, asymmetric Coulomb included); the controller model is
+                          derived from the same set
     ===================== ===================================================================
     """
 
@@ -168,6 +177,7 @@ class Scenario:
     path_duration: float = 0.5
     path: str = "quintic"
     trial_length: float | None = None
+    arm: str = "akb86"
 
     def __post_init__(self) -> None:
         for f in ("payload", "model_payload", "encoder_resolution"):
@@ -182,12 +192,18 @@ class Scenario:
             "constants": ("derived", "quoted"),
             "path": ("quintic", "excitation"),
             "baseline_model": ("explicit", "newton_euler"),
+            "arm": tuple(PARAMETER_SETS),
         }
         for f, allowed in choices.items():
             if getattr(self, f) not in allowed:
                 raise ValueError(f"Scenario.{f} must be one of {allowed}, got {getattr(self, f)!r}")
         if isinstance(self.trials, bool) or not isinstance(self.trials, int) or self.trials < 1:
             raise ValueError(f"Scenario.trials must be an integer >= 1, got {self.trials!r}")
+        if self.arm != "akb86" and (self.friction or self.constants != "derived"):
+            raise ValueError(
+                f"Scenario.arm {self.arm!r} carries its own friction and has no quoted "
+                "constants: friction must be False and constants 'derived'"
+            )
         lo, hi = self.bounds
         if not -1.0 < lo <= 0.0 <= hi:
             raise ValueError(f"Scenario.bounds must be (lower <= 0, upper >= 0), got {self.bounds}")
@@ -420,6 +436,13 @@ VARIANTS: tuple[Variant, ...] = (
         "Gamma = diag(0.5, 0.5, 0.05) for the inaccurate load, as for the other load cases",
         {"gamma": _LOAD_GAMMA},
         (INACCURATE_LOAD,),
+    ),
+    Variant(
+        CONSENSUS_ARM,
+        "the consensus parameter set (Corke & Armstrong-Helouvry 1994, the Robotics Toolbox's "
+        "Puma560) as the true arm, with its own friction; the controller model +10 % from it",
+        {"arm": "consensus"},
+        (CONVERGENCE, NO_LOAD, HALF_LOAD, FULL_LOAD, INACCURATE_LOAD),
     ),
 )
 """The sensitivity variants (each changes one open setting)."""
