@@ -33,9 +33,9 @@ def test_the_plant_is_the_consensus_arm_with_its_friction_and_the_model_is_deriv
 
 def test_a_set_with_its_own_friction_refuses_the_thesis_friction_and_quoted_constants() -> None:
     base = scenario("no-load")
-    with pytest.raises(ValueError, match="Scenario.arm 'consensus' carries its own friction"):
+    with pytest.raises(ValueError, match=r"Scenario\.arm 'consensus' carries its own friction"):
         base.with_(arm="consensus", friction=True)
-    with pytest.raises(ValueError, match="Scenario.arm 'consensus'"):
+    with pytest.raises(ValueError, match=r"Scenario\.arm 'consensus'"):
         base.with_(arm="consensus", constants="quoted")
-    with pytest.raises(ValueError, match="Scenario.arm must be one of"):
+    with pytest.raises(ValueError, match=r"Scenario\.arm must be one of"):
         base.with_(arm="toolbox")
