@@ -410,8 +410,15 @@ def run(
             hold = holder(plant, integrator, dt)
         if len(live) == 0:
             break
-        gone = ~((np.einsum("ij,ij->i", q, q) < bound2) & (np.einsum("ij,ij->i", qd, qd) < bound2))
-        if gone.any():
+        if len(live) == 1:  # one arm: two dot products (False for NaN too), no array ops
+            x, v = q[0], qd[0]
+            gone = None if x @ x < bound2 and v @ v < bound2 else np.ones(1, dtype=bool)
+        else:
+            gone = ~(
+                (np.einsum("ij,ij->i", q, q) < bound2) & (np.einsum("ij,ij->i", qd, qd) < bound2)
+            )
+            gone = gone if gone.any() else None
+        if gone is not None:
             kept = stop(gone, 1, float(t[k]), "", k)
             live, q, qd, qdd_last, tau = live[kept], q[kept], qd[kept], qdd_last[kept], tau[kept]
             if q_prev is not None:
