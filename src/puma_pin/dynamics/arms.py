@@ -112,32 +112,29 @@ class Arms:
         """Private copies of every arm's kernel (parameters set on them stay theirs)."""
         if self._merged is None:
             return Arms([k.fork() for k in self.kernels])
-        table, kernels = self._merged.parameter_table(), []
-        for i, k in enumerate(self.kernels):
-            mine = k.fork()
-            mine._load(table[i : i + 1])
-            kernels.append(mine)
-        return Arms(kernels)
+        return Arms(self._rows_as_kernels(range(self.arms), copy=lambda k: k.fork()))
 
     def take(self, index: Index) -> Arms:
         """The arms ``index`` (kernels shared; an explicit batch's copied from its rows)."""
         if self._merged is None:
             return Arms([self.kernels[i] for i in index])
-        table, kernels = self._merged.parameter_table(), []
+        return Arms(self._rows_as_kernels(index, copy=copy_kernel))
+
+    def _rows_as_kernels(self, index: Index, copy: Any) -> list[Any]:
+        """One-arm kernels of the merged batch's rows ``index``: ``copy`` of each arm's kernel,
+        loaded with its row's parameters (the batch holds the current ones)."""
+        assert self._merged is not None
+        table, out = self._merged.parameter_table(), []
         for i in index:
-            k = copy_kernel(self.kernels[i])
+            k = copy(self.kernels[i])
             k._load(table[i : i + 1])
-            kernels.append(k)
-        return Arms(kernels)
+            out.append(k)
+        return out
 
     @staticmethod
     def stack(parts: Sequence[Arms]) -> Arms:
         """The arms of ``parts``, in order, as one :class:`Arms`."""
         return Arms([k for p in parts for k in p.kernels])
-
-    @property
-    def has_friction(self) -> bool:
-        return any(bool(k.has_friction) for k in self.kernels)
 
     # -- parameters ------------------------------------------------------------------------------
     def parameters(self) -> FloatArray:

@@ -932,11 +932,7 @@ class ExplicitKernel(KernelBase):
         """
         motion: Any
         if shape:
-            motion = np.empty((28, *shape))
-            motion[:6] = qdd.T
-            motion[6:21] = velocity_products(qd).T
-            motion[21:27] = (qd * qd).T
-            motion[27] = 1.0
+            motion = _motion_many(qd, qdd)
             tau: Any = (
                 friction_torque(self.viscous, self.coulomb_pos, qd, self.coulomb_neg).T.copy()
                 if self.has_friction
@@ -1022,15 +1018,22 @@ PARAMETER_NAMES_ASYMMETRIC: tuple[str, ...] = (*NAMES, *friction_names(6, asymme
 def _torque_many(t: tuple[Any, ...], k: tuple[float, ...], qd: FloatArray, qdd: FloatArray) -> Any:
     """``A qdd + B [qd qd] + C [qd^2] + g`` (no friction) for constants ``k`` at N states
     (trig entries (N,), ``qd``, ``qdd`` (N, 6)): 6 rows (N,)."""
-    motion: Any = np.empty((28, qd.shape[0]))
-    motion[:6] = qdd.T
-    motion[6:21] = velocity_products(qd).T
-    motion[21:27] = (qd * qd).T
-    motion[27] = 1.0
+    motion = _motion_many(qd, qdd)
     tau: Any = np.zeros((6, qd.shape[0]))
     for entries, contract in _STAGES:
         contract(tau, entries(t, k), motion)
     return tau
+
+
+def _motion_many(qd: FloatArray, qdd: FloatArray) -> FloatArray:
+    """The stacked motion ``[qdd; [qd qd]; [qd^2]; 1]`` (28, N) of N states (the contraction
+    plans' terms)."""
+    motion = np.empty((28, qd.shape[0]))
+    motion[:6] = qdd.T
+    motion[6:21] = velocity_products(qd).T
+    motion[21:27] = (qd * qd).T
+    motion[27] = 1.0
+    return motion
 
 
 class ExplicitDynamics(CheckedDynamics):

@@ -321,10 +321,11 @@ def run(
                     f"simulation diverged at t = {t_stop:.4f} s (joint {joint[r] + 1}): {why}"
                 )
         kept: NDArray = ~bad
-        _put_back(full_ctrl, ctrl, live)
+        if ctrl is not full_ctrl:
+            full_ctrl.put(live, ctrl)
         if kept.any():
             plant = plant.take(np.flatnonzero(kept))
-            ctrl = _take(full_ctrl, live[kept])
+            ctrl = full_ctrl.take(live[kept])
         return kept
 
     k, step_seconds = 0, 0.0
@@ -349,7 +350,7 @@ def run(
             if n_live == 1
             else Reference(*(np.repeat(x[k0 : k0 + 1], n_live, axis=0) for x in reference))
         )
-        saved = _save(ctrl) if n_live > 1 else None
+        saved = ctrl.save() if n_live > 1 else None
         tick = time.perf_counter()
         try:
             tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
@@ -358,9 +359,9 @@ def run(
             if n_live == 1:
                 bad = np.ones(1, dtype=bool)
             else:
-                _load(ctrl, saved)
+                ctrl.load(saved)
                 bad = _failing(partial(_controller_step, ctrl, sensed, ref), n_live)
-                _load(ctrl, saved)
+                ctrl.load(saved)
             kept = stop(bad, 2, float(t[k0]), str(exc), k0)
             if not kept.any():
                 live = live[kept]
@@ -436,7 +437,8 @@ def run(
             e = q_d[steps] - q
             max_e[live] = np.maximum(max_e[live], np.abs(e))
             sq_e[live] += e * e
-        _put_back(full_ctrl, ctrl, live)
+        if ctrl is not full_ctrl:
+            full_ctrl.put(live, ctrl)
     if keep:  # the metrics over each arm's recorded samples
         for i in range(n_arms):
             e = q_d[: samples[i]] - out_q[i, : samples[i]]
@@ -475,21 +477,3 @@ def _plant_step(
     step: Any, plant: Arms, q: FloatArray, qd: FloatArray, tau: FloatArray, dt: float, idx: NDArray
 ) -> Any:
     return step(plant.take(idx).forward_dynamics, q[idx], qd[idx], tau[idx], dt)
-
-
-# -- the controller's arms, taken apart and put back (only when an arm stops) -------------------
-def _take(ctrl: Any, index: NDArray) -> Any:
-    return ctrl.take(index)
-
-
-def _put_back(full: Any, part: Any, index: NDArray) -> None:
-    if part is not full:
-        full.put(index, part)
-
-
-def _save(ctrl: Any) -> Any:
-    return ctrl.save()
-
-
-def _load(ctrl: Any, saved: Any) -> None:
-    ctrl.load(saved)

@@ -429,20 +429,30 @@ def simulate(
             tr.qd_end[0],
             tr.q_d[:done] - tr.q[0, :done],
         )
+    return _arm_result(tr, 0, controller, controller.snapshot(), s)
+
+
+def _arm_result(
+    tr: Trace, i: int, controller: Any, state: ControllerState, s: SimulationSettings
+) -> SimulationResult:
+    """Arm ``i`` of an engine run kept with its time series, as a :class:`SimulationResult`
+    (``controller`` names it and its record; ``state`` its controller state at the end)."""
+    assert tr.q is not None and tr.qd is not None and tr.qdd is not None and tr.tau is not None
+    names = tuple(controller.record_names)
     return SimulationResult(
         t=tr.t,
-        q=tr.q[0],
-        qd=tr.qd[0],
-        qdd=tr.qdd[0],
-        tau=tr.tau[0],
+        q=tr.q[i],
+        qd=tr.qd[i],
+        qdd=tr.qdd[i],
+        tau=tr.tau[i],
         q_d=tr.q_d,
         qd_d=tr.qd_d,
         qdd_d=tr.qdd_d,
-        record_t=tr.t[:: grid.m][: tr.record.shape[1]].copy(),
-        record=tr.record[0],
-        record_names=tuple(controller.record_names),
+        record_t=tr.t[:: tr.steps_per_update][: tr.record.shape[1]].copy(),
+        record=tr.record[i, :, : len(names)].copy(),
+        record_names=names,
         controller=controller.name,
-        final_state=controller.snapshot(),
+        final_state=state,
         settings=s,
     )
 

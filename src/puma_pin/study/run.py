@@ -42,6 +42,7 @@ from ..sim.simulate import (
     SimulationDiverged,
     SimulationResult,
     SimulationSettings,
+    _arm_result,
     _engine_run,
     _grid,
 )
@@ -541,18 +542,6 @@ def _law_key(job: _Job) -> tuple[Any, ...]:
     return (type(c).__name__, structure, models)
 
 
-def _result(tr: Any, pos: int, law: Any, job: _Job, m: int) -> SimulationResult:
-    assert tr.q is not None and tr.qd is not None and tr.qdd is not None and tr.tau is not None
-    c = job.controller
-    return SimulationResult(
-        t=tr.t, q=tr.q[pos], qd=tr.qd[pos], qdd=tr.qdd[pos], tau=tr.tau[pos], q_d=tr.q_d,
-        qd_d=tr.qd_d, qdd_d=tr.qdd_d, record_t=tr.t[::m][: tr.record.shape[1]].copy(),
-        record=tr.record[pos, :, : len(c.record_names)].copy(),
-        record_names=tuple(c.record_names), controller=c.name,
-        final_state=law.arm(pos), settings=job.settings,
-    )  # fmt: skip
-
-
 def _run_group(
     jobs: list[_Job], grid: Any
 ) -> tuple[dict[int, list[Run]], dict[int, Divergence], dict[int, float]]:
@@ -590,7 +579,8 @@ def _run_group(
             job, trial = jobs[i], jobs[i].trials[r]
             updates[label_of[i]] += max(1, -(-int(tr.samples[pos]) // grid.m))
             if tr.status[pos] == 0:
-                runs[i].append(Run(job.label, trial, _result(tr, pos, law, job, grid.m)))
+                result = _arm_result(tr, pos, job.controller, law.arm(pos), job.settings)
+                runs[i].append(Run(job.label, trial, result))
                 continue
             if not job.record_divergence:
                 done = int(tr.samples[pos])
