@@ -26,6 +26,25 @@ __all__ = ["link_transforms", "potential_energy", "tool_pose"]
 def link_transforms(q: ArrayLike, params: ArmParameters = AKB86) -> FloatArray:
     """(n, 4, 4) poses ``T_0^i`` of every link frame i = 1..n in frame 0 (KPUMA).
 
+    Parameters
+    ----------
+    q : (n,) float, rad
+        Joint angles.
+    params : ArmParameters
+        The arm; default AKB86.
+
+    Returns
+    -------
+    (n, 4, 4) float ndarray
+        ``out[i]`` is link ``i``'s frame (joint ``i + 1`` in the thesis) in frame 0; lengths m.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming ``params`` or ``q`` (not n finite reals).
+
+    Examples
+    --------
     >>> t = link_transforms(np.zeros(6))
     >>> np.round(t[3][:3, 3], 4).tolist()  # the wrist centre at the zero pose
     [0.4115, 0.1501, 0.4331]
@@ -44,6 +63,20 @@ def link_transforms(q: ArrayLike, params: ArmParameters = AKB86) -> FloatArray:
 def potential_energy(q: ArrayLike, params: ArmParameters = AKB86) -> float:
     """Gravitational potential energy ``sum_i m_i g z_i`` of the link centres of mass, J.
 
+    Parameters
+    ----------
+    q : (n,) float, rad
+        Joint angles.
+    params : ArmParameters
+        The arm; default AKB86.
+
+    Returns
+    -------
+    float, J
+        Zero with every centre of mass at the height of frame 0 (the shoulder).
+
+    Examples
+    --------
     >>> lowered = np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.0])  # q2 > 0 swings the upper arm down
     >>> potential_energy(lowered) < potential_energy(np.zeros(6))
     True
@@ -61,11 +94,29 @@ def tool_pose(
 ) -> FloatArray:
     """(4, 4) pose of the last frame, ``T_0^n``, optionally times a ``tool`` (4, 4) transform.
 
+    Parameters
+    ----------
+    q : (n,) float, rad
+        Joint angles.
+    params : ArmParameters
+        The arm; default AKB86.
+    tool : (4, 4) float, optional
+        Rigid transform from frame n to the tool frame (lengths m); default none (the flange).
+
+    Returns
+    -------
+    (4, 4) float ndarray
+        ``T_0^n`` or ``T_0^n tool``: rotation and position (m) in frame 0.
+
     Raises
     ------
     ValueError
-        If ``tool`` is not a rigid transform (see :func:`~.rotations.check_pose`).
+        If ``tool`` is not a rigid transform (rotation with det +1, last row 0 0 0 1).
 
+    Examples
+    --------
+    >>> np.round(tool_pose(np.zeros(6))[:3, 3], 4).tolist()  # the flange at the zero pose (d6 = 0)
+    [0.4115, 0.1501, 0.4331]
     >>> tool_pose(np.zeros(6), tool=np.diag([2.0, 1.0, 1.0, 1.0]))
     Traceback (most recent call last):
     ...

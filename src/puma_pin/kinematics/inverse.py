@@ -59,7 +59,18 @@ class IKSolutions:
             raise KeyError(f"label must be one of {self.labels}, got {label!r}") from None
 
     def within_limits(self, params: ArmParameters = AKB86) -> FloatArray:
-        """(8,) bool: the solutions inside the parameter set's joint limits (mod 2 pi)."""
+        """(8,) bool: the solutions inside the parameter set's joint limits (mod 2 pi).
+
+        Parameters
+        ----------
+        params : ArmParameters
+            Whose ``q_limits`` to test; default AKB86. Must have as many joints as the solutions.
+
+        Returns
+        -------
+        (8,) bool ndarray
+            True where some ``q + 2 pi k`` of every joint lies within its limits.
+        """
         n = self.q.shape[1]
         if not isinstance(params, ArmParameters):
             raise TypeError(f"params must be an ArmParameters of {n} joints, got {params!r:.60}")
@@ -75,7 +86,19 @@ class IKSolutions:
         return inside
 
     def closest(self, q_ref: ArrayLike) -> FloatArray:
-        """The (6,) solution nearest to ``q_ref`` (angle differences wrapped to (-pi, pi])."""
+        """The (6,) solution nearest to ``q_ref`` (angle differences wrapped to (-pi, pi]).
+
+        Parameters
+        ----------
+        q_ref : (6,) float, rad
+            Reference configuration, e.g. the arm's current one.
+
+        Returns
+        -------
+        (6,) float ndarray, rad
+            ``q_ref`` plus the wrapped difference to the nearest solution (so it is continuous
+            with ``q_ref``, not wrapped itself).
+        """
         ref = check_vector("q_ref", q_ref, 6)
         d = _wrap(self.q - ref)
         out: FloatArray = ref + d[int(np.argmin(np.sum(d * d, axis=1)))]
@@ -206,5 +229,22 @@ def inverse_kinematics_euler(
     tool: ArrayLike | None = None,
 ) -> IKSolutions:
     """Inverse kinematics of a position (3,) m and Z-Y-X Euler angles (thesis px, py, pz, alpha,
-    beta, gamma)."""
+    beta, gamma).
+
+    Parameters
+    ----------
+    position : (3,) float, m
+        Target origin of frame 6 (of the tool frame if ``tool`` is given) in frame 0.
+    alpha, beta, gamma : float, rad
+        Target orientation, ``R = Rz(alpha) Ry(beta) Rx(gamma)``.
+    params : ArmParameters
+        As :func:`inverse_kinematics`.
+    tool : (4, 4) float, optional
+        Tool frame in frame 6.
+
+    Returns
+    -------
+    IKSolutions
+        ``inverse_kinematics(pose(position, alpha, beta, gamma), params, tool)``.
+    """
     return inverse_kinematics(pose(position, alpha, beta, gamma), params, tool)

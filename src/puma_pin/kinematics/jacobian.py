@@ -32,9 +32,19 @@ def jacobian(
 
     Parameters
     ----------
+    q : (n,) float, rad
+        Joint angles.
+    params : ArmParameters
+        The arm; default AKB86.
     point : "flange" | "wrist" | (3,) float
         The point whose velocity ``v`` is: frame n's origin, the wrist centre (frame 4's origin),
         or a point given in frame n (a tool point), m.
+
+    Returns
+    -------
+    (6, n) float ndarray
+        ``[v; w] = J qd``: the point's linear velocity (m/s) over the last link's angular
+        velocity (rad/s), both in frame 0.
     """
     ts = link_transforms(q, params)
     p = _point(ts, point)
@@ -70,10 +80,22 @@ def jacobian_dot(
     Parameters
     ----------
     q : (n,) float, rad
+        Joint angles.
     qd : (n,) float, rad/s
-    point : as :func:`jacobian` (the wrist centre: the PUMA's axes 4-6 meet there, so it
-        moves with the last link too)
+        Joint rates.
+    params : ArmParameters
+        The arm; default AKB86.
+    point : "flange" | "wrist" | (3,) float
+        As :func:`jacobian` (the wrist centre: the PUMA's axes 4-6 meet there, so it moves with
+        the last link too).
 
+    Returns
+    -------
+    (6, n) float ndarray
+        ``dJ/dt``, in (m/s, rad/s) per rad/s per second.
+
+    Examples
+    --------
     >>> q, qd = np.array([0.3, -0.8, 2.0, 0.4, 0.9, -0.5]), np.full(6, 0.7)
     >>> h = 1e-6
     >>> fd = (jacobian(q + h * qd) - jacobian(q - h * qd)) / (2 * h)
@@ -118,6 +140,21 @@ def manipulability(
 
     Computed as the product of J's singular values, which stays accurate near a singularity
     (the square root of ``det(J J^T)`` would turn its round-off of 1e-18 into 1e-9).
+
+    Parameters
+    ----------
+    q : (n,) float, rad
+        Joint angles.
+    params : ArmParameters
+        The arm; default AKB86.
+    point : "flange" | "wrist" | (3,) float
+        As :func:`jacobian`.
+
+    Returns
+    -------
+    float
+        >= 0; zero at a singularity. Mixed units (rows of m/s and rad/s), so compare it only
+        between configurations of one arm and point.
     """
     j = jacobian(q, params, point)
     return float(np.prod(np.linalg.svd(j, compute_uv=False)))
@@ -170,6 +207,22 @@ def singularities(
 ) -> Singularities:
     """The three singularity margins of a configuration (see :class:`Singularities`).
 
+    Parameters
+    ----------
+    q : (6,) float, rad
+        Joint angles.
+    params : ArmParameters
+        A PUMA-like arm (a spherical wrist, axes 2 and 3 parallel); default AKB86.
+    tolerance : float
+        A margin at most this far from zero counts as reached, >= 0.
+
+    Returns
+    -------
+    Singularities
+        The elbow, shoulder and wrist margins and the ``at_*`` flags.
+
+    Examples
+    --------
     >>> singularities(np.array([0.0, 0.3, 0.5, 0.2, 0.0, 0.1])).at_wrist
     True
     """

@@ -68,11 +68,23 @@ def euler_zyx_to_matrix(alpha: float, beta: float, gamma: float) -> FloatArray:
 
     Any finite angles are accepted (``beta`` need not lie in [-pi/2, pi/2]).
 
+    Parameters
+    ----------
+    alpha, beta, gamma : float, rad
+        Rotations about z, then the new y, then the new x.
+
+    Returns
+    -------
+    (3, 3) float ndarray
+        The rotation matrix.
+
     Raises
     ------
     TypeError, ValueError
         If an angle is not a finite real number, naming it.
 
+    Examples
+    --------
     >>> r = euler_zyx_to_matrix(0.1, 0.2, 0.3)
     >>> bool(np.allclose(r, rot_z(0.1) @ rot_y(0.2) @ rot_x(0.3)))
     True
@@ -104,11 +116,18 @@ def matrix_to_euler_zyx(r: ArrayLike) -> tuple[float, float, float]:
     r : (3, 3) float
         A rotation matrix (orthonormal to 1e-9, det +1).
 
+    Returns
+    -------
+    alpha, beta, gamma : float, rad
+        ``beta`` in [-pi/2, pi/2], the others in (-pi, pi]; ``alpha = 0`` at gimbal lock.
+
     Raises
     ------
     ValueError
         If ``r`` is not a rotation matrix.
 
+    Examples
+    --------
     >>> [round(x, 12) for x in matrix_to_euler_zyx(euler_zyx_to_matrix(0.1, 0.2, 0.3))]
     [0.1, 0.2, 0.3]
     >>> [round(x, 12) for x in matrix_to_euler_zyx(euler_zyx_to_matrix(0.5, np.pi / 2, 0.2))]
@@ -128,11 +147,25 @@ def pose(
 ) -> FloatArray:
     """(4, 4) homogeneous pose from a position (3,) m and Z-Y-X Euler angles, rad.
 
+    Parameters
+    ----------
+    position : (3,) float, m
+        The frame's origin.
+    alpha, beta, gamma : float, rad
+        Its orientation, as :func:`euler_zyx_to_matrix`; default none.
+
+    Returns
+    -------
+    (4, 4) float ndarray
+        ``[[R, position], [0, 0, 0, 1]]``.
+
     Raises
     ------
     TypeError, ValueError
         Naming ``position``, ``alpha``, ``beta`` or ``gamma`` if it is not finite and real.
 
+    Examples
+    --------
     >>> pose((1.0, 2.0, 3.0), gamma=float("nan"))
     Traceback (most recent call last):
     ...

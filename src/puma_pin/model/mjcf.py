@@ -51,6 +51,13 @@ _MJMINVAL = 1e-15  # MuJoCo's smallest mass and inertia of a moving body
 def mjcf_path() -> Path:
     """Path of the MJCF shipped with the package (the physical AKB86 variant).
 
+    Returns
+    -------
+    pathlib.Path
+        ``puma_pin/models/puma560.xml``; read-only.
+
+    Examples
+    --------
     >>> mjcf_path().name
     'puma560.xml'
     """
@@ -183,7 +190,17 @@ def mjcf_string(params: ArmParameters = AKB86_PHYSICAL, model_name: str = "puma5
 def write_mjcf(path: Path | str, params: ArmParameters = AKB86_PHYSICAL) -> Path:
     """Write the MJCF of ``params`` to ``path`` atomically; returns the path written.
 
-    ``path`` is a file, or an existing folder (then ``puma560.xml`` inside it).
+    Parameters
+    ----------
+    path : pathlib.Path or str
+        A file, or an existing folder (then ``puma560.xml`` inside it).
+    params : ArmParameters
+        Arm to describe; default the physical variant (MuJoCo refuses AKB86's link-3 inertia).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
     """
     text = mjcf_string(params)
     return write_text_atomic(destination(path, "puma560.xml"), text)

@@ -351,7 +351,20 @@ class ArmParameters:
         return np.array([[k.q_min, k.q_max] for k in self.links], dtype=np.float64)
 
     def with_links(self, links: Sequence[Link], suffix: str) -> ArmParameters:
-        """A copy with other links and a name telling how it was derived."""
+        """A copy with other links and a name telling how it was derived.
+
+        Parameters
+        ----------
+        links : sequence of Link
+            The new links, base to tool.
+        suffix : str
+            Appended to the name (``"AKB86 + 2.3 kg load"``).
+
+        Returns
+        -------
+        ArmParameters
+            This set with ``links`` and the longer name; gravity unchanged.
+        """
         if not isinstance(suffix, str):
             raise TypeError(f"suffix must be a string, got {suffix!r}")
         if isinstance(links, (str, bytes)) or not hasattr(links, "__iter__"):
@@ -447,6 +460,11 @@ class ArmParameters:
             Symmetric levels, or per joint the levels (negative, positive) for ``qd < 0`` and
             ``qd > 0``: ``tau_f = viscous qd + coulomb_pos`` when ``qd > 0``, ``viscous qd -
             coulomb_neg`` when ``qd < 0``. All >= 0.
+
+        Returns
+        -------
+        ArmParameters
+            This set with every joint's friction replaced, named ``"... + friction"``.
         """
         v = _as_tuple("viscous", viscous, self.n)
         c: Sequence[Any]
@@ -466,6 +484,18 @@ class ArmParameters:
     def with_thesis_friction(self, fraction: float = 0.1) -> ArmParameters:
         """Friction of the thesis study: ``alpha_i = beta_i = fraction * Im_i`` (thesis ch. 6).
 
+        Parameters
+        ----------
+        fraction : float, 1/s
+            Viscous and Coulomb coefficients per unit motor inertia, >= 0.
+
+        Returns
+        -------
+        ArmParameters
+            This set with symmetric friction from the motor inertias.
+
+        Examples
+        --------
         >>> round(float(AKB86.with_thesis_friction().viscous[1]), 6)
         0.471
         """
@@ -476,7 +506,13 @@ class ArmParameters:
         return self.with_friction(f * im, f * im)
 
     def without_friction(self) -> ArmParameters:
-        """The same arm with all friction coefficients zero."""
+        """The same arm with all friction coefficients zero.
+
+        Returns
+        -------
+        ArmParameters
+            A copy under the same name, ``viscous`` and ``coulomb`` all 0.
+        """
         zeros = np.zeros(self.n)
         return replace(self.with_friction(zeros, zeros), name=self.name)
 
@@ -503,6 +539,13 @@ class ArmParameters:
         first_link_mass : float, kg
             Mass given to a massless first link, > 0.
 
+        Returns
+        -------
+        ArmParameters
+            The mended set, named ``"... physical"``; the same set when nothing needs mending.
+
+        Examples
+        --------
         >>> p = AKB86.physical()
         >>> p.links[2].inertia[:3], p.links[0].mass
         ((0.0685, 0.015, 0.0835), 1.0)

@@ -62,6 +62,18 @@ TOOL_FRAME = "tool0"
 def urdf_path(physical: bool = False) -> Path:
     """Path of the URDF shipped with the package (AKB86 as published, or its physical variant).
 
+    Parameters
+    ----------
+    physical : bool
+        The physical variant (:meth:`ArmParameters.physical`) instead of AKB86 as published.
+
+    Returns
+    -------
+    pathlib.Path
+        ``puma_pin/models/puma560.urdf`` or ``puma560_physical.urdf``; read-only.
+
+    Examples
+    --------
     >>> urdf_path().name, urdf_path(physical=True).name
     ('puma560.urdf', 'puma560_physical.urdf')
     """
@@ -231,8 +243,18 @@ def urdf_string(params: ArmParameters = AKB86, robot_name: str = "puma560") -> s
 def write_urdf(path: Path | str, params: ArmParameters = AKB86) -> Path:
     """Write the URDF of ``params`` to ``path`` atomically; returns the path written.
 
-    ``path`` is a file, or an existing folder (then ``puma560.urdf`` inside it). There is no
-    default: the package's own files (:func:`urdf_path`) are never rewritten by accident.
+    Parameters
+    ----------
+    path : pathlib.Path or str
+        A file, or an existing folder (then ``puma560.urdf`` inside it). There is no default:
+        the package's own files (:func:`urdf_path`) are never rewritten by accident.
+    params : ArmParameters
+        Arm to describe; default AKB86.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
 
     Raises
     ------
