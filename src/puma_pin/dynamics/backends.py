@@ -41,6 +41,18 @@ REFERENCE = "pinocchio"
 def make(name: str, params: ArmParameters = AKB86) -> Dynamics:
     """Build backend ``name`` for ``params``.
 
+    Parameters
+    ----------
+    name : str
+        A key of :data:`BACKENDS` (``"pinocchio"``, ``"explicit"``, ``"newton_euler"``, ...).
+    params : ArmParameters
+        The arm; default AKB86.
+
+    Returns
+    -------
+    Dynamics
+        The backend.
+
     Raises
     ------
     TypeError, ValueError

@@ -153,16 +153,50 @@ class ExplicitConstants:
         return np.array(self.values, dtype=np.float64)
 
     def as_dict(self) -> dict[str, float]:
-        """Name to value."""
+        """The constants by name.
+
+        Returns
+        -------
+        dict of str to float
+            ``{"I1": ..., ..., "g5": ...}`` in ``NAMES`` order; SI units (kg m^2, N m).
+        """
         return dict(zip(NAMES, self.values, strict=True))
 
     @classmethod
     def from_vector(cls, vector: ArrayLike) -> ExplicitConstants:
-        """Constants from a (33,) vector in :data:`NAMES` order."""
+        """Constants from a vector.
+
+        Parameters
+        ----------
+        vector : (33,) float
+            The constants in ``NAMES`` order (``I1..I23, Im1..Im6, g1..g5``), as :attr:`vector`
+            gives them.
+
+        Returns
+        -------
+        ExplicitConstants
+            The same numbers as a named set.
+        """
         return cls(tuple(check_vector("vector", vector, len(NAMES)).tolist()))
 
     def replace(self, **changes: float) -> ExplicitConstants:
-        """A copy with some constants changed by name, e.g. ``replace(Im1=1.254)``."""
+        """A copy with some constants changed by name, e.g. ``replace(Im1=1.254)``.
+
+        Parameters
+        ----------
+        **changes : float
+            New values by constant name (``I1``, ``Im1``, ``g1``, ...).
+
+        Returns
+        -------
+        ExplicitConstants
+            The copy; this set is unchanged.
+
+        Raises
+        ------
+        KeyError
+            If a name is not a constant's.
+        """
         d = self.as_dict()
         for name, value in changes.items():
             if name not in d:
@@ -175,6 +209,16 @@ class ExplicitConstants:
 
         The thesis's controller model uses ``inertia_bias = 0.1``: lengths, masses and gravity
         constants stay exact.
+
+        Parameters
+        ----------
+        inertia_bias : float
+            Relative error of the inertial constants, > -1 (0.1: 10 % too large).
+
+        Returns
+        -------
+        ExplicitConstants
+            The scaled copy.
         """
         f = 1.0 + check_real("inertia_bias", inertia_bias, low=-1.0, strict=True)
         values = [v * f if n in INERTIAL else v for n, v in zip(NAMES, self.values, strict=True)]
@@ -185,6 +229,16 @@ class ExplicitConstants:
     @classmethod
     def from_parameters(cls, params: ArmParameters = AKB86) -> ExplicitConstants:
         """Compute the constants I1..I23, Im1..Im6, g1..g5 from link parameters (AKB86's grouping).
+
+        Parameters
+        ----------
+        params : ArmParameters
+            The arm; default AKB86 (payloads included as the last link's mass and inertia).
+
+        Returns
+        -------
+        ExplicitConstants
+            The 33 constants of the explicit model.
 
         Raises
         ------
@@ -1122,21 +1176,65 @@ class ExplicitDynamics(CheckedDynamics):
     def from_parameters(
         cls, params: ArmParameters = AKB86, compiled: bool | None = None
     ) -> ExplicitDynamics:
-        """Constants computed from ``params``, friction taken from it too."""
+        """The explicit model of a parameter set.
+
+        Parameters
+        ----------
+        params : ArmParameters
+            The arm; default AKB86. Constants from :meth:`ExplicitConstants.from_parameters`,
+            friction (symmetric or asymmetric) from its links.
+        compiled : bool, optional
+            The compiled (numba) kernel; default: when numba is installed.
+
+        Returns
+        -------
+        ExplicitDynamics
+            The backend.
+        """
         c = ExplicitConstants.from_parameters(params)
         viscous, coulomb, neg = friction_of(params)
         return cls(c, viscous, coulomb, compiled=compiled, coulomb_neg=neg)
 
     # -- the model's matrices ----------------------------------------------------------------
     def matrices(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """``A`` (6, 6), ``B`` (6, 15), ``C`` (6, 6), ``g`` (6,) at ``q`` (eq. 4.25)."""
+        """The model's matrices at ``q`` (thesis eq. 4.25).
+
+        ``tau = A qdd + B [qd_i qd_j]_{i<j} + C qd^2 + g`` plus friction.
+
+        Parameters
+        ----------
+        q : (6,) float, rad
+            Joint angles.
+
+        Returns
+        -------
+        A : (6, 6) float ndarray, kg m^2
+            The mass matrix.
+        B : (6, 15) float ndarray, kg m^2
+            Coriolis terms, per product ``qd_i qd_j``, ``i < j`` in row-major order.
+        C : (6, 6) float ndarray, kg m^2
+            Centrifugal terms, per ``qd_j^2``.
+        g : (6,) float ndarray, N m
+            Gravity torques.
+        """
         q = check_vector("q", q, 6)
         self.unchecked._single()
         a, b, c, g = _matrices(_trig_one(q), self.unchecked._k, ())
         return _finite_matrices("matrices", a, b, c, g)
 
     def matrices_batch(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """The same for ``q`` (N, 6): A (N, 6, 6), B (N, 6, 15), C (N, 6, 6), g (N, 6)."""
+        """:meth:`matrices` of N configurations at once.
+
+        Parameters
+        ----------
+        q : (N, 6) float, rad
+            Joint angles, one configuration per row.
+
+        Returns
+        -------
+        A, B, C, g : float ndarrays
+            Shapes (N, 6, 6), (N, 6, 15), (N, 6, 6) and (N, 6); ``A[k]`` is ``matrices(q[k])[0]``.
+        """
         (q,) = self._rows(q=q)
         t, shape = self.unchecked._batch(q)
         a, b, c, g = _matrices(t, self.unchecked._k, shape)
@@ -1144,8 +1242,14 @@ class ExplicitDynamics(CheckedDynamics):
 
     # -- linear in the parameters -------------------------------------------------------------
     def parameters(self) -> FloatArray:
-        """theta : (45,) the 33 constants, then the viscous and Coulomb coefficients (asymmetric
-        friction: (51,), the Coulomb levels for ``qd < 0``, then for ``qd > 0``)."""
+        """The backend's parameter vector.
+
+        Returns
+        -------
+        theta : (45,) float ndarray
+            The 33 constants, then the viscous and Coulomb coefficients (asymmetric friction:
+            (51,), the Coulomb levels for ``qd < 0``, then for ``qd > 0``).
+        """
         self.unchecked._single()
         out: FloatArray = self.unchecked.parameter_table()[0]
         return out
@@ -1157,6 +1261,20 @@ class ExplicitDynamics(CheckedDynamics):
         all others to 0: the same formulas, evaluated on unit vectors of constants. Then
         ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb; asymmetric: ``-diag(qd < 0)``
         for ``coulomb_neg``, ``diag(qd > 0)`` for ``coulomb_pos``).
+
+        Parameters
+        ----------
+        q : (6,) float, rad
+            Joint angles.
+        qd : (6,) float, rad/s
+            Joint rates.
+        qdd : (6,) float, rad/s^2
+            Joint accelerations.
+
+        Returns
+        -------
+        Y : (6, 45) float ndarray
+            ((6, 51) with asymmetric friction.)
         """
         q = check_vector("q", q, 6)
         qd = check_vector("qd", qd, 6)
@@ -1179,6 +1297,18 @@ class ExplicitDynamics(CheckedDynamics):
         ``qd_i e_i``, ``sign(qd_i) e_i``); a constant's is the model evaluated with that
         constant 1 and the others 0. Equal to ``regressor(...)[:, idx]`` (a test checks it),
         in a few microseconds per column instead of the whole regressor's 300.
+
+        Parameters
+        ----------
+        q, qd, qdd : (6,) float
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        names : sequence of str
+            Entries of ``parameter_names``.
+
+        Returns
+        -------
+        (6, len(names)) float ndarray
+            The columns, in the order of ``names``.
         """
         q, qd, qdd = check_state(6, q, qd, qdd)
         names = check_names("names", names)
@@ -1192,8 +1322,19 @@ class ExplicitDynamics(CheckedDynamics):
         )
 
     def with_parameters(self, theta: ArrayLike) -> ExplicitDynamics:
-        """A new backend with parameters ``theta`` (45,) in :data:`PARAMETER_NAMES` order
-        ((51,) in :data:`PARAMETER_NAMES_ASYMMETRIC` order with asymmetric friction)."""
+        """A new backend with other parameters; this one is unchanged.
+
+        Parameters
+        ----------
+        theta : (45,) float
+            In ``PARAMETER_NAMES`` order ((51,) in ``PARAMETER_NAMES_ASYMMETRIC`` order with
+            asymmetric friction), as :meth:`parameters` returns it.
+
+        Returns
+        -------
+        ExplicitDynamics
+            The same kind (compiled or not, friction symmetric or not) with ``theta``.
+        """
         th = check_vector("theta", theta, len(self.parameter_names))
         if self.unchecked.coulomb_neg is None:
             return ExplicitDynamics(th[:33], th[33:39], th[39:], compiled=self.compiled)

@@ -165,17 +165,190 @@ class Dynamics(Protocol):
     @property
     def unchecked(self) -> Kernel: ...
 
-    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray: ...
-    def mass_matrix(self, q: ArrayLike) -> FloatArray: ...
-    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray: ...
-    def gravity(self, q: ArrayLike) -> FloatArray: ...
-    def friction(self, qd: ArrayLike) -> FloatArray: ...
-    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray: ...
-    def inverse_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray: ...
-    def mass_matrix_batch(self, q: ArrayLike) -> FloatArray: ...
-    def bias_torques_batch(self, q: ArrayLike, qd: ArrayLike) -> FloatArray: ...
-    def gravity_batch(self, q: ArrayLike) -> FloatArray: ...
-    def forward_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray: ...
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """The joint torques of a motion: ``M(q) qdd + c(q, qd) + g(q) + tau_f(qd)``.
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+        qd : (n,) float, rad/s
+            Joint rates.
+        qdd : (n,) float, rad/s^2
+            Joint accelerations.
+
+        Returns
+        -------
+        (n,) float ndarray, N m
+            The torques ``tau`` that produce ``qdd``.
+        """
+        ...
+
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """The joint-space mass matrix ``M(q)``, reflected motor inertias ``diag(Im)`` included.
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+
+        Returns
+        -------
+        (n, n) float ndarray, kg m^2
+            Symmetric positive definite.
+        """
+        ...
+
+    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """Torques at zero acceleration, ``c + g + tau_f`` = ``inverse_dynamics(q, qd, 0)``.
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+        qd : (n,) float, rad/s
+            Joint rates.
+
+        Returns
+        -------
+        (n,) float ndarray, N m
+            Coriolis, centrifugal, gravity and friction torques.
+        """
+        ...
+
+    def gravity(self, q: ArrayLike) -> FloatArray:
+        """The holding torques against gravity, ``g(q)`` = ``inverse_dynamics(q, 0, 0)``.
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+
+        Returns
+        -------
+        (n,) float ndarray, N m
+            What the motors must give to hold the arm still at ``q``.
+        """
+        ...
+
+    def friction(self, qd: ArrayLike) -> FloatArray:
+        """The joint friction ``tau_f(qd)`` (viscous and Coulomb, thesis eq. 4.26).
+
+        Parameters
+        ----------
+        qd : (n,) float, rad/s
+            Joint rates.
+
+        Returns
+        -------
+        (n,) float ndarray, N m
+            Opposes the motion; zero at rest. The rigid-body bias is ``bias - friction``.
+        """
+        ...
+
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """The joint accelerations under given torques, ``M^-1 (tau - bias)`` (a solve, no inverse).
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+        qd : (n,) float, rad/s
+            Joint rates.
+        tau : (n,) float, N m
+            Joint torques.
+
+        Returns
+        -------
+        (n,) float ndarray, rad/s^2
+            ``qdd`` with ``inverse_dynamics(q, qd, qdd) == tau``.
+        """
+        ...
+
+    def inverse_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """:meth:`inverse_dynamics` of N states at once.
+
+        Parameters
+        ----------
+        q : (N, n) float, rad
+            Joint angles, one arm state per row.
+        qd : (N, n) float, rad/s
+            Joint rates, per row.
+        qdd : (N, n) float, rad/s^2
+            Joint accelerations, per row.
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            Row k is ``inverse_dynamics(q[k], qd[k], qdd[k])``.
+        """
+        ...
+
+    def mass_matrix_batch(self, q: ArrayLike) -> FloatArray:
+        """:meth:`mass_matrix` of N configurations at once.
+
+        Parameters
+        ----------
+        q : (N, n) float, rad
+            Joint angles, one arm state per row.
+
+        Returns
+        -------
+        (N, n, n) float ndarray, kg m^2
+            ``out[k]`` is ``mass_matrix(q[k])``.
+        """
+        ...
+
+    def bias_torques_batch(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """:meth:`bias_torques` of N states at once.
+
+        Parameters
+        ----------
+        q : (N, n) float, rad
+            Joint angles, one arm state per row.
+        qd : (N, n) float, rad/s
+            Joint rates, per row.
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            Row k is ``bias_torques(q[k], qd[k])``.
+        """
+        ...
+
+    def gravity_batch(self, q: ArrayLike) -> FloatArray:
+        """:meth:`gravity` of N configurations at once.
+
+        Parameters
+        ----------
+        q : (N, n) float, rad
+            Joint angles, one arm state per row.
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            Row k is ``gravity(q[k])``.
+        """
+        ...
+
+    def forward_dynamics_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
+        """:meth:`forward_dynamics` of N states at once.
+
+        Parameters
+        ----------
+        q : (N, n) float, rad
+            Joint angles, one arm state per row.
+        qd : (N, n) float, rad/s
+            Joint rates, per row.
+        tau : (N, n) float, N m
+            Joint torques, per row.
+
+        Returns
+        -------
+        (N, n) float ndarray, rad/s^2
+            Row k is ``forward_dynamics(q[k], qd[k], tau[k])``.
+        """
+        ...
 
 
 @runtime_checkable
@@ -191,22 +364,67 @@ class LinearInParameters(Protocol):
     parameter_names: tuple[str, ...]
 
     def parameters(self) -> FloatArray:
-        """theta : (p,) the backend's current parameters, in ``parameter_names`` order."""
+        """The backend's current parameters.
+
+        Returns
+        -------
+        theta : (p,) float ndarray
+            In ``parameter_names`` order, SI units (kg, kg m, kg m^2, N m s/rad, N m).
+        """
         ...
 
     def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
-        """Y : (n, p) with ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``."""
+        """The regressor ``Y(q, qd, qdd)`` of the model's torques.
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+        qd : (n,) float, rad/s
+            Joint rates.
+        qdd : (n,) float, rad/s^2
+            Joint accelerations.
+
+        Returns
+        -------
+        Y : (n, p) float ndarray
+            ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``.
+        """
         ...
 
     def regressor_columns(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
     ) -> FloatArray:
         """The columns of ``regressor`` for the parameters ``names``; a backend may compute them
-        without the whole regressor (an adaptive law needs only its own)."""
+        without the whole regressor (an adaptive law needs only its own).
+
+        Parameters
+        ----------
+        q, qd, qdd : (n,) float
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        names : sequence of str
+            Entries of ``parameter_names``, in the order wanted.
+
+        Returns
+        -------
+        (n, len(names)) float ndarray
+            ``regressor(q, qd, qdd)[:, [parameter_names.index(k) for k in names]]``.
+        """
         ...
 
     def with_parameters(self, theta: ArrayLike) -> Any:
-        """A new backend of the same kind with parameters ``theta`` (p,); this one is unchanged."""
+        """A new backend of the same kind with other parameters; this one is unchanged.
+
+        Parameters
+        ----------
+        theta : (p,) float
+            In ``parameter_names`` order.
+
+        Returns
+        -------
+        LinearInParameters
+            A backend of this one's class whose ``parameters()`` is ``theta``.
+        """
         ...
 
 
@@ -537,7 +755,22 @@ def mass_matrix_from_inverse(dyn: Dynamics, q: ArrayLike) -> FloatArray:
 
 
 def kinetic_energy(dyn: Dynamics, q: ArrayLike, qd: ArrayLike) -> float:
-    """``0.5 qd^T M(q) qd``, J (motor inertias included)."""
+    """``0.5 qd^T M(q) qd``, J (motor inertias included).
+
+    Parameters
+    ----------
+    dyn : Dynamics
+        Any backend.
+    q : (n,) float, rad
+        Joint angles.
+    qd : (n,) float, rad/s
+        Joint rates.
+
+    Returns
+    -------
+    float, J
+        The arm's kinetic energy, >= 0.
+    """
     v = check_vector("qd", qd, dyn.n)
     energy = 0.5 * float(v @ dyn.mass_matrix(q) @ v)
     if not math.isfinite(energy):
@@ -555,7 +788,8 @@ def coupling_coefficients(m: FloatArray) -> FloatArray:
 
     Returns
     -------
-    (n, n) float in [0, 1], ones on the diagonal.
+    (n, n) float ndarray
+        In [0, 1], ones on the diagonal.
 
     References
     ----------

@@ -274,6 +274,30 @@ class PinocchioDynamics(CheckedDynamics):
     ) -> PinocchioDynamics:
         """Backend for any serial-arm URDF, with optional armature and friction ``(nv,)``.
 
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A URDF file Pinocchio reads.
+        armature : (nv,) float, kg m^2, optional
+            Reflected motor inertias; default the URDF's (none: zeros).
+        viscous : (nv,) float, N m s/rad, optional
+            Viscous friction; default none.
+        coulomb : (nv,) float, N m, optional
+            Coulomb friction levels; default none.
+
+        Returns
+        -------
+        PinocchioDynamics
+            The backend, without an ``ArmParameters`` (its ``params`` is None).
+
+        Raises
+        ------
+        TypeError, ValueError
+            Naming ``path`` (no such file, or not a URDF Pinocchio reads), ``armature``,
+            ``viscous`` or ``coulomb`` (not ``(nv,)`` finite reals).
+
+        Examples
+        --------
         >>> ur5 = PinocchioDynamics.from_urdf(example_robot_urdf())
         >>> ur5.n
         6
@@ -296,15 +320,21 @@ class PinocchioDynamics(CheckedDynamics):
     def inverse_dynamics(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: ArrayLike | None = None
     ) -> FloatArray:
-        """tau : (n,) N m by RNEA, plus armature and friction.
+        """The joint torques by RNEA, plus armature and friction.
 
         Parameters
         ----------
-        q, qd, qdd : (n,) float, rad, rad/s, rad/s^2
+        q, qd, qdd : (n,) float
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
         f_ext : (6,) float, optional
             Wrench ``[force (N); moment (N m)]`` the environment applies to the last link,
             in the last joint's frame, about its origin (Pinocchio's ``fext`` convention;
             Craig's / the thesis's ``f7, n7`` is its negative).
+
+        Returns
+        -------
+        tau : (n,) float ndarray, N m
+            As :meth:`Dynamics.inverse_dynamics`, with the wrench's reaction added.
         """
         q, qd, qdd = check_state(self.n, q, qd, qdd)
         k = self.unchecked
@@ -316,18 +346,36 @@ class PinocchioDynamics(CheckedDynamics):
         return finite_result("inverse_dynamics", tau + k.friction(qd))
 
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """C : (n, n) with ``C qd`` the Coriolis and centrifugal torque and ``Mdot - 2C`` skew."""
+        """The Coriolis matrix of Pinocchio's ``computeCoriolisMatrix``.
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+        qd : (n,) float, rad/s
+            Joint rates.
+
+        Returns
+        -------
+        C : (n, n) float ndarray, kg m^2 / s
+            ``C qd`` is the Coriolis and centrifugal torque and ``Mdot - 2C`` is skew.
+        """
         q, qd = check_vector("q", q, self.n), check_vector("qd", qd, self.n)
         return finite_result("coriolis_matrix", self.unchecked.coriolis_matrix(q, qd))
 
     # -- linear in the parameters ---------------------------------------------------------------
     def parameters(self) -> FloatArray:
-        """theta : (13 n,) in ``parameter_names`` order.
+        """The backend's parameter vector.
 
-        Per link, :data:`LINK_PARAMETERS` (Pinocchio's dynamic parameters ``[m, m c, I_o]``, the
+        Per link, ``LINK_PARAMETERS`` (Pinocchio's dynamic parameters ``[m, m c, I_o]``, the
         inertia about the joint frame's origin, in that frame); then the ``n`` armatures
         (``Im``), the ``n`` viscous and the ``n`` Coulomb coefficients (asymmetric friction:
         (14 n,), the ``n`` levels for ``qd < 0``, then the ``n`` for ``qd > 0``).
+
+        Returns
+        -------
+        theta : (13 n,) float ndarray
+            In ``parameter_names`` order.
         """
         out: FloatArray = self.unchecked.parameter_table()[0]
         return out
@@ -338,6 +386,21 @@ class PinocchioDynamics(CheckedDynamics):
         Pinocchio's joint-torque regressor (which has neither armature nor friction) followed by
         ``diag(qdd)`` (armature), ``diag(qd)`` (viscous) and ``diag(sign qd)`` (Coulomb;
         asymmetric: ``-diag(qd < 0)`` for ``coulomb_neg``, ``diag(qd > 0)`` for ``coulomb_pos``).
+
+        Parameters
+        ----------
+        q : (n,) float, rad
+            Joint angles.
+        qd : (n,) float, rad/s
+            Joint rates.
+        qdd : (n,) float, rad/s^2
+            Joint accelerations.
+
+        Returns
+        -------
+        Y : (n, 13 n) float ndarray
+            ``Y @ parameters() == inverse_dynamics(q, qd, qdd)``; (n, 14 n) with asymmetric
+            friction.
         """
         q, qd, qdd = check_state(self.n, q, qd, qdd)
         every = range(len(self.parameter_names))
@@ -346,7 +409,20 @@ class PinocchioDynamics(CheckedDynamics):
     def regressor_columns(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, names: Sequence[str]
     ) -> FloatArray:
-        """The columns of :meth:`regressor` for the parameters ``names``: (n, len(names))."""
+        """The columns of :meth:`regressor` for the parameters ``names``.
+
+        Parameters
+        ----------
+        q, qd, qdd : (n,) float
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        names : sequence of str
+            Entries of ``parameter_names``.
+
+        Returns
+        -------
+        (n, len(names)) float ndarray
+            The columns, in the order of ``names``.
+        """
         try:
             idx = [self.parameter_names.index(name) for name in check_names("names", names)]
         except ValueError:
@@ -363,6 +439,18 @@ class PinocchioDynamics(CheckedDynamics):
         Link inertias need not be physically consistent (adaptive estimates need not be); the
         result keeps this backend's kinematics and gravity.
 
+        Parameters
+        ----------
+        theta : (13 n,) float
+            In ``parameter_names`` order, as :meth:`parameters` returns it.
+
+        Returns
+        -------
+        PinocchioDynamics
+            A new backend on a copy of the model (its ``params`` is None).
+
+        Examples
+        --------
         >>> dyn = PinocchioDynamics()
         >>> theta = dyn.parameters()
         >>> theta[dyn.parameter_names.index("Im2")] = 5.0

@@ -100,11 +100,21 @@ class NewtonEulerDynamics(CheckedDynamics):
     def inverse_dynamics(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: ArrayLike | None = None
     ) -> FloatArray:
-        """tau : (n,) N m; ``f_ext`` (6,) as in :meth:`PinocchioDynamics.inverse_dynamics`.
+        """The joint torques by the recursive Newton-Euler equations (Craig ch. 6).
 
-        ``f_ext = [force; moment]`` applied *to* link n by the environment, in frame n about its
-        origin, so Craig's ``f_{n+1}, n_{n+1}`` (what the hand applies to the environment) is
-        ``-f_ext``.
+        Parameters
+        ----------
+        q, qd, qdd : (n,) float
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        f_ext : (6,) float, optional
+            ``[force (N); moment (N m)]`` applied *to* link n by the environment, in frame n about
+            its origin, as in :meth:`PinocchioDynamics.inverse_dynamics`; so Craig's ``f_{n+1},
+            n_{n+1}`` (what the hand applies to the environment) is ``-f_ext``.
+
+        Returns
+        -------
+        tau : (n,) float ndarray, N m
+            As :meth:`Dynamics.inverse_dynamics`, with the wrench's reaction added.
         """
         q, qd, qdd = check_state(self.n, q, qd, qdd)
         k = self.unchecked

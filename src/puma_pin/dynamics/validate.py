@@ -156,6 +156,7 @@ def validate(
     Parameters
     ----------
     params : ArmParameters
+        The arm; default AKB86.
     samples : int
         Number of random states (>= 1).
     seed : int
@@ -165,6 +166,13 @@ def validate(
     progress : callable, optional
         Called as ``progress(backend, samples_done)``.
 
+    Returns
+    -------
+    ValidationReport
+        Per backend and quantity the largest error and its bound; ``passed`` if all pass.
+
+    Examples
+    --------
     >>> report = validate(samples=2, backends=["explicit"])
     >>> report.passed, [b.name for b in report.backends]
     (True, ['pinocchio', 'explicit'])
