@@ -15,18 +15,51 @@ __all__ = ["final_error", "max_abs_error", "rms_error"]
 
 
 def max_abs_error(result: SimulationResult) -> FloatArray:
-    """(n,) ``max_k |e_k|``, rad."""
+    """(n,) ``max_k |e_k|``, rad.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run.
+
+    Returns
+    -------
+    (n,) float ndarray, rad
+        The largest ``|q_d - q|`` of each joint over the run.
+    """
     out: FloatArray = np.max(np.abs(result.e), axis=0)
     return out
 
 
 def final_error(result: SimulationResult) -> FloatArray:
-    """(n,) the signed error at the last sample, rad."""
+    """(n,) the signed error at the last sample, rad.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run.
+
+    Returns
+    -------
+    (n,) float ndarray, rad
+        ``q_d - q`` of each joint at the run's last sample.
+    """
     out: FloatArray = result.e[-1].copy()
     return out
 
 
 def rms_error(result: SimulationResult) -> FloatArray:
-    """(n,) ``sqrt(mean_k e_k^2)``, rad."""
+    """(n,) ``sqrt(mean_k e_k^2)``, rad.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run.
+
+    Returns
+    -------
+    (n,) float ndarray, rad
+        The root mean square of each joint's ``q_d - q`` over the run's samples.
+    """
     out: FloatArray = np.sqrt(np.mean(result.e**2, axis=0))
     return out

@@ -153,10 +153,29 @@ class SimulationSettings:
         check_real("SimulationSettings.divergence", self.divergence, low=0.0, strict=True)
 
     def to_dict(self) -> dict[str, Any]:
+        """The settings as plain data (JSON-ready), as :meth:`from_dict` reads them.
+
+        Returns
+        -------
+        dict of str to object
+            Field name to value; ``sensing`` as a dict of its own fields.
+        """
         return asdict(self)
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> SimulationSettings:
+        """Settings from the plain data :meth:`to_dict` gives (a list is read as a tuple).
+
+        Parameters
+        ----------
+        d : dict of str to object
+            Field name to value; ``sensing`` a dict of :class:`Sensing`'s fields.
+
+        Returns
+        -------
+        SimulationSettings
+            Validated as any settings are.
+        """
         d = dict(d)
         d["sensing"] = Sensing(**d.get("sensing", {}))
         if isinstance(d.get("torque_limit"), list):
@@ -214,7 +233,18 @@ class SimulationResult:
     _ARRAYS = ("t", "q", "qd", "qdd", "tau", "q_d", "qd_d", "qdd_d", "record_t", "record")
 
     def save(self, path: str | Path) -> Path:
-        """Write the result as ``.npz`` (atomically); :meth:`load` reads it back."""
+        """Write the result as ``.npz`` (atomically); :meth:`load` reads it back.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write, named as given (``.npz`` by convention).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         import io
 
         meta = {
@@ -233,7 +263,18 @@ class SimulationResult:
 
     @classmethod
     def load(cls, path: str | Path) -> SimulationResult:
-        """Read a result written by :meth:`save`."""
+        """Read a result written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            An ``.npz`` file :meth:`save` wrote.
+
+        Returns
+        -------
+        SimulationResult
+            Equal to the one saved, field by field.
+        """
         with np.load(Path(path), allow_pickle=False) as z:
             arrays = {k: z[k] for k in cls._ARRAYS}
             meta = json.loads(str(z["meta"]))
@@ -379,10 +420,16 @@ def simulate(
     path : Path
         The reference; evaluated at every plant step.
     settings : SimulationSettings, optional
+        Step, integrator, duration, limits, sensing; default the thesis's.
     q0, qd0 : (n,) float, optional
         Initial state; default the path's start (rad, rad/s).
     progress : callable, optional
         Called with the fraction done (0..1) about every 1 % of the run.
+
+    Returns
+    -------
+    SimulationResult
+        The run's time series at the plant step, the reference and the controller's record.
 
     Raises
     ------
@@ -394,6 +441,8 @@ def simulate(
         With the time and the joint, when the state leaves ``settings.divergence`` or stops
         being finite, or the plant's dynamics fail.
 
+    Examples
+    --------
     >>> from puma_pin import AKB86, PinocchioDynamics, thesis_path
     >>> from puma_pin.control.base import Gains
     >>> from puma_pin.control.computed_torque import ComputedTorque
@@ -469,7 +518,21 @@ def run_trials(
     learned state carries over from one trial to the next.
 
     The controller is :meth:`~Controller.reset` first, so trial 1 starts from its initial
-    estimates. ``progress(trial, fraction)`` is called with the 1-based trial number.
+    estimates.
+
+    Parameters
+    ----------
+    trials : int
+        Number of trials, >= 1.
+    plant, controller, path, settings
+        As :func:`simulate`.
+    progress : callable, optional
+        Called as ``progress(trial, fraction)`` with the 1-based trial number.
+
+    Returns
+    -------
+    list of SimulationResult
+        One per trial, in order.
     """
     if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise ValueError(f"trials must be an integer >= 1, got {trials!r}")

@@ -48,6 +48,18 @@ class StraightLine:
         return self.path.duration
 
     def evaluate(self, t: ArrayLike) -> State:
+        """The path's state at given times (:meth:`ViaPath.evaluate` of :attr:`path`).
+
+        Parameters
+        ----------
+        t : (N,) float, s
+            Times, a 1-D array.
+
+        Returns
+        -------
+        q, qd, qdd : (N, 6) float ndarray
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        """
         return self.path.evaluate(t)
 
 
@@ -71,7 +83,15 @@ def line_poses(start: ArrayLike, goal: ArrayLike, s: ArrayLike) -> FloatArray:
     start, goal : (4, 4) float
         Rigid transforms.
     s : (N,) float in [0, 1]
+        Fractions of the way.
 
+    Returns
+    -------
+    (N, 4, 4) float ndarray
+        The poses, in the frame of ``start`` and ``goal``.
+
+    Examples
+    --------
     >>> from puma_pin.kinematics.rotations import rot_x
     >>> goal = np.eye(4)
     >>> goal[:3, :3] = rot_x(np.pi - 1e-7)
@@ -111,14 +131,22 @@ def straight_line(
     Parameters
     ----------
     q_start : (6,) float, rad
+        Where the arm starts; the line starts at its flange's pose.
     goal : (4, 4) float
         Target flange pose in frame 0.
     duration : float, s
         In ``(0, MAX_DURATION]``, long enough for the via points (else ``ValueError``).
     tolerance : float, m
         Largest allowed distance from the line.
+    params : ArmParameters
+        The arm; default AKB86.
     max_points : int
         Refinement stops with ``ValueError`` beyond this many via points.
+
+    Returns
+    -------
+    StraightLine
+        The joint-space path, its via points and the deviation it achieves.
 
     Raises
     ------

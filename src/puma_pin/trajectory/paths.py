@@ -93,6 +93,20 @@ MAX_SAMPLES = 10_000_000
 def sample(path: Path, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """``(t, q, qd, qdd)`` on ``t = 0, dt, 2 dt, ..., duration`` (the end included).
 
+    Parameters
+    ----------
+    path : Quintic, LSPB, ViaPath or StraightLine
+        Any path (a ``duration`` and ``evaluate(t)``).
+    dt : float, s
+        Step, > 0; rounded so that a whole number of steps spans the duration.
+
+    Returns
+    -------
+    t : (N,) float ndarray, s
+        The grid, ``t[0] = 0`` and ``t[-1] = duration``.
+    q, qd, qdd : (N, n) float ndarray
+        Joint angles (rad), rates (rad/s) and accelerations (rad/s^2) at ``t``.
+
     Raises
     ------
     ValueError
@@ -142,10 +156,26 @@ class Quintic:
     ) -> Quintic:
         """From end positions (n,), optional end velocities and accelerations (default 0).
 
+        Parameters
+        ----------
+        qi, qf : (n,) float, rad
+            Start and end positions.
+        duration : float, s
+            The move's duration ``T``.
+        vi, vf : (n,) float, rad/s, optional
+            Start and end velocities; default 0.
+        ai, af : (n,) float, rad/s^2, optional
+            Start and end accelerations; default 0.
+
+        Returns
+        -------
+        Quintic
+            The path; at rest (``qi`` or ``qf``) before 0 and after ``duration``.
+
         Raises
         ------
         ValueError
-            Naming the argument: ``duration`` must be in ``(0,`` :data:`MAX_DURATION` ``]`` and
+            Naming the argument: ``duration`` must be in ``(0, MAX_DURATION]`` and
             long enough for the end states that every coefficient of ``q``, ``qd`` and ``qdd``
             is finite (for a 1 rad move at rest, about 1e-61 s: ``a5 = 6 / T^5``).
         """
@@ -176,14 +206,36 @@ class Quintic:
         return cls(a, float(t))
 
     def evaluate(self, t: ArrayLike) -> State:
-        """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n); at rest beyond the ends."""
+        """The path's state at given times; at rest beyond the ends.
+
+        Parameters
+        ----------
+        t : (N,) float, s
+            Times, a 1-D array.
+
+        Returns
+        -------
+        q, qd, qdd : (N, n) float ndarray
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        """
         raw = _times(t)
         return _at_rest_outside(
             raw, self.duration, *self.polynomial(np.clip(raw, 0.0, self.duration))
         )
 
     def polynomial(self, t: FloatArray) -> State:
-        """The polynomial and its derivatives at times ``t`` (N,), no clipping."""
+        """The polynomial and its derivatives at times ``t``, no clipping (unchecked).
+
+        Parameters
+        ----------
+        t : (N,) float ndarray, s
+            Times; outside ``[0, duration]`` the polynomial is extrapolated.
+
+        Returns
+        -------
+        q, qd, qdd : (N, n) float ndarray
+            ``q(t)`` (rad) and its first two derivatives.
+        """
         tt = t[:, None]
         a = self.coefficients
         q = a[0] + tt * (a[1] + tt * (a[2] + tt * (a[3] + tt * (a[4] + tt * a[5]))))
@@ -218,10 +270,24 @@ class LSPB:
     def between(cls, qi: ArrayLike, qf: ArrayLike, duration: float, acc: ArrayLike) -> LSPB:
         """From end positions (n,), duration (s) and blend acceleration magnitudes (n,) or scalar.
 
+        Parameters
+        ----------
+        qi, qf : (n,) float, rad
+            Start and end positions.
+        duration : float, s
+            The move's duration ``T``.
+        acc : float or (n,) float, rad/s^2
+            Blend acceleration magnitudes, at least ``4 |qf - qi| / T^2`` per joint.
+
+        Returns
+        -------
+        LSPB
+            The path, at rest at both ends.
+
         Raises
         ------
         ValueError
-            Naming the argument: a ``duration`` outside ``(0,`` :data:`MAX_DURATION` ``]`` or
+            Naming the argument: a ``duration`` outside ``(0, MAX_DURATION]`` or
             too short for the move, or the joint whose acceleration is too small for the
             duration.
         """
@@ -258,7 +324,18 @@ class LSPB:
         return cls(q0, q1, t, np.sign(q1 - q0) * a, tb)
 
     def evaluate(self, t: ArrayLike) -> State:
-        """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n)."""
+        """The path's state at given times; at rest beyond the ends.
+
+        Parameters
+        ----------
+        t : (N,) float, s
+            Times, a 1-D array.
+
+        Returns
+        -------
+        q, qd, qdd : (N, n) float ndarray
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        """
         raw = _times(t)
         tt = np.clip(raw, 0.0, self.duration)[:, None]
         tf, tb, a, q0, q1 = self.duration, self.tb, self.acc, self.qi, self.qf
@@ -290,6 +367,18 @@ class ViaPath:
     @classmethod
     def through(cls, points: ArrayLike, times: ArrayLike) -> ViaPath:
         """Path through ``points`` (K, n) at increasing ``times`` (K,), K >= 2.
+
+        Parameters
+        ----------
+        points : (K, n) float, rad
+            The via points, start and end included.
+        times : (K,) float, s
+            When the path passes each point, strictly increasing; shifted to start at 0.
+
+        Returns
+        -------
+        ViaPath
+            K - 1 quintic segments, at rest at both ends.
 
         Raises
         ------
@@ -330,7 +419,18 @@ class ViaPath:
         return float(self.times[-1])
 
     def evaluate(self, t: ArrayLike) -> State:
-        """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n)."""
+        """The path's state at given times; at rest beyond the ends.
+
+        Parameters
+        ----------
+        t : (N,) float, s
+            Times, a 1-D array.
+
+        Returns
+        -------
+        q, qd, qdd : (N, n) float ndarray
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        """
         raw = _times(t)
         tt = np.clip(raw, 0.0, self.duration)
         q, qd, qdd = (piece(tt) for piece in self._pieces)
@@ -351,6 +451,19 @@ class ViaPath:
 
 def thesis_path(duration: float = 0.5, start: float = 0.1, end: float = 1.1) -> Quintic:
     """The thesis study's path: every joint from 0.1 to 1.1 rad by a quintic in 0.5 s, at rest at
-    both ends (thesis chapter 6)."""
+    both ends (thesis chapter 6).
+
+    Parameters
+    ----------
+    duration : float, s
+        The move's duration.
+    start, end : float, rad
+        Every joint's start and end angle.
+
+    Returns
+    -------
+    Quintic
+        The six-joint path.
+    """
     first, last = check_real("start", start), check_real("end", end)
     return Quintic.between(np.full(6, first), np.full(6, last), duration)
