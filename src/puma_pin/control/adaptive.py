@@ -127,7 +127,22 @@ class Adaptation:
     def thesis(
         cls, truth: Sequence[float], gamma: Sequence[float] = (2.0, 2.0, 0.2), **kw: Any
     ) -> Adaptation:
-        """Im1..Im3 with bounds 10 % below to 15 % above ``truth`` (thesis chapter 6)."""
+        """Im1..Im3 with bounds 10 % below to 15 % above ``truth`` (thesis chapter 6).
+
+        Parameters
+        ----------
+        truth : (3,) float, kg m^2
+            The true motor inertias Im1..Im3 (AKB86: 1.14, 4.71, 0.827).
+        gamma : (3,) float
+            Adaptation gains; default the thesis's (2, 2, 0.2).
+        **kw
+            ``psi`` and ``acceleration``, as :class:`Adaptation` takes them.
+
+        Returns
+        -------
+        Adaptation
+            Adapting ``("Im1", "Im2", "Im3")``, bounds ``0.9 truth`` and ``1.15 truth``.
+        """
         t = check_vector("truth", truth, 3)
         return cls(("Im1", "Im2", "Im3"), gamma, 0.9 * t, 1.15 * t, **kw)
 
@@ -289,6 +304,22 @@ class CraigAdaptive(AdaptiveController):
         return qdd
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: computed torque on the current estimates (5.20), then the
+        estimates' adaptation step (6.1).
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         q, qd = sensed.q, sensed.qd
         e, ed = ref.q - q, ref.qd - qd
         k = self._kernel

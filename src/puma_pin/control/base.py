@@ -105,12 +105,63 @@ class Controller(Protocol):
     period: float
     record_names: tuple[str, ...]
 
-    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray: ...
-    def begin_trial(self) -> None: ...
-    def reset(self) -> None: ...
-    def snapshot(self) -> ControllerState: ...
-    def restore(self, state: ControllerState) -> None: ...
-    def record(self) -> FloatArray: ...
+    def update(self, t: float, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The torque for this control period; advances the controller's discrete state.
+
+        Parameters
+        ----------
+        t : float, s
+            Time of the update.
+        sensed : Sensed
+            What is measured now, (n,) each.
+        ref : Reference
+            The desired motion now, (n,) each.
+
+        Returns
+        -------
+        (n,) float ndarray, N m
+            The torque the simulator holds until the next update.
+        """
+        ...
+
+    def begin_trial(self) -> None:
+        """Forget the transient state (integrals, last samples) before a run; learned state
+        (parameter estimates) is kept."""
+        ...
+
+    def reset(self) -> None:
+        """Back to the initial state, learned state included."""
+        ...
+
+    def snapshot(self) -> ControllerState:
+        """The whole state, frozen.
+
+        Returns
+        -------
+        ControllerState
+            A copy that :meth:`restore` puts back; later updates do not change it.
+        """
+        ...
+
+    def restore(self, state: ControllerState) -> None:
+        """Put back a state :meth:`snapshot` took.
+
+        Parameters
+        ----------
+        state : ControllerState
+            From this controller (the same entries and shapes), else ``ValueError``.
+        """
+        ...
+
+    def record(self) -> FloatArray:
+        """What the controller logs after an update (estimates, adapted gains).
+
+        Returns
+        -------
+        (m,) float ndarray
+            In ``record_names`` order; empty for a controller that learns nothing.
+        """
+        ...
 
 
 def positive_vector(
@@ -175,7 +226,18 @@ class Gains:
 
     @classmethod
     def thesis(cls, n: int = 6) -> Gains:
-        """``kp = 100``, ``kv = 20`` on every joint: both poles at ``s = -10`` (thesis ch. 6)."""
+        """``kp = 100``, ``kv = 20`` on every joint: both poles at ``s = -10`` (thesis ch. 6).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+
+        Returns
+        -------
+        Gains
+            ``Gains(100.0, 20.0, 0.0, n)``.
+        """
         return cls(100.0, 20.0, 0.0, n)
 
     def __eq__(self, other: object) -> bool:

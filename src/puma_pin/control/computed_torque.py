@@ -153,8 +153,21 @@ class ComputedTorque(ArrayController):
         self._init_state({"integral": np.zeros(self.n)})
 
     def command_acceleration(self, sensed: Sensed, ref: Reference) -> FloatArray:
-        """``qdd*`` rad/s^2 of the chosen command form, (n,) for one arm's ``sensed`` and
-        ``ref`` (or (N, n) for rows); advances the PID integral."""
+        """The command acceleration ``qdd*`` of the chosen command form; advances the PID
+        integral.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            One arm's measurements, (n,) each, or rows (N, n).
+        ref : Reference
+            The reference, shaped as ``sensed``.
+
+        Returns
+        -------
+        (n,) or (N, n) float ndarray, rad/s^2
+            ``qdd*``, shaped as ``sensed.q``.
+        """
         if np.ndim(sensed.q) == 1:
             out: FloatArray = self._command(rows(sensed), rows(ref))[0]
             return out
@@ -190,4 +203,19 @@ class ComputedTorque(ArrayController):
         return tau
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: the model's torque at the command acceleration (5.6-5.7).
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         return self._torque(sensed.q, sensed.qd, self._command(sensed, ref))

@@ -168,9 +168,32 @@ class MRAC(ArrayController):
         return by_arm(self._kv_lo, self.arms), by_arm(self._kv_hi, self.arms)
 
     def record_rows(self) -> FloatArray:
+        """What each arm records after an update.
+
+        Returns
+        -------
+        (N, 2 n) float ndarray
+            The adapted ``kp`` (N m/rad), then ``kv`` (N m s/rad), per arm.
+        """
         return np.concatenate([self._rows["kp"], self._rows["kv"]], axis=1)
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: ``kp (r - q) - kv qd`` with the adapted gains (``r`` the
+        reference model's input), plus the model's gravity; then the gains' gradient update.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         a, b, kp, kv = self._a, self._b, self._rows["kp"], self._rows["kv"]
         e, ed, edd = ref.q - sensed.q, ref.qd - sensed.qd, ref.qdd - sensed.qdd
         r = a * ref.qdd + b * ref.qd + ref.q  # the reference model's output is q_d

@@ -300,12 +300,36 @@ class LeeChung(_Perturbation):
         return f, g
 
     def record_rows(self) -> FloatArray:
+        """What each arm records after an update.
+
+        Returns
+        -------
+        (N, 3 n) float ndarray
+            Each joint's ``[f21, f22, g2]`` in SI units (``g2`` unscaled by ``tau_ref``), joint
+            by joint, per arm.
+        """
         theta = self._rows["theta"].copy()
         theta[..., 2] /= self._tau_ref
         out: FloatArray = theta.reshape(self.arms, -1)
         return out
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: the nominal torque plus the LQ perturbation torque; the RLS
+        model learns from the last period.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         st = self._rows
         dx = np.stack([sensed.q - ref.q, sensed.qd - ref.qd], axis=-1)
         learn = st["count"][:, 0] >= 1.0
@@ -360,12 +384,24 @@ class GuoAngeles(_Perturbation):
         self._init_state({"theta": theta0, "P": p0, "dtau1": np.zeros(n), "count": np.zeros(1)})
 
     def record_rows(self) -> FloatArray:
+        """What each arm records after an update.
+
+        Returns
+        -------
+        (N, 3 n) float ndarray
+            Each joint's ``[m, c, k]`` (kg m^2, N m s/rad, N m/rad), joint by joint, per arm.
+        """
         out: FloatArray = self._rows["theta"].reshape(self.arms, -1)
         return out
 
     def pd_gains(self) -> tuple[FloatArray, FloatArray]:
-        """``(Kp, Kv)`` (N m/rad, N m s/rad) from the current estimates: (n,) each for one
-        arm, (N, n) for a controller of N arms."""
+        """The PD gains of the perturbation torque, from the current estimates.
+
+        Returns
+        -------
+        Kp, Kv : float ndarray
+            N m/rad and N m s/rad: (n,) each for one arm, (N, n) for a controller of N arms.
+        """
         kp, kv = self._pd_gains()
         return by_arm(kp, self.arms), by_arm(kv, self.arms)
 
@@ -378,6 +414,22 @@ class GuoAngeles(_Perturbation):
         return kp, kv
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: the nominal torque plus the PD perturbation torque of the
+        estimated gains.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         st = self._rows
         dq, dqd, dqdd = sensed.q - ref.q, sensed.qd - ref.qd, sensed.qdd - ref.qdd
         learn = st["count"][:, 0] >= 1.0

@@ -75,6 +75,22 @@ class PD(ArrayController):
         return tau
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: ``tau = kp e + kv ed`` (5.2), plus the model's ``g(q)`` if
+        given.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         return self._servo(sensed, ref)
 
 
@@ -115,6 +131,21 @@ class PID(PD):
         self._init_state({"integral": np.zeros(self.n)})
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: PD plus ``ki`` times the clamped integral of ``e`` (5.3).
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         integral = self._rows["integral"] + (ref.q - sensed.q) * self.period
         integral = np.clip(integral, -self._bound, self._bound)
         self._rows["integral"] = integral

@@ -87,7 +87,22 @@ CONTROLLERS: dict[str, Callable[[Any, Gains], Controller]] = {
 
 
 def make_controller(name: str, model: Any, gains: Gains | None = None) -> Controller:
-    """Build controller ``name`` on ``model`` (default gains: the thesis's kp = 100, kv = 20)."""
+    """Build controller ``name`` on ``model`` (default gains: the thesis's kp = 100, kv = 20).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`CONTROLLERS` (``"pd"``, ``"computed-torque"``, ``"adaptive"``, ...).
+    model : Dynamics
+        The controller's model (the plant is a separate object).
+    gains : Gains, optional
+        Default ``Gains.thesis(model.n)``.
+
+    Returns
+    -------
+    Controller
+        The controller, with its other settings at their defaults.
+    """
     factory = CONTROLLERS[check_choice("controller", name, CONTROLLERS)]
     if gains is None:
         check_model("model", model)

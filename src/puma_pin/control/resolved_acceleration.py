@@ -168,12 +168,31 @@ class ResolvedAcceleration(ArrayController):
         self._init_state({"lambda": np.zeros(1)})
 
     def record_rows(self) -> FloatArray:
+        """What each arm records after an update.
+
+        Returns
+        -------
+        (N, 1) float ndarray
+            The damping ``lambda`` of the last update, per arm.
+        """
         out: FloatArray = self._rows["lambda"]
         return out
 
     def command_acceleration(self, sensed: Sensed, ref: Reference) -> FloatArray:
-        """``qdd_cmd`` rad/s^2, (6,) for one arm's ``sensed`` and ``ref`` (or (N, 6) for
-        rows); records the damping used."""
+        """The resolved joint acceleration ``qdd_cmd``; records the damping used.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            One arm's measurements, (6,) each, or rows (N, 6).
+        ref : Reference
+            The reference, shaped as ``sensed``.
+
+        Returns
+        -------
+        (6,) or (N, 6) float ndarray, rad/s^2
+            ``qdd_cmd``, shaped as ``sensed.q``.
+        """
         if np.ndim(sensed.q) == 1:
             out: FloatArray = self._command(rows(sensed), rows(ref))[0]
             return out
@@ -196,4 +215,20 @@ class ResolvedAcceleration(ArrayController):
         return qdd
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: the model's torque at the resolved joint acceleration
+        ``qdd_cmd``.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         return self._kernel.inverse_dynamics(sensed.q, sensed.qd, self._command(sensed, ref))

@@ -218,6 +218,14 @@ class SelfTuning(ArrayController):
         return by_arm(self._tmax, self.arms)
 
     def record_rows(self) -> FloatArray:
+        """What each arm records after an update.
+
+        Returns
+        -------
+        (N, 4 n) float ndarray
+            Each joint's estimates ``[a1, a2, b1, b2]`` in SI units (``b`` in rad/(N m)), joint
+            by joint, per arm.
+        """
         theta = self._rows["theta"].copy()
         theta[..., 2:] /= self._u_ref[..., None]
         out: FloatArray = theta.reshape(self.arms, -1)
@@ -239,6 +247,22 @@ class SelfTuning(ArrayController):
             st[k] = where_arms(learn, v, st[k])
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: the RLS estimate of each joint's model, then the pole-
+        placement regulator (5.16).
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         st, T = self._rows, self.period
         y = sensed.q
         self._estimate(y)  # y(k) against the two samples before

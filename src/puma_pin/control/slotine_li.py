@@ -81,6 +81,22 @@ class SlotineLi(AdaptiveController):
     shared = ("record_names", "joints")
 
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        """The law over rows: ``M (qdd_r + Lambda s) + C qd_r + g + tau_f`` on the estimates,
+        with ``s = ed + Lambda e``, ``qd_r = qd_d + Lambda e``; then the estimates' update.
+
+        Parameters
+        ----------
+        sensed : Sensed
+            What each arm measures, fields (N, n) (one row per arm).
+        ref : Reference
+            The reference, fields (N, n).
+
+        Returns
+        -------
+        (N, n) float ndarray, N m
+            The torques to hold over this period; the controller's state advances (use
+            :meth:`Controller.update` for one arm's (n,) vectors).
+        """
         lam, k = self._lam, self._kernel
         q, qd = sensed.q, sensed.qd
         e, ed = ref.q - q, ref.qd - qd
