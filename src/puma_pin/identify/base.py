@@ -95,7 +95,26 @@ def random_states(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``count`` random states ``(q, qd, qdd)``, each (count, n): ``q`` uniform in [-pi, pi]
     rad, ``qd`` and ``qdd`` normal with standard deviations ``speed`` (rad/s) and
-    ``acceleration`` (rad/s^2). The same seed gives the same states."""
+    ``acceleration`` (rad/s^2). The same seed gives the same states.
+
+    Parameters
+    ----------
+    n : int
+        Number of joints.
+    count : int
+        Number of states.
+    seed : int
+        Seed of NumPy's default generator.
+    speed : float, rad/s
+        Standard deviation of ``qd``.
+    acceleration : float, rad/s^2
+        Standard deviation of ``qdd``.
+
+    Returns
+    -------
+    q, qd, qdd : (count, n) float ndarray
+        The states, rad, rad/s and rad/s^2.
+    """
     rng = np.random.default_rng(seed)
     q = rng.uniform(-np.pi, np.pi, (count, n))
     return (
@@ -110,6 +129,18 @@ def stacked_regressor(model: object, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
 
     Each block is ``model.regressor`` of one state (the public, checked call), so
     ``stacked_regressor(...) @ theta`` is the torques ``(N, n)`` flattened row by row.
+
+    Parameters
+    ----------
+    model : LinearInParameters
+        Any backend linear in its parameters.
+    q, qd, qdd : (N, n) float
+        The states: joint angles (rad), rates (rad/s) and accelerations (rad/s^2), N >= 1.
+
+    Returns
+    -------
+    (N n, p) float ndarray
+        The stacked regressor, in the model's ``parameter_names`` order.
     """
     lin = check_model(model)
     n = lin.n
@@ -200,7 +231,18 @@ class BaseParameters:
         return e
 
     def of(self, theta: ArrayLike) -> FloatArray:
-        """beta : (r,) the base parameters of standard parameters ``theta`` (p,)."""
+        """The base parameters of given standard parameters, ``beta = E theta``.
+
+        Parameters
+        ----------
+        theta : (p,) float
+            Standard parameters, in ``standard_names`` order.
+
+        Returns
+        -------
+        beta : (r,) float ndarray
+            The base parameters, in ``names`` order.
+        """
         th = np.asarray(theta, dtype=np.float64)
         if th.shape != (len(self.standard_names),):
             raise ValueError(f"theta must have shape ({len(self.standard_names)},), got {th.shape}")
@@ -208,7 +250,18 @@ class BaseParameters:
         return out
 
     def reduce(self, y: FloatArray) -> FloatArray:
-        """Y_b : the base columns of a (stacked) regressor ``y`` (..., p)."""
+        """The base columns of a (stacked) regressor.
+
+        Parameters
+        ----------
+        y : (..., p) float ndarray
+            A regressor over the standard parameters (unchecked).
+
+        Returns
+        -------
+        Y_b : (..., r) float ndarray
+            Its independent columns: ``Y_b beta == y theta`` for ``beta = of(theta)``.
+        """
         out: FloatArray = y[..., list(self.independent)]
         return out
 
@@ -244,6 +297,14 @@ def base_parameters(
         If the greedy choice and the pivoted QR disagree on the rank (states too few or
         ``rtol`` too loose), naming both counts.
 
+    Returns
+    -------
+    BaseParameters
+        The independent combinations: names, the standard parameters they group, and the
+        matrix ``E`` of ``beta = E theta``.
+
+    Examples
+    --------
     >>> from puma_pin import AKB86, PinocchioDynamics
     >>> dyn = PinocchioDynamics(AKB86)
     >>> bp = base_parameters(dyn)

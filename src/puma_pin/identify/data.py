@@ -152,13 +152,35 @@ class Measurements:
         return self.qd is not None
 
     def states(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``(q, qd, qdd)``; :class:`ValueError` if velocities are not known (filter first)."""
+        """The measured states, for a regressor.
+
+        Returns
+        -------
+        q, qd, qdd : (N, n) float ndarray
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+
+        Raises
+        ------
+        ValueError
+            If velocities are not known (:func:`filter_measurements` first).
+        """
         if self.qd is None or self.qdd is None:
             raise ValueError("these measurements have no qd and qdd: filter_measurements first")
         return self.q, self.qd, self.qdd
 
     def save(self, path: str | Path) -> Path:
-        """Write as ``.npz`` (atomically); :func:`load_measurements` reads it back."""
+        """Write as ``.npz`` (atomically); :func:`load_measurements` reads it back.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write, named as given (``.npz`` by convention).
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         import io
 
         from .._io import write_bytes_atomic
@@ -234,6 +256,16 @@ def _load_csv(path: Path) -> Measurements:
 def load_measurements(path: str | Path) -> Measurements:
     """Measurements from a CSV or ``.npz`` file (the module docstring's formats).
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A ``.csv`` (or ``.txt``) or ``.npz`` file.
+
+    Returns
+    -------
+    Measurements
+        ``t``, ``q``, ``tau`` and, where the file has them, ``qd`` and ``qdd``.
+
     Raises
     ------
     ValueError
@@ -276,6 +308,27 @@ def simulate_measurements(
     positions and the applied (held) torques plus white Gaussian noise of standard deviation
     ``torque_noise`` times each joint's torque range (max - min over the run).
 
+    Parameters
+    ----------
+    plant : Dynamics
+        The true arm.
+    model : Dynamics
+        The computed-torque controller's model.
+    path : Quintic, ViaPath, FourierPath or any path
+        The motion to track (an exciting path: :func:`optimise_excitation`).
+    dt : float, s
+        Plant step, controller period and sampling period.
+    encoder : float, rad
+        Encoder resolution, >= 0 (0: exact positions).
+    torque_noise : float
+        Noise standard deviation per unit torque range, >= 0.
+    seed : int
+        Seed of the noise.
+    gains : Gains, optional
+        The controller's gains; default ``Gains.thesis(plant.n)``.
+    progress : callable, optional
+        Called with the fraction of the run done.
+
     Returns
     -------
     measured : Measurements
@@ -303,13 +356,27 @@ def filter_measurements(meas: Measurements, cutoff: float = 20.0, order: int = 4
     """Velocities and accelerations from positions by zero-phase filtering.
 
     Positions go through a zero-phase Butterworth low-pass filter (``order``, ``cutoff`` Hz;
-    :func:`scipy.signal.filtfilt`); velocity and acceleration are central differences of the
-    filtered positions (:func:`numpy.gradient`). The first and last ``3 / cutoff`` s (the
+    ``scipy.signal.filtfilt``); velocity and acceleration are central differences of the
+    filtered positions (``numpy.gradient``). The first and last ``3 / cutoff`` s (the
     filter's start-up) are dropped. The torques stay as measured (:func:`decimate` filters
     them and the regressor alike), except held ones (``meas.held``): the central differences
     of a motion under torques held over each step see, at ``t_k``, the average of the torques
     held before and after it, so those torques become ``(tau[k-1] + tau[k]) / 2`` (without it
     they lead the accelerations by half a step, which biases the estimates).
+
+    Parameters
+    ----------
+    meas : Measurements
+        Raw measurements (positions and torques).
+    cutoff : float, Hz
+        The low-pass filter's cutoff, below the Nyquist frequency ``0.5 / meas.dt``.
+    order : int
+        The Butterworth filter's order, >= 1.
+
+    Returns
+    -------
+    Measurements
+        Complete (``qd`` and ``qdd`` set), shorter by the start-up at each end.
 
     Raises
     ------
@@ -353,10 +420,27 @@ DECIMATION_CUTOFF = 0.8
 
 def decimate(x: FloatArray, dt: float, factor: int, order: int = 4) -> FloatArray:
     """Every ``factor``-th row of ``x`` (N, ...) after a zero-phase Butterworth low-pass at
-    :data:`DECIMATION_CUTOFF` of the new Nyquist frequency, with ``factor / 0.8`` rows dropped
+    ``DECIMATION_CUTOFF`` (0.8) of the new Nyquist frequency, with ``factor / 0.8`` rows dropped
     at each end (the filter's start-up). Applied alike to the regressor's columns and to the
     torques (Gautier's parallel filter), it keeps ``tau = Y beta`` exact for exact data:
-    the filter is linear."""
+    the filter is linear.
+
+    Parameters
+    ----------
+    x : (N, ...) float ndarray
+        Rows sampled every ``dt``.
+    dt : float, s
+        Sampling period.
+    factor : int
+        Decimation factor, >= 1 (1: ``x`` as it is).
+    order : int
+        The Butterworth filter's order.
+
+    Returns
+    -------
+    (M, ...) float ndarray
+        Every ``factor``-th row without the start-up at each end, filtered.
+    """
     keep = decimation_rows(x.shape[0], dt, factor)
     if factor == 1:
         return x

@@ -107,7 +107,26 @@ def observation(
     """``(W, y)``: the base regressor stacked over the samples (M n, r) and the torques (M n,),
     both through :func:`~puma_pin.identify.data.decimate` by ``factor`` (1: as they are).
 
-    ``meas`` must carry ``qd`` and ``qdd`` (a simulator's, or :func:`filter_measurements`')."""
+    ``meas`` must carry ``qd`` and ``qdd`` (a simulator's, or :func:`filter_measurements`').
+
+    Parameters
+    ----------
+    model : LinearInParameters
+        The model identified.
+    base : BaseParameters
+        Its base parameters.
+    meas : Measurements
+        Complete measurements (positions, velocities, accelerations, torques).
+    factor : int
+        Decimation factor, >= 1.
+
+    Returns
+    -------
+    W : (M n, r) float ndarray
+        The base regressor, state by state (rows ``k n .. k n + n - 1`` are sample k's).
+    y : (M n,) float ndarray, N m
+        The torques, in the same order.
+    """
     lin = check_model(model)
     if meas.n != lin.n:
         raise ValueError(f"meas has {meas.n} joints, the model {lin.n}")
@@ -145,7 +164,23 @@ def _per_joint_sigma(res: FloatArray, n: int, r: int) -> FloatArray:
 
 @one_blas_thread
 def ols(w: FloatArray, y: FloatArray, n: int) -> Estimate:
-    """Ordinary least squares on ``(W, y)`` of :func:`observation`, ``n`` joints."""
+    """Ordinary least squares on ``(W, y)`` of :func:`observation`, ``n`` joints.
+
+    Parameters
+    ----------
+    w : (M n, r) float ndarray
+        The base regressor.
+    y : (M n,) float ndarray, N m
+        The torques.
+    n : int
+        Number of joints (the rows cycle through them).
+
+    Returns
+    -------
+    Estimate
+        ``"OLS"``: the base parameters, their standard deviations, each joint's residual
+        standard deviation.
+    """
     beta, r_inv = _solve(w, y)
     res = y - w @ beta
     s2 = float(res @ res) / (w.shape[0] - w.shape[1])
@@ -156,7 +191,25 @@ def ols(w: FloatArray, y: FloatArray, n: int) -> Estimate:
 @one_blas_thread
 def wls(w: FloatArray, y: FloatArray, n: int, sigma: ArrayLike | None = None) -> Estimate:
     """Weighted least squares: each joint's rows divided by its residual standard deviation
-    ``sigma`` (n,) (default: OLS's, Gautier's two-step estimate)."""
+    ``sigma`` (n,) (default: OLS's, Gautier's two-step estimate).
+
+    Parameters
+    ----------
+    w : (M n, r) float ndarray
+        The base regressor.
+    y : (M n,) float ndarray, N m
+        The torques.
+    n : int
+        Number of joints.
+    sigma : (n,) float, N m, optional
+        Each joint's weight; > 0.
+
+    Returns
+    -------
+    Estimate
+        ``"WLS"``: the base parameters, their standard deviations, each joint's residual
+        standard deviation.
+    """
     s = ols(w, y, n).sigma if sigma is None else np.asarray(sigma, dtype=np.float64)
     if s.shape != (n,) or not np.all(s > 0):
         raise ValueError(f"sigma must be (n,) and > 0, got {s}")
@@ -301,13 +354,21 @@ def consistent(
     model : LinearInParameters
         With per-link parameters named as Pinocchio's (``m1, MX1, .., ZZ1, m2, ..``).
     base : BaseParameters
-    w, y : the observation (:func:`observation`)
+        Its base parameters.
+    w, y : float ndarray
+        The observation (:func:`observation`).
     sigma : (n,) float, N m
         The per-joint weights (WLS's residual standard deviations).
     prior : (p,) float, optional
         Parameters the ridge pulls towards; default the model's own.
     gamma : float
         Weight of the ridge relative to the data (>= 0).
+
+    Returns
+    -------
+    Estimate
+        ``"consistent"``: base parameters ``E theta`` of standard parameters ``theta`` (kept
+        in ``Estimate.theta``) whose every link has a physical inertia.
 
     Raises
     ------

@@ -96,7 +96,22 @@ class Limits:
     def default(cls, model: object, speed: float = 1.5, acceleration: float = 6.0) -> Limits:
         """The model's position limits where it has them (an ``ArmParameters``' ``q_limits``;
         a Pinocchio model's finite position limits), else ``[-pi, pi]``; ``speed`` (rad/s) and
-        ``acceleration`` (rad/s^2) on every joint."""
+        ``acceleration`` (rad/s^2) on every joint.
+
+        Parameters
+        ----------
+        model : LinearInParameters
+            The model whose joints are limited.
+        speed : float, rad/s
+            Largest ``|qd|`` on every joint.
+        acceleration : float, rad/s^2
+            Largest ``|qdd|`` on every joint.
+
+        Returns
+        -------
+        Limits
+            Position limits clipped to ``[-pi, pi]``, the speed and acceleration limits.
+        """
         n = check_model(model).n
         lo, hi = np.full(n, -np.pi), np.full(n, np.pi)
         params = getattr(model, "params", None)
@@ -162,7 +177,24 @@ class FourierPath:
         cls, period: float, centre: ArrayLike, a: ArrayLike, b: ArrayLike, periods: int = 1
     ) -> FourierPath:
         """The path at rest at ``centre`` (n,) at t = 0 from the coefficients of harmonics
-        2..L+1, ``a`` and ``b`` (n, L): harmonic 1's are set so that ``qd(0) = qdd(0) = 0``."""
+        2..L+1, ``a`` and ``b`` (n, L): harmonic 1's are set so that ``qd(0) = qdd(0) = 0``.
+
+        Parameters
+        ----------
+        period : float, s
+            Base period, > 0.
+        centre : (n,) float, rad
+            Where the path starts (and, periodic, ends).
+        a, b : (n, L) float, rad/s
+            Coefficients of harmonics 2..L+1.
+        periods : int
+            The path lasts ``periods * period``.
+
+        Returns
+        -------
+        FourierPath
+            With L+1 harmonics.
+        """
         a2, b2 = np.atleast_2d(np.asarray(a, np.float64)), np.atleast_2d(np.asarray(b, np.float64))
         l = np.arange(2, a2.shape[1] + 2)
         full_a = np.hstack([-a2.sum(axis=1, keepdims=True), a2])
@@ -185,7 +217,18 @@ class FourierPath:
         return self.periods * self.period
 
     def evaluate(self, t: ArrayLike) -> State:
-        """``(q, qd, qdd)`` at times ``t`` (N,), each (N, n)."""
+        """The path's state at given times; at rest beyond the ends.
+
+        Parameters
+        ----------
+        t : (N,) float, s
+            Times (a scalar is taken as (1,)).
+
+        Returns
+        -------
+        q, qd, qdd : (N, n) float ndarray
+            Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+        """
         raw = np.atleast_1d(_as_real("t", t, "(N,)"))
         if raw.ndim != 1:
             raise ValueError(f"t must be a 1-D array of times, shape (N,), got {raw.shape}")
@@ -203,7 +246,24 @@ class FourierPath:
 
 def condition_number(model: object, base: BaseParameters, path: Path, samples: int = 100) -> float:
     """cond(Y_b): the 2-norm condition number of the base regressor stacked over ``samples``
-    times evenly spread over the path (the end excluded: a periodic path repeats its start)."""
+    times evenly spread over the path (the end excluded: a periodic path repeats its start).
+
+    Parameters
+    ----------
+    model : LinearInParameters
+        The model identified.
+    base : BaseParameters
+        Its base parameters (:func:`base_parameters`).
+    path : Quintic, ViaPath, FourierPath or any path
+        The motion.
+    samples : int
+        Number of times.
+
+    Returns
+    -------
+    float
+        >= 1; ``inf`` if the regressor is rank deficient on this path.
+    """
     t = np.linspace(0.0, path.duration, samples, endpoint=False)
     w = base.reduce(_columns(model, base, *path.evaluate(t)))
     s = np.linalg.svd(w, compute_uv=False)
@@ -258,6 +318,7 @@ def optimise_excitation(
     Parameters
     ----------
     model : LinearInParameters
+        The model to identify.
     base : BaseParameters, optional
         Default :func:`base_parameters` of ``model``.
     limits : Limits, optional
@@ -274,6 +335,11 @@ def optimise_excitation(
         SLSQP iterations.
     progress : callable, optional
         Called with the iteration number after each iteration.
+
+    Returns
+    -------
+    FourierPath
+        At rest at ``limits.centre`` at t = 0 and at the end, within ``limits`` on the grid.
     """
     lin = check_model(model)
     n = lin.n

@@ -67,7 +67,28 @@ def cross_validate(
     """Predict the torques of the raw record ``meas`` with ``estimate``'s base parameters.
 
     ``meas`` is filtered and decimated as for identification (``cutoff``, ``factor``); when it
-    carries ``qd`` and ``qdd`` (exact, simulated) they are used as they are."""
+    carries ``qd`` and ``qdd`` (exact, simulated) they are used as they are.
+
+    Parameters
+    ----------
+    model : LinearInParameters
+        The model identified.
+    base : BaseParameters
+        Its base parameters.
+    estimate : Estimate
+        The estimate to check.
+    meas : Measurements
+        A fresh record, not the one identified from.
+    cutoff : float, Hz
+        As :func:`~puma_pin.identify.filter_measurements`.
+    factor : int
+        As :func:`~puma_pin.identify.observation`.
+
+    Returns
+    -------
+    Prediction
+        Measured and predicted torques at the decimated times; ``ratio`` is RMS over noise.
+    """
     return predict(model, base, [estimate], meas, cutoff, factor)[estimate.method]
 
 
@@ -101,7 +122,23 @@ def compare(
     """One row per base parameter: its label and combination, each reference's value (name ->
     standard parameters (p,), e.g. AKB86 as published, the truth), then each estimate's value,
     standard deviation and relative %, and whether WLS (else the first estimate) identifies it
-    well."""
+    well.
+
+    Parameters
+    ----------
+    base : BaseParameters
+        The base parameters estimated.
+    estimates : list of Estimate
+        In the columns' order.
+    references : dict of str to (p,) float
+        Named standard parameter sets, shown as their base parameters.
+
+    Returns
+    -------
+    list of dict
+        Per base parameter: ``label``, ``combination``, a value per reference, then per
+        estimate its value, ``<method> std`` and ``<method> %``, and ``well identified``.
+    """
     ref_beta = {name: base.of(theta) for name, theta in references.items()}
     judge = next((e for e in estimates if e.method == "WLS"), estimates[0])
     rows: list[dict[str, object]] = []
