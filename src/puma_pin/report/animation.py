@@ -418,8 +418,32 @@ def animate(
 ) -> Path:
     """Write a self-contained HTML animation of ``results`` to ``path`` (atomically).
 
-    Arguments as for :func:`animation_scene`; returns the path written. The page needs no
-    network: MeshCat's viewer (about 0.85 MB) is inside it.
+    The page needs no network: MeshCat's viewer (about 0.85 MB) is inside it. The desired and
+    the actual flange paths are drawn, a slider and a choice of trial let the reader scrub.
+
+    Parameters
+    ----------
+    results : SimulationResult or sequence of them
+        One per trial; each brings its own time base.
+    path : str or pathlib.Path
+        The ``.html`` file to write.
+    labels : sequence of str, optional
+        Names in the choice of trial; default ``trial 1``, ``trial 2``, ...
+    params : ArmParameters
+        The arm drawn (lengths and offsets size the shapes; the kinematics place them).
+    payload : float, kg
+        A load drawn at the flange (the plant's; a result does not record it).
+    payload_com : (3,) float, m, optional
+        Where the load sits in the last link's frame (default the last link's centre of mass).
+    fps : float, 1/s
+        Animation frames per second of simulated time; the page interpolates between frames.
+    title : str
+        Shown in the page's corner and tab.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
 
     Raises
     ------

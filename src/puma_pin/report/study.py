@@ -119,7 +119,8 @@ def write_study(
     Parameters
     ----------
     study : StudyResult
-    out : path
+        A run of :func:`~puma_pin.study.run.run_study`.
+    out : str or pathlib.Path
         The folder (created if missing). Files the study does not write are left alone.
     with_figures : bool
         Draw the figures (``figures/*.png``).
@@ -137,6 +138,11 @@ def write_study(
     OutputError
         If ``out`` cannot be written, or a file it would replace is a folder, device, FIFO or
         socket (checked before any file is moved); the previous files are then untouched.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Every file written (tables, ``REPORT.md``, figures, runs, animations).
     """
     target = Path(out)
     try:

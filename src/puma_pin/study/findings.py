@@ -1077,7 +1077,18 @@ def check_all(
 
 def all_findings(study: StudyResult) -> dict[str, list[Finding]]:
     """Every check under the thesis's settings, findings 1-5 under every sensitivity variant
-    that ran."""
+    that ran.
+
+    Parameters
+    ----------
+    study : StudyResult
+        A run of :func:`~puma_pin.study.run.run_study`.
+
+    Returns
+    -------
+    dict of str to list of Finding
+        Variant name (``"thesis"`` first) to its findings, each with its verdict.
+    """
     out = {THESIS: check_all(study, THESIS, CHECKS)}
     ran = {r.scenario.variant for r in study.results}
     for v in VARIANTS:

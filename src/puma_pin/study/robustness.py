@@ -303,8 +303,21 @@ def run_robustness(
 ) -> RobustnessResult:
     """Run the sweep, chunk by chunk, on ``executor`` (``None``: here, serially).
 
-    ``progress`` is called with the number of arms done as chunks complete (in any order).
     The result does not depend on the executor or the chunk size.
+
+    Parameters
+    ----------
+    settings : RobustnessSettings
+        The sweep: samples, spread, controllers, trials, chunk size.
+    executor : concurrent.futures.Executor, optional
+        Where the chunks run (threads, processes, a Dask client's executor).
+    progress : callable, optional
+        Called with the number of arms done as chunks complete (in any order).
+
+    Returns
+    -------
+    RobustnessResult
+        The sampled plants and, per controller, every arm's errors and status.
     """
     plants, nominal = sample_constants(settings)
     n, size = settings.samples, settings.chunk

@@ -419,10 +419,25 @@ class ScenarioResult(_Trials):
         return self.runs[1:]
 
     def estimates(self) -> FloatArray:
-        """(trials + 1, p): the initial estimates, then each adaptive trial's final ones."""
+        """The estimates trial by trial.
+
+        Returns
+        -------
+        (trials + 1, p) float ndarray
+            The initial estimates, then each adaptive trial's final ones, in ``parameters``
+            order (SI units).
+        """
         return np.array([self.initial, *(r.result.record[-1] for r in self.adaptive)])
 
     def estimate_rows(self) -> list[dict[str, Any]]:
+        """The estimates as table rows (``estimates.csv``).
+
+        Returns
+        -------
+        list of dict
+            One per trial and parameter: ``scenario``, ``variant``, ``trial``, ``parameter``,
+            ``value``, ``lower`` and ``upper``.
+        """
         rows = []
         for trial, values in enumerate(self.estimates()):
             for name, v, lo, hi in zip(
@@ -479,6 +494,13 @@ def run_scenario(
     **overrides
         Scenario fields to change, e.g. ``trials=2``.
 
+    Returns
+    -------
+    ScenarioResult or ComparisonResult
+        The runs (with their time series), the estimates and the timings.
+
+    Examples
+    --------
     >>> r = run_scenario("no-load", trials=1)
     >>> [(run.controller, run.trial) for run in r.runs]
     [('computed-torque', 0), ('adaptive', 1)]
@@ -649,11 +671,37 @@ class StudyResult:
         raise KeyError(f"no result for scenario {key[0]!r}, variant {key[1]!r}")
 
     def get(self, name: str, variant: str = "thesis") -> ScenarioResult | None:
-        """The adaptive scenario ``(name, variant)``, if it ran."""
+        """The adaptive scenario ``(name, variant)``, if it ran.
+
+        Parameters
+        ----------
+        name : str
+            A scenario name, e.g. ``"full-load"``.
+        variant : str
+            ``"thesis"`` or another variant's name.
+
+        Returns
+        -------
+        ScenarioResult or None
+            None if the study did not run it.
+        """
         return next((r for r in self.scenarios if r.key == (name, variant)), None)
 
     def comparison(self, name: str, variant: str) -> ComparisonResult | None:
-        """The comparison case ``(name, variant)``, if it ran."""
+        """The comparison case ``(name, variant)``, if it ran.
+
+        Parameters
+        ----------
+        name : str
+            A case of the controller comparison.
+        variant : str
+            Its variant.
+
+        Returns
+        -------
+        ComparisonResult or None
+            None if the study did not run it.
+        """
         return next((r for r in self.comparisons if r.key == (name, variant)), None)
 
     @property
@@ -690,9 +738,22 @@ def run_study(
     controller and state only, so a batch's numbers do not depend on which runs share it). On
     an executor the scenarios are dealt into as many tasks as it has workers.
 
-    ``progress(result)`` is called as each scenario's result is ready; ``overrides`` apply to
-    every scenario (e.g. ``trials=2`` for a reduced run; a scenario keeps fewer trials if it
-    has).
+    Parameters
+    ----------
+    specs : sequence of (str, str)
+        ``(name, variant)`` of each scenario, e.g. ``[("full-load", "thesis")]``.
+    executor : concurrent.futures.Executor, optional
+        Where to run; default here, serially.
+    progress : callable, optional
+        Called with each scenario's result as it is ready.
+    **overrides
+        Scenario fields applied to every scenario (e.g. ``trials=2`` for a reduced run; a
+        scenario keeps fewer trials if it has).
+
+    Returns
+    -------
+    StudyResult
+        The results, in the order of ``specs``.
     """
     tasks = []
     for name, variant in specs:

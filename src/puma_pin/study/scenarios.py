@@ -209,11 +209,28 @@ class Scenario:
             raise ValueError(f"Scenario.bounds must be (lower <= 0, upper >= 0), got {self.bounds}")
 
     def with_(self, **changes: Any) -> Scenario:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            New values by field name, e.g. ``trials=2``.
+
+        Returns
+        -------
+        Scenario
+            The copy; this scenario is unchanged.
+        """
         return replace(self, **changes)
 
     def settings(self) -> dict[str, Any]:
-        """Every field as plain data (for ``results.json``)."""
+        """Every field as plain data (for ``results.json``).
+
+        Returns
+        -------
+        dict of str to object
+            Field name to value.
+        """
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
@@ -522,6 +539,27 @@ def scenario(name: str, variant: str = THESIS, **overrides: Any) -> Scenario:
     """The scenario ``(name, variant)``, a sensitivity variant of a thesis scenario, with
     ``overrides`` applied.
 
+    Parameters
+    ----------
+    name : str
+        A scenario name (``"no-load"``, ``"full-load"``, ...; the keys of :data:`SCENARIOS`).
+    variant : str
+        ``"thesis"``, an extension's variant or a sensitivity variant's name.
+    **overrides
+        Fields to change, e.g. ``trials=2``.
+
+    Returns
+    -------
+    Scenario
+        The scenario, validated.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``(name, variant)``, listing the known ones.
+
+    Examples
+    --------
     >>> scenario("full-load").gamma
     (0.5, 0.5, 0.05)
     >>> scenario("no-load", "rk4").integrator
