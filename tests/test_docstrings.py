@@ -5,8 +5,10 @@ show short defaults (``help(tool_pose)`` reads ``params=AKB86``, not the paramet
 
 from __future__ import annotations
 
+import ast
 import importlib
 import inspect
+import itertools
 import pydoc
 import re
 import warnings
@@ -117,6 +119,60 @@ def test_functions_document_their_parameters_and_returns(
     if signature.return_annotation not in ("None", None):
         assert signature.return_annotation is not inspect.Signature.empty, label
         assert doc["Returns"] or doc["Yields"], f"{label} returns but has no Returns section"
+
+
+def _pages() -> list[tuple[str, Any]]:
+    """Everything the pages render a docstring of: listed functions and classes, the classes'
+    own methods and properties."""
+    out: list[tuple[str, Any]] = []
+    for module, name in LISTED:
+        obj = _object(module, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            out.append((name, obj))
+        if inspect.isclass(obj):
+            props = [(f"{name}.{k}", v) for k, v in vars(obj).items() if isinstance(v, property)]
+            out += props
+    return out + DOCUMENTED
+
+
+PAGES = _pages()
+
+_FREE_TEXT = {"Summary", "Extended Summary", "Examples"}
+
+
+@pytest.mark.parametrize(("label", "obj"), PAGES, ids=[p[0] for p in PAGES])
+def test_examples_are_in_examples_sections(label: str, obj: Any) -> None:
+    """A ``>>>`` after Parameters (without an Examples heading) renders as a parameter named
+    ``>>> ...`` in bold: every doctest is in the summary or under Examples."""
+    doc = NumpyDocString(inspect.getdoc(obj) or "")
+    for section, content in doc.items():
+        if section not in _FREE_TEXT:
+            assert ">>>" not in str(content), f"{label}: a doctest in {section}"
+
+
+def _attribute_docstrings(module: str) -> dict[str, str]:
+    """Name -> the string literal right after its assignment at a module's top level (what
+    autodoc shows for a constant; without it a constant's page shows its type's docstring)."""
+    source = inspect.getsource(importlib.import_module(module))
+    body = ast.parse(source).body
+    out = {}
+    for node, after in itertools.pairwise(body):
+        targets = node.targets if isinstance(node, ast.Assign) else [getattr(node, "target", None)]
+        doc = after.value if isinstance(after, ast.Expr) else None
+        if isinstance(doc, ast.Constant) and isinstance(doc.value, str):
+            out |= {t.id: doc.value for t in targets if isinstance(t, ast.Name)}
+    return out
+
+
+CONSTANTS = [
+    (m, n) for m, n in LISTED if not (inspect.isclass(_object(m, n)) or callable(_object(m, n)))
+]
+
+
+@pytest.mark.parametrize(("module", "name"), CONSTANTS, ids=[n for _, n in CONSTANTS])
+def test_constants_are_documented_where_they_are_defined(module: str, name: str) -> None:
+    assert module != "puma_pin", f"{name}: list it under its module, where its docstring is"
+    assert _attribute_docstrings(module).get(name, "").strip(), f"{module}.{name} has no docstring"
 
 
 def test_the_checker_sees_a_missing_section() -> None:

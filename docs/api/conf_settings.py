@@ -8,4 +8,7 @@ private unions) are not repeated in the signature.
 
 autodoc_typehints = "none"
 autodoc_member_order = "bysource"
-autodoc_default_options = {"exclude-members": "__init__, __new__"}
+autodoc_default_options = {
+    # a controller's plumbing for the batched engine (which attributes stack per arm), not API
+    "exclude-members": "__init__, __new__, transient, per_arm, models, shared, private_models",
+}

@@ -111,11 +111,13 @@ class ComputedTorque(ArrayController):
     gains : Gains
         ``kp`` (1/s^2), ``kv`` (1/s) and, for ``command="pid"``, ``ki`` (1/s^3).
     command : str
-        One of :data:`COMMANDS`; default ``"pd"`` (5.7).
+        One of ``COMMANDS``; default ``"pd"`` (5.7).
     terms : ModelTerms
         Reduced-model choices; default the full model.
     period : float, s
 
+    Examples
+    --------
     >>> from puma_pin import AKB86, PinocchioDynamics
     >>> ct = ComputedTorque(PinocchioDynamics(AKB86), Gains.thesis())
     >>> at_rest = Sensed(np.zeros(6), np.zeros(6), np.zeros(6))

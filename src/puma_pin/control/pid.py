@@ -44,6 +44,8 @@ class PD(ArrayController):
         If given, ``g(q)`` of this model is added (gravity compensation).
     period : float, s
 
+    Examples
+    --------
     >>> pd = PD(Gains(100.0, 20.0))
     >>> ref = Reference(np.full(6, 0.1), np.zeros(6), np.zeros(6))
     >>> pd.update(0.0, Sensed(np.zeros(6), np.zeros(6), np.zeros(6)), ref).tolist()[:2]

@@ -92,7 +92,8 @@ def make_controller(name: str, model: Any, gains: Gains | None = None) -> Contro
     Parameters
     ----------
     name : str
-        A key of :data:`CONTROLLERS` (``"pd"``, ``"computed-torque"``, ``"adaptive"``, ...).
+        A key of :data:`~puma_pin.control.registry.CONTROLLERS` (``"pd"``,
+        ``"computed-torque"``, ``"adaptive"``, ...).
     model : Dynamics
         The controller's model (the plant is a separate object).
     gains : Gains, optional

@@ -44,7 +44,8 @@ def make(name: str, params: ArmParameters = AKB86) -> Dynamics:
     Parameters
     ----------
     name : str
-        A key of :data:`BACKENDS` (``"pinocchio"``, ``"explicit"``, ``"newton_euler"``, ...).
+        A key of :data:`~puma_pin.dynamics.backends.BACKENDS` (``"pinocchio"``,
+        ``"explicit"``, ``"newton_euler"``, ...).
     params : ArmParameters
         The arm; default AKB86.
 

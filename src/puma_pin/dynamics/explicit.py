@@ -123,8 +123,10 @@ class ExplicitConstants:
     Parameters
     ----------
     values : tuple of 33 float
-        In :data:`NAMES` order; kg m^2 for I and Im, N m for g.
+        In ``NAMES`` order; kg m^2 for I and Im, N m for g.
 
+    Examples
+    --------
     >>> c = ExplicitConstants.from_parameters(AKB86)
     >>> round(c["I6"], 4), round(c["g1"], 2)
     (0.3336, -37.23)
@@ -149,7 +151,7 @@ class ExplicitConstants:
 
     @property
     def vector(self) -> FloatArray:
-        """(33,) the constants in :data:`NAMES` order."""
+        """(33,) the constants in ``NAMES`` order."""
         return np.array(self.values, dtype=np.float64)
 
     def as_dict(self) -> dict[str, float]:
@@ -1102,13 +1104,15 @@ class ExplicitDynamics(CheckedDynamics):
     viscous, coulomb : (6,) or (N, 6) float, optional
         Joint friction added on the torque side (thesis eq. 4.26); default none.
     compiled : bool, optional
-        Run on the numba-compiled kernel (:class:`CompiledExplicitKernel`, the ``fast`` extra)
+        Run on the numba-compiled kernel (``CompiledExplicitKernel``, the ``fast`` extra)
         or on NumPy; default: compiled when numba is installed and ``PUMA_PIN_COMPILED`` is not
-        ``0``. Both give the same numbers, bit for bit (:mod:`.compiled`).
+        ``0``. Both give the same numbers, bit for bit (``puma_pin.dynamics.compiled``).
     coulomb_neg : (6,) or (N, 6) float, optional
         Asymmetric Coulomb friction: the levels for ``qd < 0``; ``coulomb`` is then the levels
-        for ``qd > 0`` and the parameters are :data:`PARAMETER_NAMES_ASYMMETRIC`.
+        for ``qd > 0`` and the parameters are ``PARAMETER_NAMES_ASYMMETRIC``.
 
+    Examples
+    --------
     >>> dyn = ExplicitDynamics.from_parameters(AKB86)
     >>> q = np.zeros(6)
     >>> np.round(dyn.gravity(q), 4).tolist()

@@ -796,6 +796,8 @@ def coupling_coefficients(m: FloatArray) -> FloatArray:
     V. D. Tourassis, C. P. Neuman, "Properties and structure of dynamic robot models for
     control engineering applications", Mechanism and Machine Theory 20(1), 1985.
 
+    Examples
+    --------
     >>> float(coupling_coefficients(np.array([[4.0, 1.0], [1.0, 1.0]]))[0, 1])
     0.5
     """

@@ -202,13 +202,15 @@ class PinocchioDynamics(CheckedDynamics):
         For a ``pin.Model`` source: asymmetric Coulomb friction, the levels for ``qd < 0``
         (``coulomb`` is then the levels for ``qd > 0``).
     inertia_bias : float
-        For a parameter set: the thesis's biased controller model (see :func:`build_model`).
+        For a parameter set: the thesis's biased controller model (see ``build_model``).
 
     Notes
     -----
     Each instance owns a private ``pin.Data``; it is never shared, so two instances can be used
     side by side (a plant and a controller model) without interfering.
 
+    Examples
+    --------
     >>> dyn = PinocchioDynamics()
     >>> q = np.zeros(6)
     >>> bool(np.allclose(dyn.gravity(q), dyn.inverse_dynamics(q, q, q)))

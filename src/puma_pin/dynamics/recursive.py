@@ -80,6 +80,8 @@ class NewtonEulerDynamics(CheckedDynamics):
         method 3 (composite rigid bodies). The backend is named ``newton_euler`` or
         ``newton_euler_wo3`` accordingly.
 
+    Examples
+    --------
     >>> dyn = NewtonEulerDynamics(AKB86)
     >>> np.round(dyn.gravity(np.zeros(6)), 4).tolist()
     [0.0, -36.9858, 0.2489, 0.0, 0.0, 0.0]

@@ -149,7 +149,7 @@ def validate(
     """Compare backends with Pinocchio over random states.
 
     A quantity passes when its largest absolute error is at most ``atol + rtol * scale``
-    (:data:`TOLERANCE`, :data:`RELATIVE_TOLERANCE`; ``scale`` the largest ``|entry|`` of the
+    (``TOLERANCE``, ``RELATIVE_TOLERANCE``; ``scale`` the largest ``|entry|`` of the
     quantity over the states, times the largest cond(M) for forward dynamics), so a huge payload
     is judged on its rounding relative to its huge torques, and a bare arm on ``atol``.
 

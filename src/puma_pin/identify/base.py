@@ -51,8 +51,9 @@ __all__ = [
 ]
 
 RANK_TOLERANCE = 1e-8
-"""Default ``rtol``: a unit-norm column whose part outside the span of the others is below this is
-dependent (random states give independent columns at 1e-3 or more, dependent ones at 1e-14)."""
+"""Default ``rtol``, 1e-8: a unit-norm column whose part outside the span of the others is below
+this is dependent (random states give independent columns at 1e-3 or more, dependent ones at
+1e-14)."""
 
 _COEFFICIENT_ZERO = 1e-9
 """A coefficient of ``K`` below this (relative to the columns' norms) is rounding, set to 0."""
@@ -125,7 +126,7 @@ def random_states(
 
 
 def stacked_regressor(model: object, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
-    """The regressors of ``N`` states stacked: (N n, p), rows ``k n .. k n + n - 1`` state k's.
+    """The regressors of ``N`` states stacked: (N n, p), rows ``k n`` to ``k n + n - 1`` state k's.
 
     Each block is ``model.regressor`` of one state (the public, checked call), so
     ``stacked_regressor(...) @ theta`` is the torques ``(N, n)`` flattened row by row.

@@ -58,7 +58,8 @@ __all__ = [
 ]
 
 WELL_IDENTIFIED = 5.0
-"""A base parameter whose relative standard deviation is below this (%) is well identified."""
+"""A base parameter whose relative standard deviation is below this, 5 %, is well
+identified."""
 
 _LINK = ("m", "MX", "MY", "MZ", "XX", "XY", "YY", "XZ", "YZ", "ZZ")
 _NONNEGATIVE = re.compile(r"^(Im|viscous|coulomb)\d+$")
@@ -96,7 +97,8 @@ class Estimate:
 
     @property
     def well_identified(self) -> np.ndarray:
-        """(r,) bool: relative standard deviation below :data:`WELL_IDENTIFIED` %."""
+        """(r,) bool: relative standard deviation below
+        :data:`~puma_pin.identify.estimate.WELL_IDENTIFIED` %."""
         out: np.ndarray = self.relative < WELL_IDENTIFIED
         return out
 
@@ -105,7 +107,7 @@ def observation(
     model: object, base: BaseParameters, meas: Measurements, factor: int = 1
 ) -> tuple[FloatArray, FloatArray]:
     """``(W, y)``: the base regressor stacked over the samples (M n, r) and the torques (M n,),
-    both through :func:`~puma_pin.identify.data.decimate` by ``factor`` (1: as they are).
+    both through :func:`~puma_pin.identify.decimate` by ``factor`` (1: as they are).
 
     ``meas`` must carry ``qd`` and ``qdd`` (a simulator's, or :func:`filter_measurements`').
 
@@ -123,7 +125,7 @@ def observation(
     Returns
     -------
     W : (M n, r) float ndarray
-        The base regressor, state by state (rows ``k n .. k n + n - 1`` are sample k's).
+        The base regressor, state by state (rows ``k n`` to ``k n + n - 1`` are sample k's).
     y : (M n,) float ndarray, N m
         The torques, in the same order.
     """

@@ -132,7 +132,7 @@ class Limits:
 
 @dataclass(frozen=True)
 class FourierPath:
-    """A finite Fourier series per joint (the module's equations): a :class:`Path`.
+    """A finite Fourier series per joint (the module's equations): a path.
 
     ============ ======== ============================================================
     field        unit     meaning

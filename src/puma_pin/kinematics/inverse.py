@@ -137,7 +137,8 @@ def inverse_kinematics(
     t : (4, 4) float
         Target pose of frame 6 (of the tool frame if ``tool`` is given) in frame 0, m.
     params : ArmParameters
-        Needs the PUMA structure (:func:`check_puma_geometry`).
+        Needs the PUMA structure (``check_puma_geometry``: a spherical wrist, axes 2 and 3
+        parallel).
     tool : (4, 4) float, optional
         Tool frame in frame 6.
 
@@ -152,6 +153,8 @@ def inverse_kinematics(
     ValueError
         If ``t`` is not a rigid transform.
 
+    Examples
+    --------
     >>> sol = inverse_kinematics(tool_pose(np.zeros(6)))
     >>> np.round(sol["left/down/noflip"], 12).tolist()
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]

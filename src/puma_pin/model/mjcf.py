@@ -115,7 +115,7 @@ def mjcf_string(params: ArmParameters = AKB86_PHYSICAL, model_name: str = "puma5
     ----------
     params : ArmParameters
         Arm to describe; default the physical AKB86 variant. It must pass
-        :func:`check_mujoco_valid`.
+        ``check_mujoco_valid``.
     model_name : str
         ``<mujoco model=...>``.
 
@@ -128,8 +128,10 @@ def mjcf_string(params: ArmParameters = AKB86_PHYSICAL, model_name: str = "puma5
     Raises
     ------
     ValueError
-        If MuJoCo would refuse a link (see :func:`check_mujoco_valid`).
+        If MuJoCo would refuse a link (see ``check_mujoco_valid``).
 
+    Examples
+    --------
     >>> text = mjcf_string()
     >>> text.count("<joint "), text.count('armature="4.71"')
     (6, 1)

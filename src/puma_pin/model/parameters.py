@@ -382,7 +382,7 @@ class ArmParameters:
         Parameters
         ----------
         mass : float, kg
-            Load mass, ``0 <= mass <=`` :data:`MAX_PAYLOAD` (1e6 kg).
+            Load mass, ``0 <= mass <=`` ``MAX_PAYLOAD`` (1e6 kg).
         com : (3,) float, m, optional
             Load centre of mass in the last link's frame. Default: the last link's own centre of
             mass, the thesis's model (AKB86: "an increase in mass of the sixth link").
@@ -734,10 +734,11 @@ AKB86 = ArmParameters(
 """The AKB86 PUMA 560 (Armstrong, Khatib & Burdick 1986); provenance in ``AKB86.source``."""
 
 AKB86_PHYSICAL = AKB86.physical()
+"""AKB86 made acceptable to every rigid-body engine (:meth:`~puma_pin.ArmParameters.physical`):
+link 3's inertia (0.066, 0.0125, 0.086) becomes (0.0685, 0.015, 0.0835) kg m^2, link 1 gets 1 kg
+on its axis. Used by the MJCF export and ``models/puma560_physical.urdf``; AKB86 stays the
+default."""
 _NAMED.update(AKB86=AKB86, AKB86_PHYSICAL=AKB86_PHYSICAL)
-"""AKB86 made acceptable to every rigid-body engine (:meth:`ArmParameters.physical`): link 3's
-inertia (0.066, 0.0125, 0.086) becomes (0.0685, 0.015, 0.0835) kg m^2, link 1 gets 1 kg on its
-axis. Used by the MJCF export and ``models/puma560_physical.urdf``; AKB86 stays the default."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -883,9 +884,9 @@ PARAMETER_SETS: dict[str, ArmParameters] = {"akb86": AKB86, "consensus": CONSENS
 """The named parameter sets by their command-line name (``--params``)."""
 
 HALF_LOAD = 1.15
-"""Thesis half load, kg (half the PUMA 560's 2.3 kg rated payload)."""
+"""Thesis half load, 1.15 kg (half the PUMA 560's 2.3 kg rated payload)."""
 FULL_LOAD = 2.3
-"""Thesis full load, kg (the PUMA 560's rated payload)."""
+"""Thesis full load, 2.3 kg (the PUMA 560's rated payload)."""
 
 # Named poses in the AKB86 frames (Corke mdl_puma560akb: qz, qr, qstretch), rad.
 POSES: dict[str, tuple[float, ...]] = {
@@ -893,3 +894,6 @@ POSES: dict[str, tuple[float, ...]] = {
     "ready": (0.0, -math.pi / 2, math.pi / 2, 0.0, 0.0, 0.0),
     "stretch": (0.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0),
 }
+"""Named configurations (6,) rad, Corke's ``qz``, ``qr``, ``qstretch``: ``"zero"`` (all 0: the
+upper arm horizontal, the forearm up), ``"ready"`` (``q2 = -pi/2``, ``q3 = pi/2``: the whole arm
+pointing up) and ``"stretch"`` (``q3 = pi/2``: the arm stretched out horizontally)."""

@@ -177,6 +177,8 @@ def urdf_string(params: ArmParameters = AKB86, robot_name: str = "puma560") -> s
         URDF with links ``base_link, link1..link{n}`` and revolute joints ``joint1..joint{n}``,
         then the tool frame: link ``tool0`` on a fixed joint at frame n.
 
+    Examples
+    --------
     >>> text = urdf_string()
     >>> text.count('type="revolute"'), text.count("<joint ")
     (6, 7)

@@ -81,7 +81,7 @@ class Sensing:
     field              unit     meaning
     ================== ======== ==========================================================
     encoder_resolution rad      position quantum (``q`` rounded to a multiple); 0: exact
-    velocity           --       ``"true"`` or ``"differenced"`` (:data:`VELOCITY_SOURCES`)
+    velocity           --       ``"true"`` or ``"differenced"`` (``VELOCITY_SOURCES``)
     ================== ======== ==========================================================
     """
 
@@ -408,7 +408,7 @@ def simulate(
     progress: Callable[[float], None] | None = None,
 ) -> SimulationResult:
     """Simulate ``plant`` under ``controller`` tracking ``path``: the one-arm case of the
-    closed-loop engine (:mod:`.engine`).
+    closed-loop engine (``puma_pin.sim.engine``).
 
     Parameters
     ----------

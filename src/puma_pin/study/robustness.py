@@ -121,8 +121,8 @@ class RobustnessSettings:
                          is reported
     payload     kg       load on link 6 of every sampled arm (the controllers assume none)
     chunk       --       arms per task given to the executor
-    method      --       :data:`METHODS`
-    controllers --       registry names (:func:`check_controllers`), one column each
+    method      --       ``METHODS``
+    controllers --       registry names (``check_controllers``), one column each
     sensing     --       :class:`~puma_pin.sim.simulate.Sensing` of every run
     =========== ======== ===============================================================
     """

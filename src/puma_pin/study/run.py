@@ -486,7 +486,7 @@ def run_scenario(
     Parameters
     ----------
     name : str or Scenario
-        A scenario name (with ``variant``) or a :class:`Scenario` itself.
+        A scenario name (with ``variant``) or a :class:`~puma_pin.study.scenarios.Scenario` itself.
     variant : str
         ``"thesis"``, an extension's variant, or a sensitivity variant's name.
     progress : callable, optional

@@ -130,7 +130,7 @@ class Scenario:
     psi                   the filter of ``E1 = ed + psi e``, 1/s
     bounds                the projection, relative to the truth: (-0.10, +0.15)
     trials                adaptive trials; the non-adaptive run is trial 0
-    scheme                one of :data:`SCHEME_NAMES`
+    scheme                one of ``SCHEME_NAMES``
     acceleration          W's acceleration: ``"measured"`` (the plant's) or ``"differenced"``
     encoder_resolution    rad; > 0 quantises the sensed positions and differences velocities
     integrator            the plant integrator (``thesis``, ``euler``, ``rk4``)
@@ -145,7 +145,7 @@ class Scenario:
                           0.1 rad, a path designed to excite the adapted inertias)
     trial_length          length of a trial, s; ``None``: the path's duration
     arm                   the true arm's parameter set, a name of
-                          :data:`~puma_pin.model.parameters.PARAMETER_SETS`: ``"akb86"`` (the
+                          ``puma_pin.model.parameters.PARAMETER_SETS``: ``"akb86"`` (the
                           thesis's) or ``"consensus"`` (the Robotics Toolbox's, with its own
                           friction, asymmetric Coulomb included); the controller model is
                           derived from the same set

@@ -48,7 +48,7 @@ class StraightLine:
         return self.path.duration
 
     def evaluate(self, t: ArrayLike) -> State:
-        """The path's state at given times (:meth:`ViaPath.evaluate` of :attr:`path`).
+        """The path's state at given times (:meth:`ViaPath.evaluate` of ``path``).
 
         Parameters
         ----------

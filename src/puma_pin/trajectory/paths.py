@@ -110,7 +110,7 @@ def sample(path: Path, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, F
     Raises
     ------
     ValueError
-        If ``dt`` is not > 0, or so small that the grid has more than :data:`MAX_SAMPLES`
+        If ``dt`` is not > 0, or so small that the grid has more than ``MAX_SAMPLES``
         intervals.
     """
     step = _positive("dt", dt)
@@ -384,7 +384,7 @@ class ViaPath:
         ------
         TypeError, ValueError
             Naming ``points`` or ``times``: shapes, non-finite entries, times not increasing or
-            spanning more than :data:`MAX_DURATION`, or a segment too short for its move.
+            spanning more than ``MAX_DURATION``, or a segment too short for its move.
         """
         p = _as_real("points", points, "(K, n)")
         if p.ndim != 2 or p.shape[0] < 2 or p.shape[1] < 1:
