@@ -145,6 +145,7 @@ def inverse_kinematics(
     Returns
     -------
     IKSolutions
+        The 8 solutions in a fixed order, their labels and where the wrist is singular.
 
     Raises
     ------

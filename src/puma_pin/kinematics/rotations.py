@@ -64,7 +64,7 @@ def rot_z(a: float) -> FloatArray:
 
 
 def euler_zyx_to_matrix(alpha: float, beta: float, gamma: float) -> FloatArray:
-    """(3, 3) ``R = Rz(alpha) Ry(beta) Rx(gamma)``: Craig's Z-Y-X Euler angles (eq. 2.64), rad.
+    """(3, 3) ``R = Rz(alpha) Ry(beta) Rx(gamma)``: Craig's Z-Y-X Euler angles, rad (Craig 2.64).
 
     Any finite angles are accepted (``beta`` need not lie in [-pi/2, pi/2]).
 
@@ -98,7 +98,7 @@ _GIMBAL_LOCK = 1e-12  # |cos beta| below this: alpha is not defined by the matri
 
 
 def matrix_to_euler_zyx(r: ArrayLike) -> tuple[float, float, float]:
-    """``(alpha, beta, gamma)`` of a rotation matrix (Craig eq. 2.66), ``beta`` in [-pi/2, pi/2].
+    """``(alpha, beta, gamma)`` of a rotation matrix (Craig 2.66), ``beta`` in [-pi/2, pi/2].
 
     ``beta = atan2(-r31, hypot(r11, r21))``, ``alpha = atan2(r21, r11)``; ``gamma`` then comes
     from the second row of ``Rz(alpha)^T R = Ry(beta) Rx(gamma)``, which is ``(0, c_gamma,

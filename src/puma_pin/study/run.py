@@ -400,7 +400,7 @@ class _Trials:
 @dataclass(frozen=True)
 class ScenarioResult(_Trials):
     """An adaptive scenario's trials -- the non-adaptive run (trial 0), then the adaptive
-    trials 1, 2, ... -- and the adapted parameters' truth, initial values and bounds."""
+    trials from 1 on -- and the adapted parameters' truth, initial values and bounds."""
 
     parameters: tuple[str, ...]
     truth: FloatArray

@@ -127,7 +127,7 @@ def sample(path: Path, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, F
 
 @dataclass(frozen=True)
 class Quintic:
-    """Quintic polynomial per joint between two states (thesis eq. 3.1-3.2, JPLAN).
+    """Quintic polynomial per joint between two states (thesis equations 3.1-3.2, JPLAN).
 
     ``q(t) = a0 + a1 t + ... + a5 t^5`` with ``a0 = qi, a1 = vi, a2 = ai / 2`` and
     ``a3 = (20 qf - 20 qi - (8 vf + 12 vi) T - (3 ai - af) T^2) / (2 T^3)``,
@@ -254,7 +254,7 @@ def _at_rest_outside(
 
 @dataclass(frozen=True)
 class LSPB:
-    """Linear segment with parabolic blends per joint, at rest at both ends (eq. 3.3-3.7).
+    """Linear segment with parabolic blends per joint, at rest at both ends (thesis 3.3-3.7).
 
     Blend time ``tb = T/2 - sqrt(acc^2 T^2 - 4 acc |qf - qi|) / (2 acc)``; it exists only if
     ``acc >= 4 |qf - qi| / T^2``. Symmetric about the midpoint in time.
