@@ -91,7 +91,7 @@ def _sections(function: Callable[..., Any]) -> NumpyDocString:
 
 
 def test_the_index_lists_names_that_exist_once() -> None:
-    assert len(LISTED) == len(set(LISTED)) and len(LISTED) > 100
+    assert len(LISTED) == len(set(LISTED)) >= len(_exported())
     for module, name in LISTED:
         _object(module, name)  # AttributeError names the missing one
 
