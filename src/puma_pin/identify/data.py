@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 import scipy.signal
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .._checks import FloatArray, _as_real, check_real
 from ..control.base import Gains
@@ -46,11 +46,13 @@ from ..sim.simulate import Sensing, SimulationSettings, simulate
 from ..trajectory.paths import Path as JointPath
 
 __all__ = [
+    "REVERSAL_SPEED",
     "Measurements",
     "decimate",
     "decimation_rows",
     "filter_measurements",
     "load_measurements",
+    "near_reversal",
     "simulate_measurements",
 ]
 
@@ -377,3 +379,39 @@ def decimation_rows(samples: int, dt: float, factor: int) -> slice:
     if samples <= 2 * edge + factor:
         raise ValueError(f"{samples} samples are too few to decimate by {factor}")
     return slice(edge, samples - edge, factor)
+
+
+REVERSAL_SPEED = 0.05
+"""rad/s: a joint slower than this is near a velocity reversal, where Coulomb's ``sign qd`` does
+not describe the friction (the joint may stick) and the filtered ``sign qd`` column is smeared
+(see :func:`near_reversal`)."""
+
+
+def near_reversal(
+    meas: Measurements, factor: int, speed: float = REVERSAL_SPEED
+) -> NDArray[np.bool_]:
+    """(M, n) bool: joint j's equation at each row :func:`decimate` keeps is near a velocity
+    reversal, i.e. ``|qd_j| < speed`` somewhere within the decimation filter's reach of it
+    (``1 / cutoff`` s, the rows :func:`decimation_rows` drops at each end; none for
+    ``factor`` 1).
+
+    Why: at a reversal the friction is not ``coulomb sign(qd)``. A joint whose Coulomb friction
+    outweighs its inertia sticks there (the friction takes any value in ``[-c, c]`` until the
+    controller's error breaks it away), and even without sticking the decimation filter
+    smears the step of the ``sign qd`` column over its reach while the measured torque steps
+    where the true velocity changes sign. Identification and validation drop these equations
+    (the customary practice: the friction model holds away from zero velocity).
+    """
+    check_real("speed", speed, low=0.0)
+    if meas.qd is None:
+        raise ValueError("meas has no qd: filter_measurements first")
+    rows = decimation_rows(len(meas.t), meas.dt, factor)
+    slow = np.abs(meas.qd) < speed
+    if factor > 1 and slow.any():
+        reach = rows.start  # the filter's reach in samples (decimation_rows' edge)
+        count = np.cumsum(np.vstack([np.zeros((1, meas.n)), slow]), axis=0)
+        lo = np.clip(np.arange(len(meas.t)) - reach, 0, len(meas.t))
+        hi = np.clip(np.arange(len(meas.t)) + reach + 1, 0, len(meas.t))
+        slow = (count[hi] - count[lo]) > 0
+    out: NDArray[np.bool_] = slow[rows]
+    return out

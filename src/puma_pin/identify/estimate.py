@@ -37,12 +37,12 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 import scipy.optimize
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .._checks import FloatArray, check_real
 from ._threads import one_blas_thread
 from .base import BaseParameters, check_model, stacked_regressor
-from .data import Measurements, decimate
+from .data import Measurements, decimate, near_reversal
 
 __all__ = [
     "WELL_IDENTIFIED",
@@ -102,13 +102,21 @@ class Estimate:
 
 
 def observation(
-    model: object, base: BaseParameters, meas: Measurements, factor: int = 1
+    model: object,
+    base: BaseParameters,
+    meas: Measurements,
+    factor: int = 1,
+    speed: float = 0.0,
 ) -> tuple[FloatArray, FloatArray]:
     """``(W, y)``: the base regressor stacked over the samples (M n, r) and the torques (M n,),
     both through :func:`~puma_pin.identify.data.decimate` by ``factor`` (1: as they are).
 
-    ``meas`` must carry ``qd`` and ``qdd`` (a simulator's, or :func:`filter_measurements`')."""
+    ``meas`` must carry ``qd`` and ``qdd`` (a simulator's, or :func:`filter_measurements`').
+    With ``speed`` > 0 (rad/s), the equations near a velocity reversal
+    (:func:`~puma_pin.identify.data.near_reversal`) are zero rows of ``W`` and ``y``: they
+    carry no weight, and the estimates count only the other rows."""
     lin = check_model(model)
+    check_real("speed", speed, low=0.0)
     if meas.n != lin.n:
         raise ValueError(f"meas has {meas.n} joints, the model {lin.n}")
     w = stacked_regressor(lin, *meas.states())
@@ -117,7 +125,12 @@ def observation(
         w = w[:, [names.index(m) for m in base.standard_names]]
     n, r = lin.n, base.count
     wb = decimate(base.reduce(w).reshape(-1, n * r), meas.dt, factor).reshape(-1, r)
-    return wb, decimate(meas.tau, meas.dt, factor).ravel()
+    y = decimate(meas.tau, meas.dt, factor).ravel()
+    if speed > 0.0:
+        drop = near_reversal(meas, factor, speed).ravel()
+        wb[drop] = 0.0
+        y[drop] = 0.0
+    return wb, y
 
 
 def _solve(w: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -136,9 +149,16 @@ def _solve(w: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
     return beta, r_inv
 
 
-def _per_joint_sigma(res: FloatArray, n: int, r: int) -> FloatArray:
+def _used(w: FloatArray) -> NDArray[np.bool_]:
+    """(rows,) bool: the equations that carry data (not the zero rows of a dropped one)."""
+    out: NDArray[np.bool_] = np.any(w != 0.0, axis=1)
+    return out
+
+
+def _per_joint_sigma(res: FloatArray, w: FloatArray, n: int) -> FloatArray:
     e = res.reshape(-1, n)
-    dof = max(e.shape[0] - r / n, 1.0)
+    used = _used(w).reshape(-1, n).sum(axis=0)
+    dof = np.maximum(used - w.shape[1] / n, 1.0)
     out: FloatArray = np.sqrt((e**2).sum(axis=0) / dof)
     return out
 
@@ -148,9 +168,9 @@ def ols(w: FloatArray, y: FloatArray, n: int) -> Estimate:
     """Ordinary least squares on ``(W, y)`` of :func:`observation`, ``n`` joints."""
     beta, r_inv = _solve(w, y)
     res = y - w @ beta
-    s2 = float(res @ res) / (w.shape[0] - w.shape[1])
+    s2 = float(res @ res) / max(int(_used(w).sum()) - w.shape[1], 1)
     std = np.sqrt(s2 * np.sum(r_inv**2, axis=1))
-    return Estimate("OLS", beta, std, _per_joint_sigma(res, n, w.shape[1]))
+    return Estimate("OLS", beta, std, _per_joint_sigma(res, w, n))
 
 
 @one_blas_thread
@@ -164,7 +184,7 @@ def wls(w: FloatArray, y: FloatArray, n: int, sigma: ArrayLike | None = None) ->
     beta, r_inv = _solve(w * scale[:, None], y * scale)
     std = np.sqrt(np.sum(r_inv**2, axis=1))
     res = y - w @ beta
-    return Estimate("WLS", beta, std, _per_joint_sigma(res, n, w.shape[1]))
+    return Estimate("WLS", beta, std, _per_joint_sigma(res, w, n))
 
 
 # --------------------------------------------------------------------------------------------
@@ -395,4 +415,4 @@ def consistent(
     theta = theta_of(fit.x)[0]
     wls_std = np.sqrt(np.sum(scipy.linalg.solve_triangular(r, np.eye(r.shape[0])) ** 2, axis=1))
     res = y - w @ (e @ theta)
-    return Estimate("consistent", e @ theta, wls_std, _per_joint_sigma(res, n, w.shape[1]), theta)
+    return Estimate("consistent", e @ theta, wls_std, _per_joint_sigma(res, w, n), theta)

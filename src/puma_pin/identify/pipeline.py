@@ -17,7 +17,7 @@ from ..dynamics.interface import Dynamics
 from ..trajectory.paths import thesis_path
 from ._threads import one_blas_thread
 from .base import BaseParameters, base_parameters, check_model
-from .data import Measurements, filter_measurements, simulate_measurements
+from .data import REVERSAL_SPEED, Measurements, filter_measurements, simulate_measurements
 from .estimate import Estimate, consistent, link_blocks, observation, ols, wls
 from .excitation import FourierPath, condition_number, optimise_excitation
 from .validate import Prediction, predict
@@ -44,6 +44,9 @@ class Settings:
     samples      --      states stacked for its condition number
     cutoff       Hz      the position filter's cutoff
     factor       --      decimation (with the parallel filter)
+    speed        rad/s   equations of a joint slower than this (within the decimation
+                         filter's reach) are dropped: near a velocity reversal the
+                         friction is not ``coulomb sign(qd)`` (0: keep every equation)
     encoder      rad     simulated encoder resolution
     torque_noise --      simulated torque noise, fraction of each joint's torque range
     seed         --      seed of the random start and the noise
@@ -56,6 +59,7 @@ class Settings:
     samples: int = 40
     cutoff: float = 20.0
     factor: int = 50
+    speed: float = REVERSAL_SPEED
     encoder: float = 1e-4
     torque_noise: float = 0.005
     seed: int = 0
@@ -63,7 +67,7 @@ class Settings:
     def __post_init__(self) -> None:
         for name in ("period", "cutoff"):
             check_real(f"Settings.{name}", getattr(self, name), low=0.0, strict=True)
-        for name in ("encoder", "torque_noise"):
+        for name in ("speed", "encoder", "torque_noise"):
             check_real(f"Settings.{name}", getattr(self, name), low=0.0)
         for name, low in (("harmonics", 2), ("maxiter", 1), ("samples", 2), ("factor", 1)):
             value = getattr(self, name)
@@ -204,7 +208,7 @@ def identify(
         record, fresh = _split(data)
         tick(STAGES[1])
     filtered = record if record.complete else filter_measurements(record, s.cutoff)
-    w, y = observation(lin, bp, filtered, s.factor)
+    w, y = observation(lin, bp, filtered, s.factor, s.speed)
     tick(STAGES[2])
     estimates = [ols(w, y, lin.n), wls(w, y, lin.n)]
     tick(STAGES[3])
@@ -214,7 +218,7 @@ def identify(
     else:
         notes.append("no consistent estimate: the model's parameters are not per-link inertias")
     tick(STAGES[4])
-    predictions = predict(lin, bp, estimates, fresh, s.cutoff, s.factor)
+    predictions = predict(lin, bp, estimates, fresh, s.cutoff, s.factor, s.speed)
     tick(STAGES[5])
     refs.update(references or {})
     return Identification(

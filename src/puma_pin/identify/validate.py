@@ -4,7 +4,9 @@ and the estimates side by side.
 Cross-validation predicts the torques of a fresh record from its positions (filtered and
 differentiated as for identification, the regressor decimated) and compares them with the raw
 measured torques at the decimated times: with a perfect model the RMS error is the torque
-noise, so ``RMS / sigma`` near 1 says the model explains the data down to the noise.
+noise, so ``RMS / sigma`` near 1 says the model explains the data down to the noise. The
+equations near a velocity reversal (:func:`~puma_pin.identify.data.near_reversal`), where the
+friction model does not hold, are left out of the RMS as they are out of the identification.
 """
 
 from __future__ import annotations
@@ -13,10 +15,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._checks import FloatArray
 from .base import BaseParameters
-from .data import Measurements, decimation_rows, filter_measurements
+from .data import Measurements, decimation_rows, filter_measurements, near_reversal
 from .estimate import Estimate, observation
 
 __all__ = ["Prediction", "compare", "cross_validate", "predict"]
@@ -33,6 +36,8 @@ class Prediction:
     measured     (M, n)    N m, the raw measured torques at those times
     predicted    (M, n)    N m, ``Y_b beta`` of the estimate
     sigma        (n,)      N m, the record's torque noise when known, or None
+    used         (M, n)    bool, the equations counted (not near a velocity reversal), or
+                           None: all
     ============ ========= ==============================================================
     """
 
@@ -40,11 +45,17 @@ class Prediction:
     measured: FloatArray
     predicted: FloatArray
     sigma: FloatArray | None
+    used: NDArray[np.bool_] | None = None
 
     @property
     def rms(self) -> FloatArray:
-        """(n,) RMS of ``measured - predicted`` per joint, N m."""
-        out: FloatArray = np.sqrt(np.mean((self.measured - self.predicted) ** 2, axis=0))
+        """(n,) RMS of ``measured - predicted`` per joint over the equations used, N m."""
+        e2 = (self.measured - self.predicted) ** 2
+        if self.used is None:
+            out: FloatArray = np.sqrt(np.mean(e2, axis=0))
+            return out
+        count = np.maximum(self.used.sum(axis=0), 1)
+        out = np.sqrt(np.where(self.used, e2, 0.0).sum(axis=0) / count)
         return out
 
     @property
@@ -63,12 +74,14 @@ def cross_validate(
     meas: Measurements,
     cutoff: float = 20.0,
     factor: int = 50,
+    speed: float = 0.0,
 ) -> Prediction:
     """Predict the torques of the raw record ``meas`` with ``estimate``'s base parameters.
 
     ``meas`` is filtered and decimated as for identification (``cutoff``, ``factor``); when it
-    carries ``qd`` and ``qdd`` (exact, simulated) they are used as they are."""
-    return predict(model, base, [estimate], meas, cutoff, factor)[estimate.method]
+    carries ``qd`` and ``qdd`` (exact, simulated) they are used as they are. With ``speed`` >
+    0 the equations near a velocity reversal are not counted (as :func:`observation`)."""
+    return predict(model, base, [estimate], meas, cutoff, factor, speed)[estimate.method]
 
 
 def predict(
@@ -78,16 +91,18 @@ def predict(
     meas: Measurements,
     cutoff: float = 20.0,
     factor: int = 50,
+    speed: float = 0.0,
 ) -> dict[str, Prediction]:
     """:func:`cross_validate` of several estimates at the cost of one (method -> result)."""
     f = meas if meas.complete else filter_measurements(meas, cutoff)
     w, _ = observation(model, base, f, factor)
+    used = ~near_reversal(f, factor, speed) if speed > 0.0 else None
     rows = decimation_rows(len(f.t), f.dt, factor)
     start = round((f.t[0] - meas.t[0]) / meas.dt)
     idx = start + np.arange(len(f.t))[rows]
     return {
         e.method: Prediction(
-            meas.t[idx], meas.tau[idx], (w @ e.values).reshape(-1, meas.n), meas.tau_sigma
+            meas.t[idx], meas.tau[idx], (w @ e.values).reshape(-1, meas.n), meas.tau_sigma, used
         )
         for e in estimates
     }
