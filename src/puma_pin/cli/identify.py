@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
+import os
+import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -39,7 +43,12 @@ path optimised for the condition number, encoder quantisation and torque noise; 
 path validates. Writes into --out: IDENTIFICATION.md (the tables), parameters.csv (each base
 parameter: estimate, std, relative %, AKB86, truth when simulated), base_parameters.csv (each
 base parameter as its combination of standard parameters), standard_parameters.csv (the
-physically consistent estimate), path.png and validation.png."""
+physically consistent estimate), path.png and validation.png.
+
+--urdf PATH identifies another arm instead of the PUMA: any serial arm Pinocchio reads from a
+URDF (e.g. the UR5 of example-robot-data). With --simulate, the plant is that arm as written
+(its <dynamics damping friction> as viscous and Coulomb friction) and the controller's model
+is it with every standard parameter +10 %."""
 
 
 class _Parser(Parser):
@@ -57,6 +66,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     p.description = DESCRIPTION
     p.add_argument("data", nargs="?", default=None, metavar="DATA", help="a .csv or .npz record")
     p.add_argument("--simulate", action="store_true", help="simulate the record instead of DATA")
+    p.add_argument(
+        "--urdf",
+        default=None,
+        metavar="PATH",
+        help="identify the arm of this URDF file instead of the PUMA 560",
+    )
     p.add_argument(
         "--out", default="identification", metavar="DIR", help="output folder (default %(default)s)"
     )
@@ -91,13 +106,13 @@ def _value(x: object) -> str:
     return f"{x:.10g}" if isinstance(x, float) else str(x)
 
 
-def _files(result: Any, command: str, seconds: float) -> dict[str, str]:
-    """The text files' contents."""
+def _files(result: Any, command: str, seconds: float, label: str = "AKB86") -> dict[str, str]:
+    """The text files' contents (``label``: the column name of the model's own parameters)."""
     from ..identify.pipeline import well_identified
     from ..identify.validate import compare
 
     bp = result.base
-    refs = {("AKB86" if k == "model" else k): v for k, v in result.references.items()}
+    refs = {(label if k == "model" else k): v for k, v in result.references.items()}
     rows = compare(bp, list(result.estimates), refs)
     methods = [e.method for e in result.estimates]
     head = ["name", "combination", "estimate", "std", "relative %", "well identified"]
@@ -261,6 +276,46 @@ def _figures(result: Any, out: Path) -> list[Path]:
     return written
 
 
+MODEL_BIAS = 0.10
+"""With ``--urdf`` and ``--simulate``: the controller's model is the arm with every standard
+parameter ``1 +`` this (the thesis's +10 % on the controller's inertial constants)."""
+
+
+@contextlib.contextmanager
+def _native_stderr_silenced() -> Iterator[None]:
+    """File descriptor 2 to the null device meanwhile (a C++ library's own messages), so that
+    a refusal stays the one line this command prints."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+
+
+def _urdf_arm(path: str, simulate: bool) -> tuple[Any, Any, str]:
+    """(model, plant or None, the model's column label) of ``--urdf PATH``; a file Pinocchio
+    cannot read is a :class:`UsageError` naming ``--urdf``."""
+    from ..dynamics.pinocchio_backend import PinocchioDynamics
+
+    try:
+        with _native_stderr_silenced():  # urdfdom prints its parse errors to fd 2
+            arm = PinocchioDynamics.from_urdf(path)
+    except (TypeError, ValueError, OSError) as exc:
+        raise UsageError("--urdf", str(exc)) from exc
+    if not simulate:
+        return arm, None, "URDF"
+    damping = np.asarray(arm.model.damping, dtype=np.float64)
+    friction = np.asarray(arm.model.friction, dtype=np.float64)
+    plant = PinocchioDynamics.from_urdf(path, viscous=damping, coulomb=friction)
+    model = plant.with_parameters((1.0 + MODEL_BIAS) * plant.parameters())
+    return model, plant, f"URDF +{100 * MODEL_BIAS:g} %"
+
+
 def run(args: argparse.Namespace) -> int:
     from ..dynamics.pinocchio_backend import PinocchioDynamics
     from ..identify.data import load_measurements
@@ -273,19 +328,23 @@ def run(args: argparse.Namespace) -> int:
     if not (args.period > 0 and args.period <= 600):
         raise UsageError("--period", f"expected a period in (0, 600] s, got {args.period:g}")
     out = writable_folder(args.out, "--out", files=FILES)  # before the work
-    model = PinocchioDynamics(AKB86)
     data = plant = None
+    if args.urdf is not None:
+        model, plant, label = _urdf_arm(args.urdf, args.simulate)
+        arm = f"the arm of {args.urdf}"
+    else:
+        model, label, arm = PinocchioDynamics(AKB86), "AKB86", "the PUMA 560"
+        if args.simulate:
+            from ..model.parameters import AKB86_PHYSICAL
+
+            plant = PinocchioDynamics(AKB86_PHYSICAL.with_thesis_friction())
     if args.data is not None:
         try:
             data = load_measurements(args.data)
         except (ValueError, OSError) as exc:
             raise UsageError("DATA", str(exc)) from exc
         if data.n != model.n:
-            raise UsageError("DATA", f"the record has {data.n} joints, the PUMA 560 has 6")
-    else:
-        from ..model.parameters import AKB86_PHYSICAL
-
-        plant = PinocchioDynamics(AKB86_PHYSICAL.with_thesis_friction())
+            raise UsageError("DATA", f"the record has {data.n} joints, {arm} has {model.n}")
     start = time.perf_counter()
     settings = Settings(period=args.period, maxiter=args.iterations, seed=args.seed)
     with progress_bar(len(STAGES), "identify", quiet=args.quiet, unit="stage") as progress:
@@ -296,11 +355,12 @@ def run(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - start
     command = " ".join(
         ["puma-pin identify", args.data or "--simulate", f"--out {args.out}"]
+        + ([f"--urdf {args.urdf}"] if args.urdf is not None else [])
         + ([f"--period {args.period:g}"] if args.period != 10.0 else [])
         + ([f"--iterations {args.iterations}"] if args.iterations != 30 else [])
         + ([f"--seed {args.seed}"] if args.seed else [])
     )
-    texts = _files(result, command, seconds)
+    texts = _files(result, command, seconds, label)
     well = texts.pop("_well")
     try:
         written = [write_text_atomic(out / name, text) for name, text in texts.items()]

@@ -1,0 +1,93 @@
+"""``puma-pin identify --urdf PATH``: any URDF's arm, the UR5 of example-robot-data here."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from puma_pin import PinocchioDynamics, cli
+from puma_pin.cli.identify import FILES, MODEL_BIAS
+from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
+from puma_pin.identify import base_parameters, optimise_excitation, simulate_measurements
+
+UR5 = str(example_robot_urdf())
+
+
+def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = cli.main(["identify", *argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_simulated_ur5_is_identified_against_its_truth(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "ur5"
+    argv = ["--urdf", UR5, "--simulate", "--period", "4", "--iterations", "3", "--out", str(out)]
+    status, text, err = _cli(capsys, *argv)
+    assert status == 0, err
+    arm = PinocchioDynamics.from_urdf(UR5)
+    count = base_parameters(arm).count
+    assert f"{count} base parameters" in text
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    report = (out / "IDENTIFICATION.md").read_text(encoding="utf-8")
+    assert f"--urdf {UR5}" in report and "AKB86" not in report
+    rows = list(csv.reader((out / "parameters.csv").open(encoding="utf-8")))
+    head = rows[0]
+    label = f"URDF +{100 * MODEL_BIAS:g} %"
+    assert len(rows) == count + 1 and "truth" in head and label in head
+    truth = np.array([float(r[head.index("truth")]) for r in rows[1:]])
+    model = np.array([float(r[head.index(label)]) for r in rows[1:]])
+    np.testing.assert_allclose(truth, base_parameters(arm).of(arm.parameters()), rtol=1e-9)
+    np.testing.assert_allclose(model, (1 + MODEL_BIAS) * truth, rtol=1e-9, atol=1e-12)
+    # the well-identified estimates lie near the truth (the UR5 as written has no friction)
+    est = np.array([float(r[head.index("estimate")]) for r in rows[1:]])
+    std = np.array([float(r[head.index("std")]) for r in rows[1:]])
+    well = np.array([r[head.index("well identified")] == "True" for r in rows[1:]])
+    assert well.sum() >= 10
+    assert np.all(np.abs(est - truth)[well] <= 4 * std[well])
+
+
+def test_a_ur5_record_is_identified_with_the_urdf_as_the_model(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plant = PinocchioDynamics.from_urdf(UR5, armature=[0.2] * 6, viscous=[1.0] * 6)
+    bp = base_parameters(plant)
+    path = optimise_excitation(plant, bp, period=4.0, harmonics=3, samples=30, maxiter=3)
+    measured, _ = simulate_measurements(plant, plant, path)
+    measured.save(tmp_path / "ur5.npz")
+    argv = [str(tmp_path / "ur5.npz"), "--urdf", UR5, "--quiet", "--out", str(tmp_path / "o")]
+    status, _, err = _cli(capsys, *argv)
+    assert status == 0, err
+    report = (tmp_path / "o" / "IDENTIFICATION.md").read_text(encoding="utf-8")
+    assert "URDF" in report and "truth" not in report and "AKB86" not in report
+
+
+@pytest.mark.parametrize("kind", ["missing", "folder", "not xml", "not a robot"])
+def test_bad_urdf_refused_by_name_in_one_line_before_the_work(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str], kind: str
+) -> None:
+    bad = tmp_path / "arm.urdf"
+    if kind == "folder":
+        bad.mkdir()
+    elif kind == "not xml":
+        bad.write_text("<robot", encoding="utf-8")
+    elif kind == "not a robot":
+        bad.write_text("<robot name='x'><link name='a'/><joint/></robot>", encoding="utf-8")
+    status = cli.main(["identify", "--urdf", str(bad), "--simulate", "--out", str(tmp_path / "o")])
+    err = capfd.readouterr().err
+    assert status == 2
+    assert err.count("\n") == 1 and "--urdf" in err and str(bad) in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_record_of_other_joints_refused_naming_data(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    short = tmp_path / "short.csv"
+    short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
+    status, _, err = _cli(capsys, str(short), "--urdf", UR5, "--out", str(tmp_path / "o"))
+    assert status == 2 and "DATA" in err and UR5 in err and "has 6" in err
