@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..study.extensions import Excitation, Line
+from ..study.extensions import WELL_IDENTIFIED, Excitation, Line, OfflineIdentification
 from ..study.run import ComparisonResult, ScenarioResult
 from ..trajectory.paths import thesis_path
 
@@ -22,6 +22,7 @@ __all__ = [
     "error_figure",
     "estimates_figure",
     "excitation_figure",
+    "identification_figure",
     "load_estimation_figure",
     "no_acceleration_figure",
     "path_figure",
@@ -221,6 +222,32 @@ def excitation_figure(paths: Sequence[Excitation], path: Path) -> Path:
     )
     axes[1].legend()
     fig.suptitle("persistent excitation: path duration and a designed path")
+    return _save(fig, path)
+
+
+def identification_figure(ident: OfflineIdentification, path: Path) -> Path:
+    """Each path's relative standard deviation per base parameter, and the motor inertias'
+    errors beside the chapter's adaptive estimates
+    (:func:`~puma_pin.study.extensions.identification`)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3), layout="constrained")
+    x = np.arange(len(ident.labels))
+    for p in ident.paths:
+        axes[0].semilogy(x, p.relative_std, "o", ms=3, label=p.path)
+    axes[0].axhline(WELL_IDENTIFIED, color="k", lw=0.8, ls="--", label="well identified")
+    axes[0].set(xlabel="base parameter", ylabel="relative std (%)", title="base parameters")
+    axes[0].legend()
+    j = np.arange(1, 7)
+    for p in ident.paths:
+        err = 100 * np.abs(p.im - ident.im_truth) / ident.im_truth
+        axes[1].semilogy(j, err, "o-", ms=4, label=f"identified, {p.path}")
+    for a in ident.adapted:
+        k = [int(m[2:]) for m in a.parameters]
+        err = 100 * np.abs(a.estimate - a.truth) / a.truth
+        axes[1].semilogy(k, err, "x", ms=5, label=f"adaptive, {a.scenario}/{a.variant}")
+    axes[1].set(xlabel="motor", ylabel="|error| of Im (%)", title="motor inertias")
+    axes[1].legend(fontsize=6)
+    fig.suptitle("offline identification: the thesis's quintic against an optimised path")
     return _save(fig, path)
 
 

@@ -25,7 +25,7 @@ from ..study.run import StudyResult
 from ..study.scenarios import OPEN_SETTINGS, THESIS, VARIANTS
 from .tables import deg
 
-__all__ = ["controllers_markdown", "report_markdown"]
+__all__ = ["controllers_markdown", "identification_markdown", "report_markdown"]
 
 
 def _findings_table(fs: list[Finding]) -> str:
@@ -141,9 +141,11 @@ def report_markdown(
     figure_names: Sequence[str],
     animation_names: Sequence[str] = (),
     command: str | None = None,
+    identification: extensions.OfflineIdentification | None = None,
 ) -> str:
     """``REPORT.md``: every finding beside the measured numbers, the open settings, the
-    sensitivity of the conclusions, the extensions, and the figures."""
+    sensitivity of the conclusions, the extensions (with ``identification``, the offline
+    identification's section), and the figures."""
     thesis = findings[THESIS]
     out = [
         "# The thesis's chapter 6, reproduced and extended",
@@ -194,6 +196,8 @@ def report_markdown(
     out += _sensitivity(findings)
     out += _estimates_table(study)
     out += _extensions(study)
+    if identification is not None:
+        out += identification_markdown(identification)
     out += controllers_markdown(study)
     out += ["## Figures", ""]
     out += [f"![{name}](figures/{name})" for name in figure_names]
@@ -331,6 +335,98 @@ def _extensions(study: StudyResult) -> list[str]:
             "",
         ]
     return out
+
+
+def _im_cell(value: float, truth: float) -> str:
+    return f"{value:.4g} ({100 * (value - truth) / truth:+.1f} %)"
+
+
+def identification_markdown(ident: extensions.OfflineIdentification) -> list[str]:
+    """The offline identification's section: what was measured, each path's numbers, the
+    motor inertias beside the chapter's adaptive estimates, and the verdict by its rule."""
+    s = ident.settings
+    r = len(ident.labels)
+    rows = [
+        [
+            p.path,
+            f"{p.condition:.3g}",
+            f"{p.rank} of {r}",
+            f"{p.data_condition:.3g}",
+            str(p.equations),
+            f"{int(p.well.sum())} of {r}",
+            f"{ident.median_error_pct(p):.3g}",
+        ]
+        for p in ident.paths
+    ]
+    ims = [f"Im{j}" for j in range(1, 7)]
+    im_rows = [["truth", "-", *(f"{v:.4g}" for v in ident.im_truth)]]
+    for p in ident.paths:
+        im_rows.append(
+            [f"identified, {p.path}", "WLS", *map(_im_cell, p.im, ident.im_truth)]
+        )  # fmt: skip
+    for a in ident.adapted:
+        got = dict(zip(a.parameters, zip(a.estimate, a.truth, strict=True), strict=True))
+        im_rows.append(
+            [
+                f"adaptive, {a.scenario} / {a.variant}",
+                "last trial",
+                *(_im_cell(*got[m]) if m in got else "-" for m in ims),
+            ]
+        )
+    better = extensions.better_path(ident)
+    well = {
+        p.path: [m for m, ok in zip(ident.labels, p.well, strict=True) if ok] for p in ident.paths
+    }
+    return [
+        "### Offline identification",
+        "",
+        "The base parameters identified from simulated measurements (`puma_pin.identify`), "
+        "on the thesis's quintic path and on an exciting Fourier path, beside the chapter's "
+        "adaptive estimates. The plant is AKB86 with the thesis's friction, under computed "
+        f"torque on AKB86 +{100 * s.bias:g} %; encoder {s.encoder:g} rad, torque noise "
+        f"{100 * s.torque_noise:g} % of each joint's range; one {s.record:g} s record at 1 kHz "
+        f"per path, at rest for the first {s.lead:g} s. The Fourier path ({s.harmonics} "
+        f"harmonics, period {s.record - 2 * s.lead:g} s) is optimised for cond(Y_b) within the "
+        "arm's joint limits and the quintic's own peak speed and acceleration. Positions "
+        f"filtered at {s.cutoff:g} Hz, the regression decimated by {s.factor} (the same filter "
+        f"on both sides), equations slower than {s.speed:g} rad/s dropped (at rest and at "
+        "reversals the friction is not `coulomb sign(qd)`); weighted least squares.",
+        "",
+        format_table(
+            [
+                "path",
+                "cond(Y_b)\non the path",
+                "rank",
+                "cond of the data\n(columns scaled)",
+                "equations\nused",
+                f"well identified\n(rel. std < {extensions.WELL_IDENTIFIED:g} %)",
+                "median |error|\n[%]",
+            ],
+            rows,
+            align="l" + "r" * 6,
+            markdown=True,
+        ),
+        "",
+        *(
+            f"Well identified on the {name} path: {', '.join(labels) or 'none'}."
+            for name, labels in well.items()
+        ),
+        "",
+        "Motor inertias [kg m^2] (error against the truth). Im3-Im6 are base parameters by "
+        "themselves; Im1 and Im2 are identifiable only inside ZZ1R and ZZ2R, so their values "
+        "here take the rest of those combinations at the truth (the links known, as the "
+        "adaptive scheme assumes).",
+        "",
+        format_table(["estimate", "how", *ims], im_rows, align="ll" + "r" * 6, markdown=True),
+        "",
+        f"Rule: {extensions.BETTER_RULE}. Verdict: "
+        + (
+            f"**the {better} path identifies better**."
+            if better is not None
+            else "**neither path identifies clearly better**."
+        ),
+        "",
+    ]
 
 
 def _us(x: float) -> str:

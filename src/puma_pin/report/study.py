@@ -24,7 +24,9 @@ from . import figures, markdown, tables
 __all__ = ["FILES", "FOLDERS", "run_file_name", "write_study"]
 
 
-def _figures(study: StudyResult, folder: Path) -> list[str]:
+def _figures(
+    study: StudyResult, folder: Path, ident: extensions.OfflineIdentification | None = None
+) -> list[str]:
     """Draw every figure whose results are present; returns the file names."""
     made: list[Path] = [figures.path_figure(folder / "path.png")]
     conv = study.get(CONVERGENCE)
@@ -54,6 +56,8 @@ def _figures(study: StudyResult, folder: Path) -> list[str]:
     paths = extensions.excitation(study)
     if paths:
         made.append(figures.excitation_figure(paths, folder / "excitation.png"))
+    if ident is not None:
+        made.append(figures.identification_figure(ident, folder / "identification.png"))
     for case in comparison_results(study):
         name = f"controllers_{case.scenario.variant}.png"
         made.append(figures.comparison_figure(case, folder / name))
@@ -146,16 +150,19 @@ def write_study(
         raise OutputError(target, exc.strerror or str(exc)) from exc
     try:
         findings = all_findings(study)
-        names = _figures(study, staging / "figures") if with_figures else []
+        ident = extensions.identification(study)
+        names = _figures(study, staging / "figures", ident) if with_figures else []
         pages = _animations(study, staging / "animations") if animations else []
         files = {
             "table.csv": tables.table_csv(study),
             "estimates.csv": tables.estimates_csv(study),
             "table.md": tables.table_markdown(study),
-            "results.json": tables.results_json(study, findings),
+            "results.json": tables.results_json(study, findings, ident),
             "SUMMARY.md": tables.summary_markdown(study, findings[THESIS]),
             **({"RANKING.md": tables.ranking_markdown(study)} if comparison_results(study) else {}),
-            "REPORT.md": markdown.report_markdown(study, findings, names, pages, command),
+            "REPORT.md": markdown.report_markdown(
+                study, findings, names, pages, command, identification=ident
+            ),
         }
         for name, text in files.items():
             (staging / name).write_text(text, encoding="utf-8")

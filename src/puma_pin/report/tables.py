@@ -11,6 +11,7 @@ written in the shortest form that reads back as that rounded value (``1.311``, n
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 from collections.abc import Sequence
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .._table import format_table, num
-from ..study import scenarios
+from ..study import extensions, scenarios
 from ..study.controllers import (
     TIMED_CLAIMS,
     chapter5_claims,
@@ -37,6 +38,7 @@ __all__ = [
     "csv_number",
     "deg",
     "estimates_csv",
+    "identification_entry",
     "ranking_markdown",
     "results_json",
     "summary_markdown",
@@ -131,12 +133,57 @@ def _entry(r: Result) -> dict[str, Any]:
     }
 
 
-def results_json(study: StudyResult, findings: dict[str, list[Finding]]) -> str:
-    """``results.json``: every scenario's settings, runs and estimates, and every finding.
+def identification_entry(ident: extensions.OfflineIdentification) -> dict[str, Any]:
+    """``results.json``'s ``identification``: the extension's settings, each path's numbers,
+    the motor inertias beside the chapter's adaptive estimates, and the verdict."""
+    return {
+        "settings": dataclasses.asdict(ident.settings),
+        "base_parameters": list(ident.labels),
+        "truth": ident.truth.tolist(),
+        "paths": [
+            {
+                "path": p.path,
+                "condition": p.condition,
+                "rank": p.rank,
+                "data_condition": p.data_condition,
+                "equations": p.equations,
+                "estimate": p.estimate.tolist(),
+                "std": p.std.tolist(),
+                "error_pct": ident.errors_pct(p).tolist(),
+                "median_error_pct": ident.median_error_pct(p),
+                "well_identified": [m for m, ok in zip(ident.labels, p.well, strict=True) if ok],
+                "im": p.im.tolist(),
+                "im_std": p.im_std.tolist(),
+            }
+            for p in ident.paths
+        ],
+        "im_truth": ident.im_truth.tolist(),
+        "adaptive": [
+            {
+                "scenario": a.scenario,
+                "variant": a.variant,
+                "parameters": list(a.parameters),
+                "estimate": a.estimate.tolist(),
+                "truth": a.truth.tolist(),
+            }
+            for a in ident.adapted
+        ],
+        "better": extensions.better_path(ident),
+        "rule": extensions.BETTER_RULE,
+    }
+
+
+def results_json(
+    study: StudyResult,
+    findings: dict[str, list[Finding]],
+    identification: extensions.OfflineIdentification | None = None,
+) -> str:
+    """``results.json``: every scenario's settings, runs and estimates, every finding, and the
+    identification extension when it ran.
 
     Deterministic: two runs give the same text (no timings, no dates).
     """
-    data = {
+    data: dict[str, Any] = {
         "units": {"errors": "deg", "estimates": "SI (kg m^2, kg, kg m)"},
         "scenarios": [_entry(r) for r in study.results],
         "findings": {
@@ -144,6 +191,8 @@ def results_json(study: StudyResult, findings: dict[str, list[Finding]]) -> str:
             for variant, fs in findings.items()
         },
     }
+    if identification is not None:
+        data["identification"] = identification_entry(identification)
     return json.dumps(data, indent=1) + "\n"
 
 

@@ -1,0 +1,119 @@
+"""The study's identification extension: the thesis's quintic against an optimised path."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from puma_pin.report import markdown, tables
+from puma_pin.report.study import write_study
+from puma_pin.study import extensions as x
+from puma_pin.study.findings import all_findings
+from puma_pin.study.run import StudyResult, run_study
+from puma_pin.study.scenarios import CONVERGENCE, FULL_LOAD, LOAD_ESTIMATION, NO_LOAD, THESIS
+
+
+@pytest.fixture(scope="module")
+def study() -> StudyResult:
+    return run_study(
+        [(CONVERGENCE, THESIS), (NO_LOAD, THESIS), (LOAD_ESTIMATION, FULL_LOAD)], trials=1
+    )
+
+
+@pytest.fixture(scope="module")
+def ident(study: StudyResult) -> x.OfflineIdentification:
+    out = x.identification(study)
+    assert out is not None
+    return out
+
+
+def test_the_optimised_path_excites_and_identifies_better(ident: x.OfflineIdentification) -> None:
+    quintic, fourier = ident.path(x.QUINTIC), ident.path(x.FOURIER)
+    r = len(ident.labels)
+    assert fourier.rank == r and quintic.rank < r
+    assert fourier.condition * 10 <= quintic.condition
+    assert fourier.data_condition < quintic.data_condition
+    assert fourier.well.sum() > quintic.well.sum()
+    assert ident.median_error_pct(fourier) < ident.median_error_pct(quintic)
+    assert x.better_path(ident) == x.FOURIER
+
+
+def test_well_identified_estimates_hold_the_truth_within_three_sigma(
+    ident: x.OfflineIdentification,
+) -> None:
+    p = ident.path(x.FOURIER)
+    z = (p.estimate - ident.truth) / p.std
+    assert p.well.sum() >= 5
+    assert np.all(np.abs(z[p.well]) <= 3.0), z[p.well]
+    assert np.all(np.abs(p.im - ident.im_truth)[2:] <= 3.0 * p.im_std[2:])  # Im3..Im6 alone
+
+
+def test_motor_inertias_of_regrouped_base_parameters_take_the_links_at_the_truth(
+    ident: x.OfflineIdentification,
+) -> None:
+    """Im1 lives in ZZ1R only: Im1 = Im1_true + (ZZ1R^ - ZZ1R), and its std is ZZ1R's."""
+    i = ident.labels.index("ZZ1R")
+    for p in ident.paths:
+        assert p.im[0] == pytest.approx(ident.im_truth[0] + p.estimate[i] - ident.truth[i])
+        assert p.im_std[0] == pytest.approx(p.std[i])
+        j = ident.labels.index("Im3")
+        assert p.im[2] == pytest.approx(p.estimate[j], rel=1e-12)
+
+
+def test_adaptive_estimates_are_the_study_runs(
+    study: StudyResult, ident: x.OfflineIdentification
+) -> None:
+    keys = [(a.scenario, a.variant) for a in ident.adapted]
+    assert keys == [(CONVERGENCE, THESIS), (NO_LOAD, THESIS), (LOAD_ESTIMATION, FULL_LOAD)]
+    full = ident.adapted[-1]
+    assert full.parameters == tuple(f"Im{j}" for j in range(1, 7))
+    r = study.get(LOAD_ESTIMATION, FULL_LOAD)
+    assert r is not None
+    np.testing.assert_array_equal(full.estimate, r.estimates()[-1][:6])
+    np.testing.assert_array_equal(full.truth, r.truth[:6])
+
+
+def test_the_rule_is_computed_from_the_numbers(ident: x.OfflineIdentification) -> None:
+    quintic, fourier = ident.path(x.QUINTIC), ident.path(x.FOURIER)
+    swapped = dataclasses.replace(ident, paths=(fourier, quintic))
+    assert x.better_path(swapped) == x.FOURIER
+    # more well identified but a larger error: the measures disagree, no verdict
+    worse = dataclasses.replace(fourier, estimate=fourier.estimate + 10 * np.abs(ident.truth))
+    assert x.better_path(dataclasses.replace(ident, paths=(quintic, worse))) is None
+    # the quintic's numbers under the Fourier's name lose
+    renamed = dataclasses.replace(quintic, path="other")
+    assert x.better_path(dataclasses.replace(ident, paths=(renamed, fourier))) == x.FOURIER
+
+
+def test_not_run_without_the_convergence_scenario() -> None:
+    assert x.identification(run_study([(NO_LOAD, THESIS)], trials=1)) is None
+
+
+def test_report_section_and_results_key(
+    study: StudyResult, ident: x.OfflineIdentification, tmp_path: Path
+) -> None:
+    findings = all_findings(study)
+    data = json.loads(tables.results_json(study, findings, ident))
+    without = json.loads(tables.results_json(study, findings))
+    assert "identification" not in without
+    assert {k: v for k, v in data.items() if k != "identification"} == without
+    entry = data["identification"]
+    assert entry["better"] == x.better_path(ident) and entry["rule"] == x.BETTER_RULE
+    assert [p["path"] for p in entry["paths"]] == [x.QUINTIC, x.FOURIER]
+    assert entry["paths"][1]["well_identified"] == [
+        m for m, ok in zip(ident.labels, ident.path(x.FOURIER).well, strict=True) if ok
+    ]
+    text = "\n".join(markdown.identification_markdown(ident))
+    assert "### Offline identification" in text
+    assert f"**the {x.FOURIER} path identifies better**" in text
+    assert "adaptive, load-estimation / full-load" in text
+    written = write_study(study, tmp_path, with_figures=True)
+    report = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
+    assert "### Offline identification" in report and "identification.png" in report
+    assert tmp_path / "figures" / "identification.png" in written
+    on_disk = json.loads((tmp_path / "results.json").read_text(encoding="utf-8"))
+    assert on_disk["identification"]["better"] == x.FOURIER
