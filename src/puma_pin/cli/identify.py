@@ -176,7 +176,13 @@ def _report(
         "## Data",
         "",
         f"{len(rec.t)} samples at {1 / rec.dt:g} Hz ({rec.t[-1] - rec.t[0]:.2f} s); "
-        f"{result.equations} equations after filtering and decimation.",
+        f"{result.equations} equations after filtering and decimation"
+        + (
+            f" ({result.dropped} more dropped: a joint near a velocity reversal, where the "
+            "friction is not coulomb sign(qd); validation leaves them out too)."
+            if result.dropped
+            else "."
+        ),
     ]
     if result.path is not None:
         lines += [
@@ -265,7 +271,10 @@ def _figures(result: Any, out: Path) -> list[Path]:
     for j, ax in enumerate(np.atleast_1d(axes)):
         ax.plot(p.t, p.measured[:, j], lw=0.8, label="measured")
         ax.plot(p.t, p.predicted[:, j], lw=0.8, label=f"predicted ({method})")
-        ax.plot(p.t, p.measured[:, j] - p.predicted[:, j], lw=0.8, label="residual")
+        residual = p.measured[:, j] - p.predicted[:, j]
+        if p.used is not None:  # the equations near a velocity reversal are not predicted
+            residual = np.where(p.used[:, j], residual, np.nan)
+        ax.plot(p.t, residual, lw=0.8, label="residual")
         ax.set_ylabel(f"tau{j + 1} [N m]", fontsize=8)
     np.atleast_1d(axes)[0].legend(ncol=3, fontsize=8)
     np.atleast_1d(axes)[-1].set_xlabel("t [s]")

@@ -12,6 +12,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .._checks import FloatArray, check_real
 from ..dynamics.interface import Dynamics
 from ..trajectory.paths import thesis_path
@@ -92,7 +94,8 @@ class Identification:
     path              the exciting path (simulated data), or None
     condition         cond(Y_b) of the path (None for user data)
     condition_thesis  cond(Y_b) of the thesis's quintic path (None for user data)
-    equations         rows of the regression after decimation
+    equations         rows of the regression after decimation, those used
+    dropped           rows dropped near a velocity reversal (``Settings.speed``)
     record            the identification record (raw)
     notes             what was skipped and why
     ================= =============================================================
@@ -107,6 +110,7 @@ class Identification:
     condition: float | None
     condition_thesis: float | None
     equations: int
+    dropped: int
     record: Measurements
     notes: tuple[str, ...] = field(default=())
 
@@ -209,6 +213,7 @@ def identify(
         tick(STAGES[1])
     filtered = record if record.complete else filter_measurements(record, s.cutoff)
     w, y = observation(lin, bp, filtered, s.factor, s.speed)
+    used = np.any(w != 0.0, axis=1)
     tick(STAGES[2])
     estimates = [ols(w, y, lin.n), wls(w, y, lin.n)]
     tick(STAGES[3])
@@ -230,7 +235,8 @@ def identify(
         path=path,
         condition=condition,
         condition_thesis=condition_thesis,
-        equations=int(w.shape[0]),
+        equations=int(used.sum()),
+        dropped=int((~used).sum()),
         record=record,
         notes=tuple(notes),
     )
