@@ -7,13 +7,16 @@ The record is simulated once (the physical AKB86 with the thesis friction under 
 torque on AKB86, an optimised Fourier path of period 10 s, encoder 1e-4 rad, torque noise 0.5 %
 of each joint's range); then timed: filtering and differentiation, the decimated observation
 (the base regressor at every sample, the parallel decimation filter), OLS + WLS, the physically
-consistent estimate, and the whole (best of the repeats, wall seconds).
+consistent estimate, and the whole (best of the repeats, wall seconds). Last, the study's
+identification extension (both 1.5 s records simulated, the Fourier path optimised, both
+identified: what it adds to ``puma-pin study``), wall and CPU seconds.
 """
 
 from __future__ import annotations
 
 import argparse
 import platform
+import time
 import timeit
 
 import numpy as np
@@ -30,6 +33,9 @@ from puma_pin.identify import (
     simulate_measurements,
     wls,
 )
+from puma_pin.study.extensions import identification
+from puma_pin.study.run import run_study
+from puma_pin.study.scenarios import CONVERGENCE, THESIS
 
 
 def main() -> None:
@@ -70,6 +76,14 @@ def main() -> None:
     print("| stage | s |\n|---|---:|")
     for name, fn in stages.items():
         print(f"| {name} | {min(timeit.repeat(fn, number=1, repeat=repeat)):.3f} |")
+    study = run_study([(CONVERGENCE, THESIS)], trials=1)
+    times = []
+    for _ in range(repeat):
+        wall, cpu = time.perf_counter(), time.process_time()
+        identification(study)
+        times.append((time.perf_counter() - wall, time.process_time() - cpu))
+    wall_s, cpu_s = min(times)
+    print(f"| study extension: identification (wall / CPU) | {wall_s:.3f} / {cpu_s:.3f} |")
 
 
 if __name__ == "__main__":

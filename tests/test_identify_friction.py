@@ -25,6 +25,7 @@ from puma_pin.identify.data import (
     simulate_measurements,
 )
 from puma_pin.identify.estimate import observation, wls
+from puma_pin.identify.pipeline import Settings, identify
 from puma_pin.identify.validate import predict
 
 FACTOR = 50
@@ -108,3 +109,16 @@ def test_speed_refused_by_name(sticky: Sticky) -> None:
         observation(sticky.plant, sticky.base, f, FACTOR, -1.0)
     with pytest.raises(ValueError, match="qd"):
         near_reversal(sticky.measured, FACTOR)
+
+
+def test_the_pipeline_drops_them_by_default() -> None:
+    """``identify`` on the same arm (its Settings.speed): every joint within 1.2 of the noise."""
+    plant = PinocchioDynamics.from_urdf(
+        example_robot_urdf(), armature=[0.3] * 6, viscous=[2.0] * 6, coulomb=[COULOMB] * 6
+    )
+    model = plant.with_parameters(1.1 * plant.parameters())
+    settings = Settings(period=5.0, harmonics=3, samples=30, maxiter=4)
+    result = identify(model, plant=plant, settings=settings)
+    assert result.dropped > 0 and result.equations > 0
+    ratio = result.predictions["WLS"].ratio
+    assert ratio is not None and np.all(ratio <= 1.2), ratio
