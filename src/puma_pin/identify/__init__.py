@@ -10,7 +10,8 @@ module         what
 ``base``       base parameters: the identifiable combinations (QR with column pivoting)
 ``excitation`` exciting paths: Fourier series optimised for cond(Y_b) within joint limits
 ``data``       measurements: CSV / .npz loading, simulated "measured" data, zero-phase filtering,
-               differentiation and decimation (the same filter on regressor and torques)
+               differentiation and decimation (the same filter on regressor and torques),
+               the equations near velocity reversals (where Coulomb's sign qd fails)
 ``estimate``   OLS, WLS (standard deviations, relative %), physically consistent (log-Cholesky)
 ``validate``   cross-validation on a fresh record, the estimates side by side
 ``pipeline``   :func:`~.pipeline.identify`: all of it, as ``puma-pin identify`` runs it
@@ -21,7 +22,7 @@ A typical run (``puma-pin identify`` does this and writes the report)::
     bp = base_parameters(plant)
     path = optimise_excitation(plant, bp)
     measured, _ = simulate_measurements(plant, model, path)       # or load_measurements(file)
-    w, y = observation(plant, bp, filter_measurements(measured), factor=50)
+    w, y = observation(plant, bp, filter_measurements(measured), 50, REVERSAL_SPEED)
     weighted = wls(w, y, plant.n)
     physical = consistent(plant, bp, w, y, weighted.sigma)
     cross_validate(plant, bp, weighted, fresh).ratio                 # RMS / noise, ~1
@@ -31,10 +32,12 @@ from __future__ import annotations
 
 from .base import RANK_TOLERANCE, BaseParameters, base_parameters, random_states, stacked_regressor
 from .data import (
+    REVERSAL_SPEED,
     Measurements,
     decimate,
     filter_measurements,
     load_measurements,
+    near_reversal,
     simulate_measurements,
 )
 from .estimate import WELL_IDENTIFIED, Estimate, consistent, observation, ols, wls
@@ -43,6 +46,7 @@ from .validate import Prediction, compare, cross_validate
 
 __all__ = [
     "RANK_TOLERANCE",
+    "REVERSAL_SPEED",
     "WELL_IDENTIFIED",
     "BaseParameters",
     "Estimate",
@@ -58,6 +62,7 @@ __all__ = [
     "decimate",
     "filter_measurements",
     "load_measurements",
+    "near_reversal",
     "observation",
     "ols",
     "optimise_excitation",

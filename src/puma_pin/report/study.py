@@ -160,9 +160,7 @@ def write_study(
             "results.json": tables.results_json(study, findings, ident),
             "SUMMARY.md": tables.summary_markdown(study, findings[THESIS]),
             **({"RANKING.md": tables.ranking_markdown(study)} if comparison_results(study) else {}),
-            "REPORT.md": markdown.report_markdown(
-                study, findings, names, pages, command, identification=ident
-            ),
+            "REPORT.md": markdown.report_markdown(study, findings, names, pages, command, ident),
         }
         for name, text in files.items():
             (staging / name).write_text(text, encoding="utf-8")
