@@ -12,12 +12,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .._checks import FloatArray, check_real
 from ..dynamics.interface import Dynamics
 from ..trajectory.paths import thesis_path
 from ._threads import one_blas_thread
 from .base import BaseParameters, base_parameters, check_model
-from .data import Measurements, filter_measurements, simulate_measurements
+from .data import REVERSAL_SPEED, Measurements, filter_measurements, simulate_measurements
 from .estimate import Estimate, consistent, link_blocks, observation, ols, wls
 from .excitation import FourierPath, condition_number, optimise_excitation
 from .validate import Prediction, predict
@@ -44,6 +46,9 @@ class Settings:
     samples      --      states stacked for its condition number
     cutoff       Hz      the position filter's cutoff
     factor       --      decimation (with the parallel filter)
+    speed        rad/s   equations of a joint slower than this (within the decimation
+                         filter's reach) are dropped: near a velocity reversal the
+                         friction is not ``coulomb sign(qd)`` (0: keep every equation)
     encoder      rad     simulated encoder resolution
     torque_noise --      simulated torque noise, fraction of each joint's torque range
     seed         --      seed of the random start and the noise
@@ -56,6 +61,7 @@ class Settings:
     samples: int = 40
     cutoff: float = 20.0
     factor: int = 50
+    speed: float = REVERSAL_SPEED
     encoder: float = 1e-4
     torque_noise: float = 0.005
     seed: int = 0
@@ -63,7 +69,7 @@ class Settings:
     def __post_init__(self) -> None:
         for name in ("period", "cutoff"):
             check_real(f"Settings.{name}", getattr(self, name), low=0.0, strict=True)
-        for name in ("encoder", "torque_noise"):
+        for name in ("speed", "encoder", "torque_noise"):
             check_real(f"Settings.{name}", getattr(self, name), low=0.0)
         for name, low in (("harmonics", 2), ("maxiter", 1), ("samples", 2), ("factor", 1)):
             value = getattr(self, name)
@@ -88,7 +94,8 @@ class Identification:
     path              the exciting path (simulated data), or None
     condition         cond(Y_b) of the path (None for user data)
     condition_thesis  cond(Y_b) of the thesis's quintic path (None for user data)
-    equations         rows of the regression after decimation
+    equations         rows of the regression after decimation, those used
+    dropped           rows dropped near a velocity reversal (``Settings.speed``)
     record            the identification record (raw)
     notes             what was skipped and why
     ================= =============================================================
@@ -103,6 +110,7 @@ class Identification:
     condition: float | None
     condition_thesis: float | None
     equations: int
+    dropped: int
     record: Measurements
     notes: tuple[str, ...] = field(default=())
 
@@ -204,7 +212,8 @@ def identify(
         record, fresh = _split(data)
         tick(STAGES[1])
     filtered = record if record.complete else filter_measurements(record, s.cutoff)
-    w, y = observation(lin, bp, filtered, s.factor)
+    w, y = observation(lin, bp, filtered, s.factor, s.speed)
+    used = np.any(w != 0.0, axis=1)
     tick(STAGES[2])
     estimates = [ols(w, y, lin.n), wls(w, y, lin.n)]
     tick(STAGES[3])
@@ -214,7 +223,7 @@ def identify(
     else:
         notes.append("no consistent estimate: the model's parameters are not per-link inertias")
     tick(STAGES[4])
-    predictions = predict(lin, bp, estimates, fresh, s.cutoff, s.factor)
+    predictions = predict(lin, bp, estimates, fresh, s.cutoff, s.factor, s.speed)
     tick(STAGES[5])
     refs.update(references or {})
     return Identification(
@@ -226,7 +235,8 @@ def identify(
         path=path,
         condition=condition,
         condition_thesis=condition_thesis,
-        equations=int(w.shape[0]),
+        equations=int(used.sum()),
+        dropped=int((~used).sum()),
         record=record,
         notes=tuple(notes),
     )
