@@ -15,11 +15,12 @@ DESCRIPTION = """\
 Runs the thesis's chapter 6 study (computed torque against Craig's adaptive computed torque on
 the PUMA 560: convergence, no load, half and full load, friction, inaccurate load), the
 extensions beyond it (load estimation, adaptation without measured acceleration, persistent
-excitation), every controller of the thesis's chapter 5 on the same cases (the controllers
-family) and the sensitivity variants, then writes into --out: REPORT.md (each published
-finding beside what this run measured), table.csv, estimates.csv, table.md, results.json,
-SUMMARY.md, RANKING.md and figures/*.png. Files are written to a temporary name and moved
-into place; other files in --out are left alone."""
+excitation, offline identification on the quintic against an optimised path), every controller
+of the thesis's chapter 5 on the same cases (the controllers family) and the sensitivity
+variants, then writes into --out: REPORT.md (each published finding beside what this run
+measured), table.csv, estimates.csv, table.md, results.json, SUMMARY.md, RANKING.md and
+figures/*.png. Files are written to a temporary name and moved into place; other files in --out
+are left alone."""
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
