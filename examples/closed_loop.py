@@ -1,13 +1,18 @@
-"""Computed torque against Craig's adaptive computed torque on the thesis path: the README figure.
+"""
+Computed torque against adaptive control
+========================================
 
-python examples/closed_loop.py            # writes docs/closed_loop.png
+The thesis's closed loop: the explicit model is the true arm, the controller's model has every
+inertial constant 10 % too large. Computed torque on that model is beside five trials of Craig's
+adaptive computed torque, which adapts the motor inertias Im1-Im3 and keeps its estimates from
+one trial to the next.
+
+Run as a script, ``python examples/closed_loop.py docs/closed_loop.png`` writes the README's
+figure.
 """
 
-from pathlib import Path
+import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -19,6 +24,7 @@ from puma_pin import (
     ExplicitConstants,
     ExplicitDynamics,
     Gains,
+    max_abs_error,
     run_trials,
     simulate,
     thesis_path,
@@ -31,6 +37,13 @@ fixed = simulate(plant, ComputedTorque(model, Gains.thesis()), path)
 adaptive = CraigAdaptive(model, Gains.thesis(), Adaptation.thesis([1.14, 4.71, 0.827]))
 trials = run_trials(5, plant, adaptive, path)
 
+# %%
+# The largest error of joints 1-3 (degrees), computed torque and the fifth adaptive trial:
+print(np.degrees(max_abs_error(fixed)[:3]).round(2))
+print(np.degrees(max_abs_error(trials[-1])[:3]).round(2))
+
+# %%
+# The position error of joints 1-3 over the 0.5 s path:
 fig, axes = plt.subplots(1, 3, figsize=(10, 3), sharey=True, layout="constrained")
 for j, ax in enumerate(axes):
     ax.plot(fixed.t * 1e3, np.degrees(fixed.e[:, j]), "k--", label="computed torque")
@@ -40,6 +53,6 @@ for j, ax in enumerate(axes):
     ax.grid(alpha=0.3)
 axes[0].set_ylabel("position error (deg)")
 axes[-1].legend(fontsize=7)
-out = Path(__file__).resolve().parents[1] / "docs" / "closed_loop.png"
-fig.savefig(out, dpi=110)
-print(out)
+if len(sys.argv) > 1:
+    fig.savefig(sys.argv[1], dpi=110)
+    print(sys.argv[1])
