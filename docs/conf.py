@@ -73,7 +73,11 @@ html_theme_options = {
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
 }
+html_context = {"default_mode": "auto"}  # the theme's light/dark mode before any choice
 html_show_sourcelink = False
+# The search lists its results without fetching each page for a snippet: a browser refuses
+# fetch() on file:// pages, and the site is meant to be read from its folder, offline.
+html_show_search_summary = False
 
 
 # -- Gallery ----------------------------------------------------------------------------------

@@ -13,7 +13,7 @@ argument.
 
 # %%
 # The page this example wrote when the site was built:
-# :download:`animation.html <animation.html>` (about 1 MB; opens in a browser).
+# :download:`arm_animation.html <arm_animation.html>` (about 1 MB; opens in a browser).
 import sys
 
 from puma_pin import (

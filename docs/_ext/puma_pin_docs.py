@@ -18,7 +18,7 @@ def gallery_argv(gallery_conf: dict[str, Any], script_vars: dict[str, Any]) -> l
     """``sys.argv[1:]`` of a gallery example: the animation example writes its page into the
     gallery, beside the example's page that links it; the others take no argument."""
     if Path(str(script_vars["src_file"])).name == "animation.py":
-        return [str(Path(gallery_conf["gallery_dirs"][0]) / "animation.html")]
+        return [str(DOCS / "auto_examples" / "arm_animation.html")]  # conf.py's gallery_dirs
     return []
 
 
