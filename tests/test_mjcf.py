@@ -141,8 +141,9 @@ def test_write_mjcf_into_a_folder(tmp_path: Path) -> None:
 
 
 def test_readme_states_the_measured_effect_of_the_physical_variant() -> None:
-    # The README's figures, re-measured on the states it names (validate's, 2000, seed 0).
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    # The guide's figures (once the README's), re-measured on the states it names (validate's,
+    # 2000, seed 0).
+    readme = (ROOT / "docs" / "guide" / "parameters.md").read_text(encoding="utf-8")
     states = list(zip(*random_states(6, 2000, seed=0), strict=True))
     published, physical = PinocchioDynamics(AKB86), PinocchioDynamics(AKB86_PHYSICAL)
     tau = np.array([physical.inverse_dynamics(*s) - published.inverse_dynamics(*s) for s in states])

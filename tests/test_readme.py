@@ -1,4 +1,5 @@
-"""The README's Python examples run as written, each block on its own."""
+"""The Python examples of the README and of the user guide (``docs/guide/*.md``, the README's
+former sections) run as written, each block on its own."""
 
 from __future__ import annotations
 
@@ -7,18 +8,28 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+PAGES = [README, *sorted((ROOT / "docs" / "guide").glob("*.md"))]
+BLOCKS = [
+    (page, k, block)
+    for page in PAGES
+    for k, block in enumerate(re.findall(r"```python\n(.*?)```", page.read_text("utf-8"), re.S))
+]
 
 
 def test_readme_has_examples() -> None:
-    assert len(BLOCKS) >= 4
+    assert any(page == README for page, _, _ in BLOCKS)
+    assert len(BLOCKS) >= 12  # the README's eleven former examples, now on the guide pages, and its own
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
+@pytest.mark.parametrize(
+    "index", range(len(BLOCKS)), ids=[f"{p.stem}-{k}" for p, k, _ in BLOCKS]
+)
 def test_readme_block_runs_alone(index: int) -> None:
-    namespace: dict[str, object] = {"__name__": f"readme_block_{index}"}  # fresh, nothing preloaded
-    exec(compile(BLOCKS[index], f"{README}:block{index}", "exec"), namespace)
+    page, k, block = BLOCKS[index]
+    namespace: dict[str, object] = {"__name__": f"{page.stem}_block_{k}"}  # nothing preloaded
+    exec(compile(block, f"{page}:block{k}", "exec"), namespace)
 
 
 def test_ci_runs_the_readme_test_command() -> None:
@@ -27,3 +38,4 @@ def test_ci_runs_the_readme_test_command() -> None:
     commands = [line.split("#")[0].strip() for line in quick.split("```")[0].strip().splitlines()]
     assert len(commands) == 2 and "study" in commands[0]
     assert commands[1] == ci
+    assert "'.[test,docs]'" in ci  # the docs extra: the tests build the site

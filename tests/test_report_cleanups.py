@@ -118,19 +118,24 @@ def test_controller_figures_show_joints_1_to_3_as_magnitudes_on_a_log_axis(
 
 
 def _timings(text: str) -> tuple[str, str]:
-    """(the README's Timings section, the rest)."""
+    """(the Timings section of the performance page, the rest of that page)."""
     start = text.index("### Timings")
-    end = text.index("\n## ", start)
+    end = text.find("\n## ", start)
+    end = len(text) if end < 0 else end
     return text[start:end], text[:start] + text[end:]
 
 
 def test_readme_wall_clock_times_are_in_one_table_with_machine_load_and_install() -> None:
-    timings, rest = _timings((ROOT / "README.md").read_text(encoding="utf-8"))
+    guide = ROOT / "docs" / "guide"
+    timings, rest = _timings((guide / "performance.md").read_text(encoding="utf-8"))
+    pages = [ROOT / "README.md", *sorted(p for p in guide.glob("*.md") if p.stem != "performance")]
+    rest += "".join(p.read_text(encoding="utf-8") for p in pages)
     # outside the table: no wall-clock time (seconds there are simulated time: "0.5 s" paths)
     assert not re.findall(
         r"about \d+ ?s\b|\d ?(?:µs|us)\b|about a minute|\d+ minutes?|\d+ s to", rest
     )
-    assert rest.count("[Timings](#timings)") >= 4  # the quick start, bench, robustness, CI
+    # the quick start, bench, robustness, CI, identify, the docs build point to the table
+    assert rest.count("(performance.md#timings)") + rest.count("(#timings)") >= 4
     rows = [line.split("|")[1:-1] for line in timings.splitlines() if line.startswith("| `")]
     assert {r[0].split("`")[1] for r in rows} >= {
         "puma-pin study",
@@ -143,5 +148,7 @@ def test_readme_wall_clock_times_are_in_one_table_with_machine_load_and_install(
     for command in ("puma-pin study", "puma-pin robustness --samples 10000"):
         installs = {r[1].strip() for r in rows if r[0].split("`")[1] == command}
         assert len(installs) == 2 and "without numba" in installs  # with and without numba
-    quick = rest.split("## Quick start", 1)[1].split("## Using it", 1)[0]
-    assert "pip install -e '.[fast]'" in quick and "compiled" in quick  # what the extra changes
+    for page in (ROOT / "README.md", guide / "getting_started.md"):
+        text = page.read_text(encoding="utf-8")
+        quick = text.split("## Quick start", 1)[1].split("\n## ", 1)[0]
+        assert "pip install -e '.[fast]'" in quick and "compiled" in quick  # the extra's effect
