@@ -20,12 +20,10 @@ BLOCKS = [
 
 def test_readme_has_examples() -> None:
     assert any(page == README for page, _, _ in BLOCKS)
-    assert len(BLOCKS) >= 12  # the README's eleven former examples, now on the guide pages, and its own
+    assert len(BLOCKS) >= 12  # the README's eleven former examples, on the guide pages, and one
 
 
-@pytest.mark.parametrize(
-    "index", range(len(BLOCKS)), ids=[f"{p.stem}-{k}" for p, k, _ in BLOCKS]
-)
+@pytest.mark.parametrize("index", range(len(BLOCKS)), ids=[f"{p.stem}-{k}" for p, k, _ in BLOCKS])
 def test_readme_block_runs_alone(index: int) -> None:
     page, k, block = BLOCKS[index]
     namespace: dict[str, object] = {"__name__": f"{page.stem}_block_{k}"}  # nothing preloaded
