@@ -87,3 +87,11 @@ def test_mathjax_is_vendored_with_its_licence() -> None:
     assert script.stat().st_size > 1_000_000  # the single-file build, fonts included
     assert "Apache License" in (script.parent / "LICENSE").read_text(encoding="utf-8")
     assert "intersphinx" not in conf  # no inventory fetched over the network
+
+
+def test_the_guide_gives_the_readme_quick_start() -> None:
+    def commands(page: Path) -> str:
+        quick = page.read_text(encoding="utf-8").split("## Quick start", 1)[1]
+        return quick.split("```bash\n", 1)[1].split("```", 1)[0]
+
+    assert commands(DOCS / "guide" / "getting_started.md") == commands(README)
