@@ -2,7 +2,7 @@
 A small Monte Carlo sweep
 =========================
 
-``puma-pin robustness`` in small: 200 arms with every inertial constant off by up to ±10 %,
+``puma-pin robustness`` in small: 100 arms with every inertial constant off by up to ±10 %,
 computed torque on the nominal model against five trials of adaptive control (Im1..Im3 adapted).
 The full sweep (``--samples 10000``, on local processes or a Dask cluster) gives the same
 numbers per arm; only the histograms fill in.
@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 from puma_pin.report.robustness import format_robustness, robustness_figure
 from puma_pin.study.robustness import RobustnessSettings, run_robustness
 
-result = run_robustness(RobustnessSettings(samples=200, spread=0.1, trials=5, chunk=200))
+result = run_robustness(RobustnessSettings(samples=100, spread=0.1, trials=5, chunk=100))
 print(format_robustness(result))
 
 # %%
