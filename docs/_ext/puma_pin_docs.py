@@ -35,8 +35,10 @@ def _table(header: tuple[str, ...], rows: Any) -> str:
 def write_study_page(folder: Path, trials: int) -> None:
     """Run the study (the thesis's scenarios, the extensions, chapter 5's comparison; no
     sensitivity variants) with at most ``trials`` adaptive trials each, and write what
-    ``guide/study.md`` includes: ``SUMMARY.md``, ``RANKING.md`` and four figures, made by the
-    functions ``puma-pin study`` uses."""
+    ``guide/study.md`` includes: ``SUMMARY.md`` and ``RANKING.md`` as ``puma-pin study`` writes
+    them, the findings and the open settings as tables, and five of its figures (each file
+    written atomically)."""
+    from puma_pin._io import write_text_atomic
     from puma_pin.cli.study import specs
     from puma_pin.report import figures
     from puma_pin.report.tables import ranking_markdown, summary_markdown
@@ -47,20 +49,16 @@ def write_study_page(folder: Path, trials: int) -> None:
 
     study = run_study(specs(None, False), trials=trials)
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "SUMMARY.md").write_text(summary_markdown(study, check_all(study)), "utf-8")
-    (folder / "RANKING.md").write_text(ranking_markdown(study), "utf-8")
+    write_text_atomic(folder / "SUMMARY.md", summary_markdown(study, check_all(study)))
+    write_text_atomic(folder / "RANKING.md", ranking_markdown(study))
     thesis = all_findings(study)["thesis"]
     rows = [(f.key, f.claim, f.verdict, f.measured) for f in thesis]
-    (folder / "FINDINGS.md").write_text(
-        _table(("finding", "the thesis says", "verdict here", "measured here"), rows), "utf-8"
+    write_text_atomic(
+        folder / "FINDINGS.md",
+        _table(("finding", "the thesis says", "verdict here", "measured here"), rows),
     )
-    (folder / "OPEN_SETTINGS.md").write_text(
-        _table(
-            ("setting", "chosen", "the thesis's words", "variant measuring the other"),
-            OPEN_SETTINGS,
-        ),
-        "utf-8",
-    )
+    header = ("setting", "chosen", "the thesis's words", "variant measuring the other")
+    write_text_atomic(folder / "OPEN_SETTINGS.md", _table(header, OPEN_SETTINGS))
     full = study.get("full-load")
     conv = study.get("convergence")
     comparison = study.comparison("controllers", "full-load")
