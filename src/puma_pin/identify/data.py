@@ -468,7 +468,7 @@ def decimation_rows(samples: int, dt: float, factor: int) -> slice:
 REVERSAL_SPEED = 0.05
 """rad/s: a joint slower than this is near a velocity reversal, where Coulomb's ``sign qd`` does
 not describe the friction (the joint may stick) and the filtered ``sign qd`` column is smeared
-(see :func:`near_reversal`)."""
+(see :func:`~puma_pin.identify.near_reversal`)."""
 
 
 def near_reversal(
@@ -476,7 +476,7 @@ def near_reversal(
 ) -> NDArray[np.bool_]:
     """(M, n) bool: joint j's equation at each row :func:`decimate` keeps is near a velocity
     reversal, i.e. ``|qd_j| < speed`` somewhere within the decimation filter's reach of it
-    (``1 / cutoff`` s, the rows :func:`decimation_rows` drops at each end; none for
+    (``1 / cutoff`` s, the rows ``decimation_rows`` drops at each end; none for
     ``factor`` 1).
 
     Why: at a reversal the friction is not ``coulomb sign(qd)``. A joint whose Coulomb friction
