@@ -11,7 +11,7 @@ import pytest
 from puma_pin import AKB86, ExplicitConstants, ExplicitDynamics
 from puma_pin.dynamics.arms import arms_of
 from puma_pin.dynamics.interface import SingularMassMatrix
-from puma_pin.sim.hold import _compiled_hold, _python_hold, compiled_source, holder
+from puma_pin.sim.hold import Hold, _compiled_hold, _python_hold, compiled_source, holder
 from puma_pin.sim.integrators import INTEGRATORS
 
 DT = 0.001
@@ -35,20 +35,31 @@ def _state(arms: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
 
 
+def _python(plant: object, integrator: str, arms: int, count: int) -> Hold:
+    f = plant.forward_dynamics  # type: ignore[attr-defined]
+    return Hold(arms, count, 6, _python_hold(INTEGRATORS[integrator], f, DT))
+
+
+def _outputs(hold: Hold) -> list[np.ndarray]:
+    return [*hold.rec, *hold.end]
+
+
 @pytest.mark.parametrize("integrator", sorted(INTEGRATORS))
 @pytest.mark.parametrize("arms", [1, 3])
 def test_compiled_hold_equals_the_python_hold_bit_for_bit(integrator: str, arms: int) -> None:
     plant = arms_of(_plants(arms, compiled=True))
-    fast = holder(plant, integrator, DT)
-    slow = _python_hold(INTEGRATORS[integrator], plant.forward_dynamics, DT)
+    fast = holder(plant, integrator, DT, 5)
+    slow = _python(plant, integrator, arms, 5)
     q, qd, tau = _state(arms, 7)
-    a, b = fast(q, qd, tau, 5), slow(q, qd, tau, 5)
-    assert a[5] == b[5] == 5 and a[6] is None and b[6] is None
-    for x, y in zip(a[:5], b[:5], strict=True):
+    assert fast(q, qd, tau, 5) == slow(q, qd, tau, 5) == (5, None)
+    for x, y in zip(_outputs(fast), _outputs(slow), strict=True):
         np.testing.assert_array_equal(x, y)
     # the arms differ, and so do their trajectories: rows are not mixed up
-    assert arms == 1 or not np.allclose(a[0][0], a[0][1])
+    assert arms == 1 or not np.allclose(fast.rec[0][0], fast.rec[0][1])
     np.testing.assert_array_equal(q, _state(arms, 7)[0])  # the input state is not changed
+    # the buffers are reused: a shorter call writes its steps and the state after them
+    assert fast(q, qd, tau, 2) == (2, None)
+    np.testing.assert_array_equal(fast.end, np.stack(slow.rec[:2])[:, :, 2])
 
 
 @pytest.mark.parametrize("arms", [1, 2])
@@ -56,9 +67,9 @@ def test_numpy_plants_take_the_python_hold(arms: int) -> None:
     """NumPy plants step in Python: one arm on its kernel's one-state call, more on rows."""
     plant = arms_of(_plants(arms, compiled=False))
     q, qd, tau = _state(arms, 3)
-    got = holder(plant, "rk4", DT)(q, qd, tau, 3)
-    want = _python_hold(INTEGRATORS["rk4"], plant.forward_dynamics, DT)(q, qd, tau, 3)
-    for x, y in zip(got[:5], want[:5], strict=True):
+    got, want = holder(plant, "rk4", DT, 3), _python(plant, "rk4", arms, 3)
+    assert got(q, qd, tau, 3) == want(q, qd, tau, 3)
+    for x, y in zip(_outputs(got), _outputs(want), strict=True):
         np.testing.assert_array_equal(x, y)
 
 
@@ -68,11 +79,12 @@ def test_a_failing_step_stops_every_arm_at_its_state_and_names_the_error(compile
     plants = [_plants(1, compiled)[0], ExplicitDynamics(bad, compiled=compiled)]
     plant = arms_of(plants)
     q, qd, tau = _state(2, 5)
-    rec_q, _, _, q_at, qd_at, done, error = holder(plant, "thesis", DT)(q, qd, tau, 4)
+    hold = holder(plant, "thesis", DT, 4)
+    done, error = hold(q, qd, tau, 4)
     assert done == 0 and isinstance(error, SingularMassMatrix)
-    np.testing.assert_array_equal(q_at, q)
-    np.testing.assert_array_equal(qd_at, qd)
-    np.testing.assert_array_equal(rec_q[:, 0], q)
+    np.testing.assert_array_equal(hold.end[0], q)
+    np.testing.assert_array_equal(hold.end[1], qd)
+    np.testing.assert_array_equal(hold.rec[0][:, 0], q)
 
 
 @pytest.mark.parametrize("integrator", sorted(INTEGRATORS))

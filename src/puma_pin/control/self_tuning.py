@@ -48,6 +48,7 @@ M. Tomizuka, "Zero phase error tracking algorithm for digital control", ASME JDS
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -124,11 +125,27 @@ def place_poles(theta: FloatArray, closed: FloatArray) -> tuple[FloatArray, Floa
     sylvester[:, 2, 0], sylvester[:, 2, 2] = a2, b2
     c = np.broadcast_to(closed, (n, 3))
     rhs = np.stack([c[:, 0] - a1, c[:, 1] - a2, c[:, 2]], axis=1)
-    ok = (b1 + b2 > 0.0) & (np.linalg.cond(sylvester) < 1e10)
+    ok = (b1 + b2 > 0.0) & _well_conditioned(sylvester, 1e10)
     out = np.full((n, 3), np.nan)
     if ok.any():
         out[ok] = np.linalg.solve(sylvester[ok], rhs[ok][:, :, None])[:, :, 0]
     return out, ok
+
+
+def _well_conditioned(m: FloatArray, limit: float) -> np.ndarray[Any, Any]:
+    """Whether each (3, 3) matrix of ``m`` has a 2-norm condition number below ``limit``: as
+    ``np.linalg.cond(m) < limit``, with the SVD only where the Frobenius condition number
+    (its inverse by the adjugate) leaves it open (``cond_2 <= cond_F <= 3 cond_2``)."""
+    adj = np.cross(m[..., [1, 2, 0], :], m[..., [2, 0, 1], :])  # rows of the adjugate's transpose
+    det = np.einsum("...j,...j->...", m[..., 0, :], adj[..., 0, :])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        norms = np.sum(m * m, axis=(-2, -1)) * np.sum(adj * adj, axis=(-2, -1))
+        cond_f = np.sqrt(norms) / np.abs(det)
+    out: np.ndarray[Any, Any] = cond_f < (1.0 - 1e-3) * limit
+    open_ = ~out & ~(cond_f > 3.0 * (1.0 + 1e-3) * limit)  # NaN (singular) included
+    if open_.any():
+        out[open_] = np.linalg.cond(m[open_]) < limit
+    return out
 
 
 class SelfTuning(ArrayController):

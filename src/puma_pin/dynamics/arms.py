@@ -49,9 +49,9 @@ whatever its length, so the batch pays only for enough arms: measured here (forw
 1.25, one of 128 arms 0.16. Compiled kernels have no such cost: two arms already merge."""
 
 
-def _explicit_arms(kernels: Sequence[ExplicitKernel]) -> ExplicitKernel:
-    """One explicit kernel of N arms from N single-arm explicit kernels (their parameters)."""
-    table = np.vstack([k.parameter_table() for k in kernels])
+def _explicit_arms(kernels: Sequence[ExplicitKernel], tables: list[FloatArray]) -> ExplicitKernel:
+    """One explicit kernel of N arms from N single-arm explicit kernels (their ``tables``)."""
+    table = np.vstack(tables)
     arms = len(kernels)
     k0 = kernels[0]
     out: ExplicitKernel = copy_kernel(k0)
@@ -65,6 +65,16 @@ def copy_kernel(k: Any) -> Any:
     out = object.__new__(type(k))
     out.__dict__.update(k.__dict__)
     return out
+
+
+def _one(fn: Any) -> Any:
+    """A kernel's one-state call ``fn(q, qd, x)`` over rows of one arm."""
+
+    def call(q: FloatArray, qd: FloatArray, x: FloatArray) -> FloatArray:
+        out: FloatArray = fn(q[0], qd[0], x[0])[None]
+        return out
+
+    return call
 
 
 class Arms:
@@ -95,24 +105,24 @@ class Arms:
         if kind is not None and issubclass(kind, ExplicitKernel):
             least = 2 if issubclass(kind, CompiledExplicitKernel) else MERGE_FROM
             wanted = self.arms >= least if merge is None else merge and self.arms > 1
-            widths = {k.parameter_table().shape[1] for k in kernels} if wanted else set()
-            if wanted and len(widths) == 1 and all(k.arms is None for k in kernels):
-                self._merged = _explicit_arms(kernels)
-        if self.arms == 1:  # the simulator's hot call, without the general dispatch
-            one = kernels[0].forward_dynamics
-
-            def forward(q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
-                out: FloatArray = one(q[0], qd[0], tau[0])[None]
-                return out
-
-            self.forward_dynamics = forward  # type: ignore[method-assign]
+            tables = [k.parameter_table() for k in kernels] if wanted else []
+            if (
+                wanted
+                and len({t.shape[1] for t in tables}) == 1
+                and all(k.arms is None for k in kernels)
+            ):
+                self._merged = _explicit_arms(kernels, tables)
+        if self.arms == 1:  # the simulator's and the laws' hot calls, without the dispatch
+            k0 = kernels[0]
+            self.forward_dynamics = _one(k0.forward_dynamics)  # type: ignore[method-assign]
+            self.inverse_dynamics = _one(k0.inverse_dynamics)  # type: ignore[method-assign]
 
     # -- construction ----------------------------------------------------------------------------
     def fork(self) -> Arms:
         """Private copies of every arm's kernel (parameters set on them stay theirs)."""
         if self._merged is None:
             return Arms([k.fork() for k in self.kernels])
-        return Arms(self._rows_as_kernels(range(self.arms), copy=lambda k: k.fork()))
+        return Arms(self._rows_as_kernels(range(self.arms), copy=copy_kernel))  # loaded: own
 
     def take(self, index: Index) -> Arms:
         """The arms ``index`` (kernels shared; an explicit batch's copied from its rows)."""

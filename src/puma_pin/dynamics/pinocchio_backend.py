@@ -156,6 +156,12 @@ class PinocchioKernel(KernelBase):
         """Set the parameters ``index`` to ``values`` (p,) in place; nothing is validated
         (link inertias need not be physically consistent)."""
         n, m = self.n, self.model
+        idx = np.asarray(index)
+        if idx.size and np.all((idx >= 10 * n) & (idx < 11 * n)):  # armatures only (Im)
+            armature = np.array(m.armature, dtype=np.float64)
+            armature[idx - 10 * n] = np.reshape(values, -1)
+            m.armature = armature
+            return
         theta = self.parameter_table()[0]
         theta[list(index)] = np.reshape(values, -1)
         for link in sorted({int(j) // 10 + 1 for j in index if j < 10 * n}):

@@ -32,10 +32,10 @@ from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, check_batch
 from ..control.adaptive import Adaptation, CraigAdaptive
-from ..control.base import ControllerState, Gains, check_period
+from ..control.base import ArrayController, ControllerState, Gains, check_period
 from ..control.computed_torque import ComputedTorque
 from ..dynamics import compiled as _compiled
-from ..dynamics.arms import Arms
+from ..dynamics.arms import Arms, copy_kernel
 from ..dynamics.explicit import NAMES, ExplicitDynamics
 from ..dynamics.interface import Dynamics
 from ..trajectory.paths import Path as JointPath
@@ -343,10 +343,14 @@ def _plant_kernels(plant: Any, compiled: bool | None) -> list[Any]:
         table = plant.constants_table
         v, c = (np.broadcast_to(x, (len(table), 6)) for x in (k.viscous, k.coulomb))
         use = plant.compiled if compiled is None else compiled
-        return [
-            ExplicitDynamics(t, vi, ci, use).unchecked
-            for t, vi, ci in zip(table, v, c, strict=True)
-        ]
+        one = ExplicitDynamics(table[0], v[0], c[0], use).unchecked  # checked once: the rows
+        rows = np.hstack([table, v, c])  # are the model's, as valid as its first
+        out = []
+        for i in range(len(table)):
+            arm = copy_kernel(one)
+            arm._load(rows[i : i + 1])
+            out.append(arm)
+        return out
     out = []
     for i, p in enumerate(plant):
         if not isinstance(p, Dynamics):
@@ -465,7 +469,12 @@ def simulate_batch(
         hi = min(arms, lo + size)
         idx = range(lo, hi)
         part_k = [kernels[i if len(kernels) > 1 else 0] for i in idx]
-        part_c = [ctrls[i] if len(ctrls) > 1 else _copy_controller(ctrls[0]) for i in idx]
+        # one controller for every arm: a law over rows is stacked (so copied) once per chunk
+        shared = len(ctrls) == 1 and isinstance(ctrls[0], ArrayController) and len(idx) > 1
+        part_c = [
+            ctrls[i] if len(ctrls) > 1 else ctrls[0] if shared else _copy_controller(ctrls[0])
+            for i in idx
+        ]
         if method == "loop":  # each arm alone, then as one chunk's trace
             laws = [as_array_controller([c]) for c in part_c]
             traces = [

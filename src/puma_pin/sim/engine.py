@@ -235,8 +235,6 @@ class Trace:
     joint: NDArray
     message: list[str]
     steps_per_update: int
-    step_seconds: float = 0.0
-    """Wall-clock time in the controller's law over the run (all arms), s."""
 
 
 def divergence(t: float, q: FloatArray, qd: FloatArray, bound: float) -> tuple[int, str]:
@@ -280,8 +278,8 @@ def run(
     q_d, qd_d, qdd_d = reference
     q = np.repeat(q_d[:1], n_arms, axis=0) if q0 is None else q0.copy()
     qd = np.repeat(qd_d[:1], n_arms, axis=0) if qd0 is None else qd0.copy()
-    shape = (n_arms, steps + 1, n) if keep else (0, 0, n)
-    out_q, out_qd, out_qdd, out_tau = (np.zeros(shape) for _ in range(4))
+    out = np.zeros((4, n_arms, steps + 1, n) if keep else (4, 0, 0, n))
+    out_q, out_qd, out_qdd, out_tau = out  # the hold writes its steps into them
     record = np.zeros((n_arms, updates, len(controller.record_names)))
     max_e, sq_e = np.zeros((n_arms, n)), np.zeros((n_arms, n))
     samples = np.zeros(n_arms, dtype=np.int64)
@@ -328,8 +326,9 @@ def run(
             ctrl = full_ctrl.take(live[kept])
         return kept
 
-    k, step_seconds = 0, 0.0
-    hold = holder(plant, integrator, dt)
+    k = 0
+    recorded = len(controller.record_names) > 0
+    hold = holder(plant, integrator, dt, m)
     for u in range(updates):
         if len(live) == 0:
             break
@@ -351,10 +350,8 @@ def run(
             else Reference(*(np.repeat(x[k0 : k0 + 1], n_live, axis=0) for x in reference))
         )
         saved = ctrl.save() if n_live > 1 else None
-        tick = time.perf_counter()
         try:
             tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
-            step_seconds += time.perf_counter() - tick
         except _FAILURES as exc:
             if n_live == 1:
                 bad = np.ones(1, dtype=bool)
@@ -372,24 +369,27 @@ def run(
                 q_prev = q_prev[kept]
             ref = Reference(*(x[kept] for x in ref))
             tau = ctrl.step(sensed, ref, t[k0]) if timed else ctrl.step(sensed, ref)
-            hold = holder(plant, integrator, dt)
+            hold = holder(plant, integrator, dt, m)
         if torque_limit is not None:
             tau = np.clip(tau, -torque_limit, torque_limit)
-        record[slice(None) if len(live) == n_arms else live, u] = ctrl.record_rows()
+        if recorded:
+            record[slice(None) if len(live) == n_arms else live, u] = ctrl.record_rows()
         k, k1 = k0, min(k0 + m, steps)
         while k < k1:  # the plant, the torque held
-            sel = slice(None) if len(live) == n_arms else live
-            rec_q, rec_qd, rec_qdd, q, qd, done, failure = hold(q, qd, tau, k1 - k)
-            if keep:
-                span = slice(k, k + done)
-                out_q[sel, span], out_qd[sel, span] = rec_q[:, :done], rec_qd[:, :done]
-                out_qdd[sel, span], out_tau[sel, span] = rec_qdd[:, :done], tau[:, None]
-            else:
-                e = q_d[None, k : k + done] - rec_q[:, :done]
+            direct = keep and len(live) == n_arms  # the hold writes the time series itself
+            done, failure = hold(q, qd, tau, k1 - k, out, k) if direct else hold(q, qd, tau, k1 - k)
+            state = hold.end.copy()
+            q, qd = state[0], state[1]
+            if keep and not direct:
+                out[:, live, k : k + done] = hold.rec[:, :, :done]
+            elif not keep:
+                sel = slice(None) if len(live) == n_arms else live
+                e = q_d[None, k : k + done] - hold.rec[0, :, :done]
                 max_e[sel] = np.maximum(max_e[sel], np.abs(e).max(axis=1, initial=0.0))
                 sq_e[sel] += np.einsum("ijk,ijk->ik", e, e)
             if done == k1 - k:
-                qdd_last = rec_qdd[:, done - 1]
+                last = out[2, :, k1 - 1] if direct else hold.rec[2, :, done - 1]
+                qdd_last = last.copy()
                 k = k1
                 continue
             k += done  # the step at t_k failed for some arm, all arms at their state at t_k
@@ -408,7 +408,7 @@ def run(
                 q_prev = q_prev[kept]
             if len(live) == 0:
                 break
-            hold = holder(plant, integrator, dt)
+            hold = holder(plant, integrator, dt, m)
         if len(live) == 0:
             break
         if len(live) == 1:  # one arm: two dot products (False for NaN too), no array ops
@@ -424,7 +424,7 @@ def run(
             live, q, qd, qdd_last, tau = live[kept], q[kept], qd[kept], qdd_last[kept], tau[kept]
             if q_prev is not None:
                 q_prev = q_prev[kept]
-            hold = holder(plant, integrator, dt)
+            hold = holder(plant, integrator, dt, m)
         if progress is not None and u % every == 0:
             progress(k0 / steps)
     if len(live):
@@ -449,7 +449,7 @@ def run(
     return Trace(
         t, out_q if keep else None, out_qd if keep else None, out_qdd if keep else None,
         out_tau if keep else None, q_d, qd_d, qdd_d, record, max_e, sq_e, samples, final_e,
-        q_end, qd_end, status, stop_t, joint, message, m, step_seconds,
+        q_end, qd_end, status, stop_t, joint, message, m,
     )  # fmt: skip
 
 

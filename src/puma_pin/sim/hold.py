@@ -1,14 +1,19 @@
 """The plant between two controller updates: ``count`` steps of an integrator at a held torque.
 
-:func:`holder` gives the engine, for a plant and an integrator, the function
+:func:`holder` gives the engine, for a plant, an integrator and the steps of one update, a
+:class:`Hold`: the call
 
-    hold(q, qd, tau, count) -> (Q, QD, QDD, q, qd, done, error)
+    hold(q, qd, tau, count, rec=None, at=0) -> (done, error)
 
-that integrates every arm ``count`` steps (each arm its own torque row), recording the state and
-the acceleration at the start of each step: ``Q[:, j]``, ``QD[:, j]`` the state at step j,
-``QDD[:, j]`` its acceleration. ``done < count`` says step ``done`` failed (a mass matrix not
-positive definite, a non-finite result: ``error``); ``q``, ``qd`` are then the state it failed
-at, else the state after the last step.
+integrates every arm ``count`` steps (each arm its own torque row), recording in ``rec`` (4, N,
+S, n; default the hold's own buffer) from column ``at`` on the state, the acceleration at the
+start of each step and the torque (``rec[0][:, at + j]``, ``rec[1][:, at + j]`` the state at
+step j, ``rec[2][:, at + j]`` its acceleration, ``rec[3][:, at + j]`` the torque held), and the
+state after the last step in ``hold.end`` (``q``, ``qd``): the engine passes its time series as
+``rec``, so the steps are written where they belong, once. ``done < count`` says step ``done``
+failed (a mass matrix not positive definite, a non-finite result: ``error``); ``hold.end`` is
+then the state it failed at. The buffers are reused from call to call (no arrays are made per
+update: the compiled call returns one integer, not five arrays to box).
 
 Two implementations compute the same numbers, bit for bit:
 
@@ -42,44 +47,74 @@ from .integrators import INTEGRATORS
 
 __all__ = ["Hold", "compiled_source", "holder"]
 
-Hold = Callable[[FloatArray, FloatArray, FloatArray, int], tuple[Any, ...]]
-
 _FAILURES = (DynamicsError, np.linalg.LinAlgError, FloatingPointError, ValueError)
 
 
-def _python_hold(step: Any, f: Any, dt: float) -> Hold:
-    def hold(q: FloatArray, qd: FloatArray, tau: FloatArray, count: int) -> tuple[Any, ...]:
-        shape = (q.shape[0], count, q.shape[1])
-        rec_q, rec_qd, rec_qdd = np.empty(shape), np.empty(shape), np.empty(shape)
+class Hold:
+    """The plant's steps at a held torque, into reused buffers (the module's docstring).
+
+    ``rec`` (4, N, m, n): the state, acceleration and torque at the start of each step; ``end``
+    (2, N, n): the state after the last step (or where one failed). ``m`` is the most steps one
+    call takes.
+    """
+
+    def __init__(self, arms: int, m: int, n: int, run: Callable[..., Any]) -> None:
+        self.rec = np.empty((4, arms, m, n))
+        self.end = np.empty((2, arms, n))
+        self._run = run
+
+    def __call__(
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        tau: FloatArray,
+        count: int,
+        rec: FloatArray | None = None,
+        at: int = 0,
+    ) -> tuple[int, Exception | None]:
+        rec = self.rec if rec is None else rec
+        out: tuple[int, Exception | None] = self._run(q, qd, tau, count, rec, at, self.end)
+        return out
+
+
+def _python_hold(step: Any, f: Any, dt: float) -> Callable[..., Any]:
+    def hold(
+        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
+    ) -> tuple[int, Exception | None]:
         for j in range(count):
-            rec_q[:, j], rec_qd[:, j] = q, qd
+            rec[0, :, at + j], rec[1, :, at + j], rec[3, :, at + j] = q, qd, tau
             try:
                 q, qd, qdd = step(f, q, qd, tau, dt)
             except _FAILURES as exc:
-                return rec_q, rec_qd, rec_qdd, q, qd, j, exc
-            rec_qdd[:, j] = qdd
-        return rec_q, rec_qd, rec_qdd, q, qd, count, None
+                end[0], end[1] = q, qd
+                return j, exc
+            rec[2, :, at + j] = qdd
+        end[0], end[1] = q, qd
+        return count, None
 
     return hold
 
 
-def _python_hold_one(step: Any, f: Any, dt: float) -> Hold:
+def _python_hold_one(step: Any, f: Any, dt: float) -> Callable[..., Any]:
     """:func:`_python_hold` for one arm on its kernel's one-state call (the same numbers, without
     the rows' indexing at every step)."""
 
-    def hold(q: FloatArray, qd: FloatArray, tau: FloatArray, count: int) -> tuple[Any, ...]:
-        shape = (1, count, q.shape[1])
-        rec_q, rec_qd, rec_qdd = np.empty(shape), np.empty(shape), np.empty(shape)
+    def hold(
+        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
+    ) -> tuple[int, Exception | None]:
         x, v, u = q[0], qd[0], tau[0]
-        out_q, out_qd, out_qdd = rec_q[0], rec_qd[0], rec_qdd[0]
+        out_q, out_qd, out_qdd = rec[0, 0, at:], rec[1, 0, at:], rec[2, 0, at:]
+        rec[3, 0, at : at + count] = u
         for j in range(count):
             out_q[j], out_qd[j] = x, v
             try:
                 x, v, a = step(f, x, v, u, dt)
             except _FAILURES as exc:
-                return rec_q, rec_qd, rec_qdd, x[None], v[None], j, exc
+                end[0, 0], end[1, 0] = x, v
+                return j, exc
             out_qdd[j] = a
-        return rec_q, rec_qd, rec_qdd, x[None], v[None], count, None
+        end[0, 0], end[1, 0] = x, v
+        return count, None
 
     return hold
 
@@ -129,27 +164,27 @@ def accel(q, qd, tau, k, v, c, friction):
 
 
 @njit(cache=True)
-def hold(q, qd, tau, dt, count, table, v, c, friction):
-    """Every arm count steps, time outermost (a failing step leaves every arm at it)."""
+def hold(q, qd, tau, dt, count, plant, friction, rec, at, end):
+    """Every arm count steps, time outermost (a failing step leaves every arm at it); plant
+    rows: the 33 constants, 6 viscous, then the Coulomb levels."""
     n = q.shape[0]
-    rec_q, rec_qd = np.empty((n, count, 6)), np.empty((n, count, 6))
-    rec_qdd = np.empty((n, count, 6))
-    q, qd = q.copy(), qd.copy()
+    end[0], end[1] = q, qd
     nq, nqd = np.empty((n, 6)), np.empty((n, 6))
     for j in range(count):
         for r in range(n):
-            rec_q[r, j] = q[r]
-            rec_qd[r, j] = qd[r]
+            rec[0, r, at + j] = end[0, r]
+            rec[1, r, at + j] = end[1, r]
+            rec[3, r, at + j] = tau[r]
         for r in range(n):
-            rk = r if table.shape[0] > 1 else 0
-            rf = r if v.shape[0] > 1 else 0
+            p = plant[r if plant.shape[0] > 1 else 0]
             try:
-                a, b, acc = step(q[r], qd[r], tau[r], dt, table[rk], v[rf], c[rf], friction)
+                a, b, acc = step(end[0, r], end[1, r], tau[r], dt, p[:33], p[33:39], p[39:],
+                                 friction)
             except Exception:
-                return rec_q, rec_qd, rec_qdd, q, qd, j
-            nq[r], nqd[r], rec_qdd[r, j] = a, b, acc
-        q[:], qd[:] = nq, nqd
-    return rec_q, rec_qd, rec_qdd, q, qd, count
+                return j
+            nq[r], nqd[r], rec[2, r, at + j] = a, b, acc
+        end[0], end[1] = nq, nqd
+    return count
 '''
 
 
@@ -183,27 +218,38 @@ def _compiled_hold(integrator: str) -> Any:
     return module
 
 
-def holder(plant: Arms, integrator: str, dt: float) -> Hold:
-    """The hold of ``plant`` (compiled where its kernels are the compiled explicit model's)."""
+def holder(plant: Arms, integrator: str, dt: float, m: int) -> Hold:
+    """The hold of ``plant`` for up to ``m`` steps a call (compiled where its kernels are the
+    compiled explicit model's)."""
     kernel = plant._merged if plant._merged is not None else plant.kernels[0]
     fast = (
         isinstance(kernel, CompiledExplicitKernel)
         and (plant._merged is not None or plant.arms == 1)
         and _compiled.enabled()
     )
+    step = INTEGRATORS[integrator]
     if not fast:
         if plant.arms == 1:
-            return _python_hold_one(INTEGRATORS[integrator], kernel.forward_dynamics, dt)
-        return _python_hold(INTEGRATORS[integrator], plant.forward_dynamics, dt)
+            return Hold(1, m, plant.n, _python_hold_one(step, kernel.forward_dynamics, dt))
+        return Hold(plant.arms, m, plant.n, _python_hold(step, plant.forward_dynamics, dt))
     assert isinstance(kernel, CompiledExplicitKernel)
     module = _compiled_hold(integrator)
-    table, v, c, friction = kernel._table, kernel._v2, kernel._c2, kernel.has_friction
-    python = _python_hold(INTEGRATORS[integrator], plant.forward_dynamics, dt)
+    rows = max(len(kernel._table), len(kernel._v2), len(kernel._c2))
+    packed = np.ascontiguousarray(
+        np.hstack([np.broadcast_to(x, (rows, x.shape[1])) for x in (kernel._table, kernel._v2,
+                                                                   kernel._c2)])
+    )  # fmt: skip
+    friction = kernel.has_friction
+    python = _python_hold(step, plant.forward_dynamics, dt)
 
-    def hold(q: FloatArray, qd: FloatArray, tau: FloatArray, count: int) -> tuple[Any, ...]:
-        out = module.hold(q, qd, np.ascontiguousarray(tau), dt, count, table, v, c, friction)
-        if out[5] < count:  # a step failed: the Python hold names the error, from the same state
-            return python(q, qd, tau, count)
-        return (*out, None)
+    def run(
+        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
+    ) -> tuple[int, Exception | None]:
+        tau = np.ascontiguousarray(tau)
+        done: int = module.hold(q, qd, tau, dt, count, packed, friction, rec, at, end)
+        if done < count:  # a step failed: the Python hold names the error, from the same state
+            out: tuple[int, Exception | None] = python(q, qd, tau, count, rec, at, end)
+            return out
+        return done, None
 
-    return hold
+    return Hold(plant.arms, m, plant.n, run)
