@@ -36,7 +36,7 @@ from puma_pin import (
     jacobian_dot,
 )
 from puma_pin.control._joint import Q_NOMINAL
-from puma_pin.control.perturbation import _entries, _inv2, discrete_lqr
+from puma_pin.control.perturbation import _inv2, discrete_lqr
 from puma_pin.control.resolved_acceleration import damped_solve, pose_error
 from puma_pin.control.rls import rls_update
 from puma_pin.control.self_tuning import place_poles
@@ -410,8 +410,7 @@ def test_self_tuning_keeps_the_regulator_of_a_joint_that_admits_none() -> None:
 # ------------------------------------------------------------------------------------------
 def test_inv2_is_the_matrix_inverse() -> None:
     m = np.array([[[2.0, 0.5], [-0.3, 1.5]], [[0.7, -1.2], [0.4, 3.0]]])
-    got = np.stack(_inv2(_entries(m)), axis=-1).reshape(m.shape)
-    np.testing.assert_allclose(got, np.linalg.inv(m), rtol=1e-14)
+    np.testing.assert_allclose(_inv2(m), np.linalg.inv(m), rtol=1e-14)
 
 
 def _systems() -> tuple[np.ndarray, ...]:

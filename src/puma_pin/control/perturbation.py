@@ -54,7 +54,6 @@ IEEE Trans. Robotics and Automation 5(3), 1989.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -135,64 +134,43 @@ def discrete_lqr(
     E. K.-W. Chu, H.-Y. Fan, W.-W. Lin, C.-S. Wang, "Structure-preserving algorithms for
     periodic discrete-time algebraic Riccati equations", Int. J. Control 77(8), 2004.
     """
-    # the 2 x 2 matrices as their four entries, each an (..., n) array: a product is twelve
-    # array operations over every arm and joint (a stack of 2 x 2 matmuls costs a call each)
-    a = _entries(f)
-    gg = _entries(np.einsum("...i,...j->...ij", g, g) / r[..., None, None])  # G R^-1 G^T
-    h = _entries(q)
+    eye = np.eye(2)
+    a = f.copy()
+    gg = np.einsum("...i,...j->...ij", g, g) / r[..., None, None]  # G R^-1 G^T
+    h = q.copy()
     live = np.ones(f.shape[:-3], dtype=bool)  # the groups still iterating
+    each = (-3, -2, -1)
     for _ in range(iterations):
-        m = _mul2(gg, h)
-        w = _inv2((1.0 + m[0], m[1], m[2], 1.0 + m[3]))  # (I + G H)^-1
-        aw = _mul2(a, w)
-        at = (a[0], a[2], a[1], a[3])
-        a_new = _mul2(aw, a)
-        gg_new = _add2(gg, _mul2(_mul2(aw, gg), at))
-        h_new = _add2(h, _mul2(_mul2(_mul2(at, h), w), a))
-        size = np.maximum(1.0, np.max(np.abs(h_new), axis=(0, -1)))
-        done = np.max(np.abs(np.subtract(h_new, h)), axis=(0, -1)) <= 1e-12 * size
-        off = 0.5 * (h_new[1] + h_new[2])
-        h_new = (0.5 * (h_new[0] + h_new[0]), off, off, 0.5 * (h_new[3] + h_new[3]))
+        w = _inv2(eye + gg @ h)  # (I + G H)^-1
+        aw = a @ w
+        at = np.swapaxes(a, -1, -2)
+        a_new = aw @ a
+        gg_new = gg + aw @ gg @ at
+        h_new = h + at @ h @ w @ a
+        size = np.maximum(1.0, np.max(np.abs(h_new), axis=each))
+        done = np.max(np.abs(h_new - h), axis=each) <= 1e-12 * size
+        h_new = 0.5 * (h_new + np.swapaxes(h_new, -1, -2))
         if live.all():
             a, gg, h = a_new, gg_new, h_new
         else:  # the groups done before keep their solution
-            keep = live[..., None]
-            a, gg, h = (_where2(keep, x, y) for x, y in ((a_new, a), (gg_new, gg), (h_new, h)))
+            m = live[..., None, None, None]
+            a, gg, h = np.where(m, a_new, a), np.where(m, gg_new, gg), np.where(m, h_new, h)
         live = live & ~done
         if not live.any():
             break
-    hm = np.stack(h, axis=-1).reshape(*h[0].shape, 2, 2)
-    sg = np.einsum("...ij,...j->...i", hm, g)
+    sg = np.einsum("...ij,...j->...i", h, g)
     k = np.einsum("...i,...ij->...j", sg, f) / (r + np.einsum("...i,...i->...", g, sg))[..., None]
-    return k, hm
+    return k, h
 
 
-Entries = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
-
-
-def _entries(m: FloatArray) -> Entries:
-    """The entries ``m00, m01, m10, m11`` of (..., 2, 2) matrices, each contiguous."""
-    return tuple(np.ascontiguousarray(m[..., i, j]) for i in (0, 1) for j in (0, 1))  # type: ignore[return-value]
-
-
-def _mul2(a: Entries, b: Entries) -> Entries:
-    """The product of 2 x 2 matrices given as entries."""
-    return (a[0] * b[0] + a[1] * b[2], a[0] * b[1] + a[1] * b[3],
-            a[2] * b[0] + a[3] * b[2], a[2] * b[1] + a[3] * b[3])  # fmt: skip
-
-
-def _add2(a: Entries, b: Entries) -> Entries:
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3])
-
-
-def _where2(keep: np.ndarray[Any, Any], a: Entries, b: Entries) -> Entries:
-    return tuple(np.where(keep, x, y) for x, y in zip(a, b, strict=True))  # type: ignore[return-value]
-
-
-def _inv2(m: Entries) -> Entries:
-    """Inverses of 2 x 2 matrices given as entries, by the adjugate."""
-    det = m[0] * m[3] - m[1] * m[2]
-    return (m[3] / det, -m[1] / det, -m[2] / det, m[0] / det)
+def _inv2(m: FloatArray) -> FloatArray:
+    """Inverses of (..., 2, 2) matrices by the adjugate (cheaper than LAPACK at this size)."""
+    det = m[..., 0, 0] * m[..., 1, 1] - m[..., 0, 1] * m[..., 1, 0]
+    out = np.empty_like(m)
+    out[..., 0, 0], out[..., 1, 1] = m[..., 1, 1], m[..., 0, 0]
+    out[..., 0, 1], out[..., 1, 0] = -m[..., 0, 1], -m[..., 1, 0]
+    result: FloatArray = out / det[..., None, None]
+    return result
 
 
 class _Perturbation(ArrayController):
