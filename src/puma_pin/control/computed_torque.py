@@ -44,7 +44,7 @@ from .base import (
     rows,
 )
 
-__all__ = ["COMMANDS", "MASS_FORMS", "ComputedTorque", "ModelTerms"]
+__all__ = ["COMMANDS", "MASS_FORMS", "ComputedTorque", "ModelTerms", "pd_command"]
 
 COMMANDS = ("pd", "position", "velocity", "pid")
 """The command accelerations (5.7, 5.10, 5.11, 5.12)."""
@@ -101,6 +101,16 @@ def reduce_mass(m: FloatArray, form: str) -> FloatArray:
     return out
 
 
+def pd_command(
+    kp: FloatArray, kv: FloatArray, q: FloatArray, qd: FloatArray, ref: Reference
+) -> FloatArray:
+    """The command acceleration 5.7, ``qdd_d + Kv ed + Kp e`` (rows or one arm; numba compiles
+    this function's own source for the one-arm compiled run, :mod:`puma_pin.sim.hold`)."""
+    q_d, qd_d, qdd_d = ref
+    servo = kp * (q_d - q) + kv * (qd_d - qd)
+    return qdd_d + servo
+
+
 class ComputedTorque(ArrayController):
     """Computed-torque control on a controller model (5.6-5.7).
 
@@ -147,6 +157,7 @@ class ComputedTorque(ArrayController):
         if not isinstance(terms, ModelTerms):
             raise TypeError(f"terms must be ModelTerms, got {type(terms).__name__}")
         self.model, self.gains, self.command, self.terms = model, gains, command, terms
+        self._full = terms.is_full
         self.n, self.period = gains.n, check_period(period)
         self._kp, self._kv, self._ki = gains.kp[None], gains.kv[None], gains.ki[None]
         self._kernel: Arms = arms_of([model])
@@ -161,6 +172,8 @@ class ComputedTorque(ArrayController):
         return self._command(sensed, ref)
 
     def _command(self, sensed: Sensed, ref: Reference) -> FloatArray:
+        if self.command == "pd":
+            return pd_command(self._kp, self._kv, sensed.q, sensed.qd, ref)
         e = ref.q - sensed.q
         if self.command == "position":
             out: FloatArray = self._kp * e - self._kv * sensed.qd
@@ -176,7 +189,7 @@ class ComputedTorque(ArrayController):
     def _torque(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
         """``D~(q) qdd + [c] + [g] + [tau_f]`` on the model, rows."""
         k, t = self._kernel, self.terms
-        if t.is_full:
+        if self._full:
             return k.inverse_dynamics(q, qd, qdd)
         tau: FloatArray = np.einsum("nij,nj->ni", reduce_mass(k.mass_matrix(q), t.mass), qdd)
         friction = k.friction(qd)

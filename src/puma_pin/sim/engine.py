@@ -31,7 +31,7 @@ from .._checks import FloatArray
 from ..control.base import ArrayController, Controller, ControllerState, Reference, Sensed
 from ..dynamics.arms import Arms
 from ..dynamics.interface import DynamicsError
-from .hold import holder
+from .hold import holder, whole_run
 from .integrators import INTEGRATORS
 
 __all__ = ["STATUS", "Looped", "Mixed", "Trace", "as_array_controller", "divergence", "run"]
@@ -329,6 +329,11 @@ def run(
     k = 0
     recorded = len(controller.record_names) > 0
     hold = holder(plant, integrator, dt, m)
+    whole = None if not keep or not exact or torque_limit is not None or progress is not None \
+        else whole_run(plant, controller, integrator)  # fmt: skip
+    if whole is not None and whole(q[0], qd[0], reference, dt, m, bound2, out[:, 0]):
+        updates = 0  # one compiled call ran it all (as the loop below would have)
+        q, qd, tau = out[0, :, steps].copy(), out[1, :, steps].copy(), out[3, :, steps].copy()
     for u in range(updates):
         if len(live) == 0:
             break

@@ -39,13 +39,14 @@ from typing import Any
 import numpy as np
 
 from .._checks import FloatArray
+from ..control.computed_torque import ComputedTorque, pd_command
 from ..dynamics import compiled as _compiled
 from ..dynamics.arms import Arms
 from ..dynamics.explicit import CompiledExplicitKernel, compiled_functions
 from ..dynamics.interface import DynamicsError
 from .integrators import INTEGRATORS
 
-__all__ = ["Hold", "compiled_source", "holder"]
+__all__ = ["Hold", "compiled_source", "holder", "whole_run"]
 
 _FAILURES = (DynamicsError, np.linalg.LinAlgError, FloatingPointError, ValueError)
 
@@ -131,23 +132,30 @@ class _Rename(ast.NodeTransformer):
         return node
 
 
+def _plain(fn: Any, name: str, drop: tuple[str, ...] = ()) -> ast.Module:
+    """``fn``'s own source as a module of one function ``name``: annotations, decorators and
+    docstring dropped, and the arguments ``drop``. Nothing else of it changes."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    f = tree.body[0]
+    assert isinstance(f, ast.FunctionDef)
+    f.name, f.returns, f.decorator_list = name, None, []
+    names = [a.arg for a in f.args.args if a.arg not in drop]
+    f.args = ast.arguments(posonlyargs=[], args=[ast.arg(arg=a) for a in names], kwonlyargs=[],
+                           kw_defaults=[], defaults=[])  # fmt: skip
+    body = f.body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        f.body = body[1:]  # the docstring
+    return tree
+
+
 def compiled_source(name: str) -> str:
     """The integrator ``name``'s own source as a numba-compilable function ``step(q, qd, tau,
     dt, k, v, c, friction)``: annotations and docstring dropped, ``f(...)`` calls pointed at the
     compiled forward dynamics (``accel``). Nothing else of it changes."""
-    tree = ast.parse(textwrap.dedent(inspect.getsource(INTEGRATORS[name])))
+    tree = _plain(INTEGRATORS[name], "step", ("f",))
     fn = tree.body[0]
     assert isinstance(fn, ast.FunctionDef)
-    fn.name = "step"
-    fn.returns = None
-    fn.decorator_list = []
-    names = [a.arg for a in fn.args.args if a.arg != "f"] + ["k", "v", "c", "friction"]
-    fn.args = ast.arguments(posonlyargs=[], args=[ast.arg(arg=a) for a in names], kwonlyargs=[],
-                            kw_defaults=[], defaults=[])  # fmt: skip
-    body = fn.body
-    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
-        body = body[1:]  # the docstring
-    fn.body = body
+    fn.args.args += [ast.arg(arg=a) for a in ("k", "v", "c", "friction")]
     tree = _Rename().visit(tree)
     ast.fix_missing_locations(tree)
     return ast.unparse(tree) + "\n"
@@ -185,6 +193,35 @@ def hold(q, qd, tau, dt, count, plant, friction, rec, at, end):
             nq[r], nqd[r], rec[2, r, at + j] = a, b, acc
         end[0], end[1] = nq, nqd
     return count
+
+
+@njit(cache=True)
+def run_one(q, qd, q_d, qd_d, qdd_d, kp, kv, model, model_friction, plant, plant_friction, dt,
+            m, bound2, out):
+    """One arm under computed torque (5.7, the full model) over the whole grid, as the engine
+    runs it: the law every m steps, the plant between; False where an arm would stop."""
+    steps = q_d.shape[0] - 1
+    tau = np.zeros(6)
+    for k0 in range(0, steps, m):
+        qdd = command(kp, kv, q, qd, (q_d[k0], qd_d[k0], qdd_d[k0]))
+        tau = inverse_one(q, qd, qdd, model[:33], model[33:39], model[39:], model_friction,
+                          True)
+        for k in range(k0, min(k0 + m, steps)):
+            out[0, k] = q
+            out[1, k] = qd
+            out[3, k] = tau
+            try:
+                q, qd, acc = step(q, qd, tau, dt, plant[:33], plant[33:39], plant[39:],
+                                  plant_friction)
+            except Exception:
+                return False
+            out[2, k] = acc
+        if not (np.sum(q * q) < bound2 and np.sum(qd * qd) < bound2):
+            return False
+    out[0, steps] = q
+    out[1, steps] = qd
+    out[3, steps] = tau
+    return True
 '''
 
 
@@ -197,9 +234,10 @@ def _compiled_hold(integrator: str) -> Any:
     from numba import njit
 
     kernel = compiled_functions()
+    law = ast.unparse(_plain(pd_command, "command")) + "\n"
     source = "\n".join(
         ["import numpy as np", "from numba import njit", "", "@njit(cache=True)",
-         compiled_source(integrator), _DRIVER]
+         compiled_source(integrator), "", "@njit(cache=True)", law, _DRIVER]
     )  # fmt: skip
     key = hashlib.sha256((source + kernel.__name__).encode()).hexdigest()[:16]
     path = _compiled._cache_dir() / f"hold_{integrator}_{key}.py"
@@ -212,6 +250,7 @@ def _compiled_hold(integrator: str) -> Any:
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     module.__dict__["forward_into"] = kernel.forward_into
+    module.__dict__["inverse_one"] = kernel.inverse_one
     module.__dict__["njit"] = njit
     sys.modules[name] = module
     spec.loader.exec_module(module)
@@ -234,12 +273,7 @@ def holder(plant: Arms, integrator: str, dt: float, m: int) -> Hold:
         return Hold(plant.arms, m, plant.n, _python_hold(step, plant.forward_dynamics, dt))
     assert isinstance(kernel, CompiledExplicitKernel)
     module = _compiled_hold(integrator)
-    rows = max(len(kernel._table), len(kernel._v2), len(kernel._c2))
-    packed = np.ascontiguousarray(
-        np.hstack([np.broadcast_to(x, (rows, x.shape[1])) for x in (kernel._table, kernel._v2,
-                                                                   kernel._c2)])
-    )  # fmt: skip
-    friction = kernel.has_friction
+    packed, friction = _packed(kernel), kernel.has_friction
     python = _python_hold(step, plant.forward_dynamics, dt)
 
     def run(
@@ -253,3 +287,48 @@ def holder(plant: Arms, integrator: str, dt: float, m: int) -> Hold:
         return done, None
 
     return Hold(plant.arms, m, plant.n, run)
+
+
+def _packed(kernel: CompiledExplicitKernel) -> FloatArray:
+    """A compiled explicit kernel's rows as the compiled calls take them: the 33 constants, 6
+    viscous, then the Coulomb levels."""
+    parts = (kernel._table, kernel._v2, kernel._c2)
+    rows = max(len(x) for x in parts)
+    wide = np.hstack([np.broadcast_to(x, (rows, x.shape[1])) for x in parts])
+    return np.ascontiguousarray(wide)
+
+
+Run = Callable[[FloatArray, FloatArray, Any, float, int, float, FloatArray], bool]
+
+
+def whole_run(plant: Arms, controller: Any, integrator: str) -> Run | None:
+    """One compiled call for a whole one-arm run, where the law compiles: computed torque
+    (5.7, :func:`~puma_pin.control.computed_torque.pd_command`, the full model) on a compiled
+    explicit model, on a compiled explicit plant; else ``None``. The call
+    ``run(q, qd, reference, dt, m, bound2, out)`` writes the time series ``out`` (4, S+1, n) as
+    the engine would and says whether the arm ran to the end (else the engine runs it, to stop
+    it where and as it does)."""
+    if not (
+        plant.arms == 1
+        and type(controller) is ComputedTorque
+        and controller.command == "pd"
+        and controller._full
+        and _compiled.enabled()
+    ):
+        return None
+    model, arm = controller._kernel.kernels[0], plant.kernels[0]
+    if not (isinstance(model, CompiledExplicitKernel) and isinstance(arm, CompiledExplicitKernel)):
+        return None
+    fn = _compiled_hold(integrator).run_one
+    kp, kv = controller._kp[0], controller._kv[0]
+    law, plant_row = _packed(model)[0], _packed(arm)[0]
+    law_friction, plant_friction = model.has_friction, arm.has_friction
+
+    def run(
+        q: FloatArray, qd: FloatArray, ref: Any, dt: float, m: int, bound2: float, out: FloatArray
+    ) -> bool:
+        ok: bool = fn(q, qd, *ref, kp, kv, law, law_friction, plant_row, plant_friction, dt, m,
+                      bound2, out)  # fmt: skip
+        return ok
+
+    return run
