@@ -27,6 +27,7 @@ as the formulas do. ``PUMA_PIN_COMPILED=0`` turns the compiled path off.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import inspect
@@ -51,6 +52,11 @@ class CompiledPathUnavailable(RuntimeError):
 
 def available() -> bool:
     """Whether numba can be imported (the ``fast`` extra is installed)."""
+    return _numba_found()
+
+
+@functools.cache
+def _numba_found() -> bool:  # looked up once: find_spec costs 0.2 ms, the engine asks per run
     return importlib.util.find_spec("numba") is not None
 
 

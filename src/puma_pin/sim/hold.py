@@ -313,11 +313,14 @@ def whole_run(plant: Arms, controller: Any, integrator: str) -> Run | None:
         and type(controller) is ComputedTorque
         and controller.command == "pd"
         and controller._full
-        and _compiled.enabled()
     ):
         return None
     model, arm = controller._kernel.kernels[0], plant.kernels[0]
-    if not (isinstance(model, CompiledExplicitKernel) and isinstance(arm, CompiledExplicitKernel)):
+    if not (
+        isinstance(model, CompiledExplicitKernel)
+        and isinstance(arm, CompiledExplicitKernel)
+        and _compiled.enabled()
+    ):
         return None
     fn = _compiled_hold(integrator).run_one
     kp, kv = controller._kp[0], controller._kv[0]

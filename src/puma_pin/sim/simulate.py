@@ -357,6 +357,21 @@ def _engine_run(
     )
 
 
+_IMPLEMENTS: set[tuple[type, type]] = set()
+
+
+def _implements(x: Any, protocol: type) -> bool:
+    """``isinstance(x, protocol)``, remembered by class for the protocols' ``ArrayController``
+    and backend classes (a runtime protocol check costs tens of microseconds a call)."""
+    key = (type(x), protocol)
+    if key in _IMPLEMENTS:
+        return True
+    ok = isinstance(x, protocol)
+    if ok and type(x).__module__.startswith("puma_pin."):  # the library's classes only: a
+        _IMPLEMENTS.add(key)  # user's object may gain or lose members
+    return ok
+
+
 def simulate(
     plant: Dynamics,
     controller: Controller,
@@ -405,9 +420,9 @@ def simulate(
     s = SimulationSettings() if settings is None else settings
     if not isinstance(s, SimulationSettings):
         raise TypeError(f"settings must be SimulationSettings, got {type(s).__name__}")
-    if not isinstance(plant, Dynamics):
+    if not _implements(plant, Dynamics):
         raise TypeError(f"plant must implement Dynamics, got {type(plant).__name__}")
-    if not isinstance(controller, Controller):
+    if not _implements(controller, Controller):
         raise TypeError(f"controller must implement Controller, got {type(controller).__name__}")
     n = plant.n
     if controller.n != n:
