@@ -753,7 +753,7 @@ def test_progress_reports_arms_done_after_each_chunk(method: str) -> None:
         calls: list[int] = []
         simulate_batch(PLANTS, control, PATH, s, method=method, chunk=chunk, progress=calls.append)
         assert calls == expected, chunk
-    assert NUMPY_CHUNK == 1024 and COMPILED_CHUNK == 256
+    assert NUMPY_CHUNK == 1024 and COMPILED_CHUNK == 1024
 
 
 def test_auto_chooses_the_compiled_path_when_enabled(

@@ -63,8 +63,9 @@ METHODS = ("auto", "compiled", "numpy", "loop")
 NUMPY_CHUNK = 1024
 """Arms per lockstep chunk on the NumPy path."""
 
-COMPILED_CHUNK = 256
-"""Arms per lockstep chunk on the compiled path."""
+COMPILED_CHUNK = 1024
+"""Arms per lockstep chunk on the compiled path (1000 Craig arms ran 12 % faster in one chunk
+than in four of 256: the law's per-update Python is paid per chunk)."""
 
 _IM = tuple(f"Im{i}" for i in range(1, 7))
 
