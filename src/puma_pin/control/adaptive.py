@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, _as_real, check_choice, check_real, check_vector
-from ..dynamics.arms import Arms, arms_of, solve_spd_rows
+from ..dynamics.arms import Arms, arms_of
 from ..dynamics.interface import Dynamics, LinearInParameters
 from .base import ArrayController, Gains, Reference, Sensed, check_period, positive_vector
 
@@ -294,7 +294,7 @@ class CraigAdaptive(AdaptiveController):
         k = self._kernel
         tau: FloatArray = k.inverse_dynamics(q, qd, ref.qdd + self._kv * ed + self._kp * e)  # 5.20
         w = k.regressor_columns(q, qd, self._acceleration(sensed), self.index)
-        x = solve_spd_rows(k.mass_matrix(q), ed + self._psi * e)  # D^^{-1} E1 at P^(n-1)
+        x = k.solve_mass(q, ed + self._psi * e)  # D^^{-1} E1 at P^(n-1)
         wx = np.einsum("nij,ni->nj", w, x)
         self._update_estimates(self._rows["estimates"] + self.period * self._gamma * wx)  # 6.1
         return tau

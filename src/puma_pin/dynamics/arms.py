@@ -34,7 +34,7 @@ import numpy as np
 
 from .._checks import FloatArray
 from .explicit import CompiledExplicitKernel, ExplicitKernel
-from .interface import solve_spd_rows
+from .interface import SingularMassMatrix, solve_spd_rows
 
 Index = Sequence[int] | np.ndarray[Any, Any]
 """Arm or parameter indices: a sequence of ints or an integer array."""
@@ -193,6 +193,20 @@ class Arms:
         if self._merged is not None:
             return self._merged.friction(qd)
         return np.array([k.friction(row) for k, row in zip(self.kernels, qd, strict=True)])
+
+    def solve_mass(self, q: FloatArray, rhs: FloatArray) -> FloatArray:
+        """(N, n): ``M(q_i)^-1 rhs_i`` on each arm's mass matrix, the numbers of
+        ``solve_spd_rows(self.mass_matrix(q), rhs)`` (compiled explicit arms: in one call)."""
+        k = self._merged if self._merged is not None else self.kernels[0]
+        if isinstance(k, CompiledExplicitKernel) and (self._merged is not None or self.arms == 1):
+            x, bad = k._fn.mass_solve_rows(np.ascontiguousarray(q), k._table,
+                                           np.ascontiguousarray(rhs))  # fmt: skip
+            if bad >= 0:
+                where = f"row {bad} of the batch: " if self.arms > 1 else ""
+                raise SingularMassMatrix(f"{where}mass matrix is not positive definite")
+            out: FloatArray = x
+            return out
+        return solve_spd_rows(self.mass_matrix(q), rhs)
 
     def coriolis_matrix(self, q: FloatArray, qd: FloatArray) -> FloatArray:
         """(N, n, n); the kernels must provide ``coriolis_matrix`` (Pinocchio's do)."""

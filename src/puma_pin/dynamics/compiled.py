@@ -254,6 +254,21 @@ def gravity_rows(q, k):
 
 
 @njit(cache=True)
+def mass_solve_rows(q, k, rhs):
+    """(x (n, 6) with M(q[r]) x[r] = rhs[r], the first row whose M is not SPD or -1): the
+    rows of mass_rows solved as solve_spd_rows solves them."""
+    n = q.shape[0]
+    out = np.empty((n, 6))
+    a = np.empty((6, 6))
+    bad = -1
+    for r in range(n):
+        mass_into(trig(q[r]), consts(k[r if k.shape[0] > 1 else 0]), a)
+        if not cholesky_solve(a, rhs[r], out[r]) and bad < 0:
+            bad = r
+    return out, bad
+
+
+@njit(cache=True)
 def forward_rows(q, qd, tau, k, v, c, friction):
     """(qdd (n, 6), index of the first row whose mass matrix is not SPD, or -1)."""
     n = q.shape[0]
