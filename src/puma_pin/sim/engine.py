@@ -393,8 +393,8 @@ def run(
                 max_e[sel] = np.maximum(max_e[sel], np.abs(e).max(axis=1, initial=0.0))
                 sq_e[sel] += np.einsum("ijk,ijk->ik", e, e)
             if done == k1 - k:
-                last = out[2, :, k1 - 1] if direct else hold.rec[2, :, done - 1]
-                qdd_last = last.copy()
+                # the time series' column is written once: a view; the hold's buffer is reused
+                qdd_last = out[2, :, k1 - 1] if direct else hold.rec[2, :, done - 1].copy()
                 k = k1
                 continue
             k += done  # the step at t_k failed for some arm, all arms at their state at t_k
