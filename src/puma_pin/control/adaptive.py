@@ -210,11 +210,11 @@ class AdaptiveController(ArrayController):
         return self._cached[1]
 
     def _update_estimates(self, new: FloatArray) -> None:
-        """Project ``new`` (N, p) onto the bounds; set them on the model if they changed."""
+        """Project ``new`` (N, p) onto the bounds and set them on the model (they change at
+        nearly every update: comparing first cost more than setting)."""
         new = np.clip(new, self._lower, self._upper)
-        if not np.array_equal(new, self._rows["estimates"]):
-            self._rows["estimates"] = new
-            self._kernel.set_parameters(self.index, new)
+        self._rows["estimates"] = new
+        self._kernel.set_parameters(self.index, new)
 
     def _changed(self) -> None:
         self._kernel.set_parameters(self.index, self._rows["estimates"])
