@@ -74,3 +74,22 @@ def test_an_arm_that_diverges_stops_as_in_the_loop() -> None:
         errors.append(info.value)
     assert str(errors[0]) == str(errors[1]) and errors[0].t == errors[1].t
     np.testing.assert_array_equal(errors[0].q, errors[1].q)
+
+
+def test_a_stopped_arms_time_series_is_the_loops_to_the_end() -> None:
+    """A stopped arm's time series (the compiled attempt, then the loop) is the one it has in a
+    batch of two, where the whole run is never taken: zero past the stop."""
+    from puma_pin.sim.batch import simulate_batch
+
+    plant, _ = _pair(False)
+    wild = ExplicitDynamics(ExplicitConstants.from_parameters(AKB86).scaled(-0.9), compiled=True)
+    s = SimulationSettings(duration=0.5, divergence=5.0)
+    runs = [
+        simulate_batch([plant] * arms, [ComputedTorque(wild, Gains.thesis())], thesis_path(), s,
+                       keep="trajectories", on_divergence="mark", method="compiled")
+        for arms in (1, 2)
+    ]  # fmt: skip
+    assert runs[0].status[0] == runs[1].status[0] == 1
+    assert runs[0].q is not None and runs[1].q is not None
+    np.testing.assert_array_equal(runs[0].q[0], runs[1].q[0])
+    assert not runs[0].q[0, -1].any()  # nothing recorded past the stop

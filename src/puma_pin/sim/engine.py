@@ -329,10 +329,12 @@ def run(
     k = 0
     recorded = len(controller.record_names) > 0
     hold = holder(plant, integrator, dt, m)
-    whole = None if not keep or not exact or torque_limit is not None or progress is not None \
-        else whole_run(plant, controller, integrator)  # fmt: skip
+    plain = keep and exact and torque_limit is None and progress is None
+    whole = whole_run(plant, controller, integrator) if plain else None
+    # one compiled call runs it all, as the loop below would; an arm that stops is run by the
+    # loop (the call wrote only the columns the loop writes again before it stops)
     if whole is not None and whole(q[0], qd[0], reference, dt, m, bound2, out[:, 0]):
-        updates = 0  # one compiled call ran it all (as the loop below would have)
+        updates = 0
         q, qd, tau = out[0, :, steps].copy(), out[1, :, steps].copy(), out[3, :, steps].copy()
     for u in range(updates):
         if len(live) == 0:
