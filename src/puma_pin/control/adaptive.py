@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import FloatArray, _as_real, check_choice, check_real, check_vector
-from ..dynamics.arms import Arms, arms_of, solve_spd_rows
+from ..dynamics.arms import Arms, arms_of
 from ..dynamics.interface import Dynamics, LinearInParameters
 from .base import ArrayController, Gains, Reference, Sensed, check_period, positive_vector
 
@@ -225,11 +225,11 @@ class AdaptiveController(ArrayController):
         return self._cached[1]
 
     def _update_estimates(self, new: FloatArray) -> None:
-        """Project ``new`` (N, p) onto the bounds; set them on the model if they changed."""
+        """Project ``new`` (N, p) onto the bounds and set them on the model (they change at
+        nearly every update: comparing first cost more than setting)."""
         new = np.clip(new, self._lower, self._upper)
-        if not np.array_equal(new, self._rows["estimates"]):
-            self._rows["estimates"] = new
-            self._kernel.set_parameters(self.index, new)
+        self._rows["estimates"] = new
+        self._kernel.set_parameters(self.index, new)
 
     def _changed(self) -> None:
         self._kernel.set_parameters(self.index, self._rows["estimates"])
@@ -325,7 +325,7 @@ class CraigAdaptive(AdaptiveController):
         k = self._kernel
         tau: FloatArray = k.inverse_dynamics(q, qd, ref.qdd + self._kv * ed + self._kp * e)  # 5.20
         w = k.regressor_columns(q, qd, self._acceleration(sensed), self.index)
-        x = solve_spd_rows(k.mass_matrix(q), ed + self._psi * e)  # D^^{-1} E1 at P^(n-1)
+        x = k.solve_mass(q, ed + self._psi * e)  # D^^{-1} E1 at P^(n-1)
         wx = np.einsum("nij,ni->nj", w, x)
         self._update_estimates(self._rows["estimates"] + self.period * self._gamma * wx)  # 6.1
         return tau

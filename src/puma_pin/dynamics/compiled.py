@@ -27,6 +27,7 @@ as the formulas do. ``PUMA_PIN_COMPILED=0`` turns the compiled path off.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import inspect
@@ -51,6 +52,11 @@ class CompiledPathUnavailable(RuntimeError):
 
 def available() -> bool:
     """Whether numba can be imported (the ``fast`` extra is installed)."""
+    return _numba_found()
+
+
+@functools.cache
+def _numba_found() -> bool:  # looked up once: find_spec costs 0.2 ms, the engine asks per run
     return importlib.util.find_spec("numba") is not None
 
 
@@ -245,6 +251,21 @@ def gravity_rows(q, k):
     for r in range(n):
         gravity_into(trig(q[r]), consts(k[r if k.shape[0] > 1 else 0]), out[r])
     return out
+
+
+@njit(cache=True)
+def mass_solve_rows(q, k, rhs):
+    """(x (n, 6) with M(q[r]) x[r] = rhs[r], the first row whose M is not SPD or -1): the
+    rows of mass_rows solved as solve_spd_rows solves them."""
+    n = q.shape[0]
+    out = np.empty((n, 6))
+    a = np.empty((6, 6))
+    bad = -1
+    for r in range(n):
+        mass_into(trig(q[r]), consts(k[r if k.shape[0] > 1 else 0]), a)
+        if not cholesky_solve(a, rhs[r], out[r]) and bad < 0:
+            bad = r
+    return out, bad
 
 
 @njit(cache=True)

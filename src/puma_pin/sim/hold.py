@@ -1,14 +1,19 @@
 """The plant between two controller updates: ``count`` steps of an integrator at a held torque.
 
-:func:`holder` gives the engine, for a plant and an integrator, the function
+:func:`holder` gives the engine, for a plant, an integrator and the steps of one update, a
+:class:`Hold`: the call
 
-    hold(q, qd, tau, count) -> (Q, QD, QDD, q, qd, done, error)
+    hold(q, qd, tau, count, rec=None, at=0) -> (done, error)
 
-that integrates every arm ``count`` steps (each arm its own torque row), recording the state and
-the acceleration at the start of each step: ``Q[:, j]``, ``QD[:, j]`` the state at step j,
-``QDD[:, j]`` its acceleration. ``done < count`` says step ``done`` failed (a mass matrix not
-positive definite, a non-finite result: ``error``); ``q``, ``qd`` are then the state it failed
-at, else the state after the last step.
+integrates every arm ``count`` steps (each arm its own torque row), recording in ``rec`` (4, N,
+S, n; default the hold's own buffer) from column ``at`` on the state, the acceleration at the
+start of each step and the torque (``rec[0][:, at + j]``, ``rec[1][:, at + j]`` the state at
+step j, ``rec[2][:, at + j]`` its acceleration, ``rec[3][:, at + j]`` the torque held), and the
+state after the last step in ``hold.end`` (``q``, ``qd``): the engine passes its time series as
+``rec``, so the steps are written where they belong, once. ``done < count`` says step ``done``
+failed (a mass matrix not positive definite, a non-finite result: ``error``); ``hold.end`` is
+then the state it failed at. The buffers are reused from call to call (no arrays are made per
+update: the compiled call returns one integer, not five arrays to box).
 
 Two implementations compute the same numbers, bit for bit:
 
@@ -34,52 +39,83 @@ from typing import Any
 import numpy as np
 
 from .._checks import FloatArray
+from ..control.computed_torque import ComputedTorque, pd_command
 from ..dynamics import compiled as _compiled
 from ..dynamics.arms import Arms
 from ..dynamics.explicit import CompiledExplicitKernel, compiled_functions
 from ..dynamics.interface import DynamicsError
 from .integrators import INTEGRATORS
 
-__all__ = ["Hold", "compiled_source", "holder"]
-
-Hold = Callable[[FloatArray, FloatArray, FloatArray, int], tuple[Any, ...]]
+__all__ = ["Hold", "compiled_source", "holder", "whole_run"]
 
 _FAILURES = (DynamicsError, np.linalg.LinAlgError, FloatingPointError, ValueError)
 
 
-def _python_hold(step: Any, f: Any, dt: float) -> Hold:
-    def hold(q: FloatArray, qd: FloatArray, tau: FloatArray, count: int) -> tuple[Any, ...]:
-        shape = (q.shape[0], count, q.shape[1])
-        rec_q, rec_qd, rec_qdd = np.empty(shape), np.empty(shape), np.empty(shape)
+class Hold:
+    """The plant's steps at a held torque, into reused buffers (the module's docstring).
+
+    ``rec`` (4, N, m, n): the state, acceleration and torque at the start of each step; ``end``
+    (2, N, n): the state after the last step (or where one failed). ``m`` is the most steps one
+    call takes.
+    """
+
+    def __init__(self, arms: int, m: int, n: int, run: Callable[..., Any]) -> None:
+        self.rec = np.empty((4, arms, m, n))
+        self.end = np.empty((2, arms, n))
+        self._run = run
+
+    def __call__(
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        tau: FloatArray,
+        count: int,
+        rec: FloatArray | None = None,
+        at: int = 0,
+    ) -> tuple[int, Exception | None]:
+        rec = self.rec if rec is None else rec
+        out: tuple[int, Exception | None] = self._run(q, qd, tau, count, rec, at, self.end)
+        return out
+
+
+def _python_hold(step: Any, f: Any, dt: float) -> Callable[..., Any]:
+    def hold(
+        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
+    ) -> tuple[int, Exception | None]:
         for j in range(count):
-            rec_q[:, j], rec_qd[:, j] = q, qd
+            rec[0, :, at + j], rec[1, :, at + j], rec[3, :, at + j] = q, qd, tau
             try:
                 q, qd, qdd = step(f, q, qd, tau, dt)
             except _FAILURES as exc:
-                return rec_q, rec_qd, rec_qdd, q, qd, j, exc
-            rec_qdd[:, j] = qdd
-        return rec_q, rec_qd, rec_qdd, q, qd, count, None
+                end[0], end[1] = q, qd
+                return j, exc
+            rec[2, :, at + j] = qdd
+        end[0], end[1] = q, qd
+        return count, None
 
     return hold
 
 
-def _python_hold_one(step: Any, f: Any, dt: float) -> Hold:
+def _python_hold_one(step: Any, f: Any, dt: float) -> Callable[..., Any]:
     """:func:`_python_hold` for one arm on its kernel's one-state call (the same numbers, without
     the rows' indexing at every step)."""
 
-    def hold(q: FloatArray, qd: FloatArray, tau: FloatArray, count: int) -> tuple[Any, ...]:
-        shape = (1, count, q.shape[1])
-        rec_q, rec_qd, rec_qdd = np.empty(shape), np.empty(shape), np.empty(shape)
+    def hold(
+        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
+    ) -> tuple[int, Exception | None]:
         x, v, u = q[0], qd[0], tau[0]
-        out_q, out_qd, out_qdd = rec_q[0], rec_qd[0], rec_qdd[0]
+        out_q, out_qd, out_qdd = rec[0, 0, at:], rec[1, 0, at:], rec[2, 0, at:]
+        rec[3, 0, at : at + count] = u
         for j in range(count):
             out_q[j], out_qd[j] = x, v
             try:
                 x, v, a = step(f, x, v, u, dt)
             except _FAILURES as exc:
-                return rec_q, rec_qd, rec_qdd, x[None], v[None], j, exc
+                end[0, 0], end[1, 0] = x, v
+                return j, exc
             out_qdd[j] = a
-        return rec_q, rec_qd, rec_qdd, x[None], v[None], count, None
+        end[0, 0], end[1, 0] = x, v
+        return count, None
 
     return hold
 
@@ -96,23 +132,30 @@ class _Rename(ast.NodeTransformer):
         return node
 
 
+def _plain(fn: Any, name: str, drop: tuple[str, ...] = ()) -> ast.Module:
+    """``fn``'s own source as a module of one function ``name``: annotations, decorators and
+    docstring dropped, and the arguments ``drop``. Nothing else of it changes."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    f = tree.body[0]
+    assert isinstance(f, ast.FunctionDef)
+    f.name, f.returns, f.decorator_list = name, None, []
+    names = [a.arg for a in f.args.args if a.arg not in drop]
+    f.args = ast.arguments(posonlyargs=[], args=[ast.arg(arg=a) for a in names], kwonlyargs=[],
+                           kw_defaults=[], defaults=[])  # fmt: skip
+    body = f.body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        f.body = body[1:]  # the docstring
+    return tree
+
+
 def compiled_source(name: str) -> str:
     """The integrator ``name``'s own source as a numba-compilable function ``step(q, qd, tau,
     dt, k, v, c, friction)``: annotations and docstring dropped, ``f(...)`` calls pointed at the
     compiled forward dynamics (``accel``). Nothing else of it changes."""
-    tree = ast.parse(textwrap.dedent(inspect.getsource(INTEGRATORS[name])))
+    tree = _plain(INTEGRATORS[name], "step", ("f",))
     fn = tree.body[0]
     assert isinstance(fn, ast.FunctionDef)
-    fn.name = "step"
-    fn.returns = None
-    fn.decorator_list = []
-    names = [a.arg for a in fn.args.args if a.arg != "f"] + ["k", "v", "c", "friction"]
-    fn.args = ast.arguments(posonlyargs=[], args=[ast.arg(arg=a) for a in names], kwonlyargs=[],
-                            kw_defaults=[], defaults=[])  # fmt: skip
-    body = fn.body
-    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
-        body = body[1:]  # the docstring
-    fn.body = body
+    fn.args.args += [ast.arg(arg=a) for a in ("k", "v", "c", "friction")]
     tree = _Rename().visit(tree)
     ast.fix_missing_locations(tree)
     return ast.unparse(tree) + "\n"
@@ -129,27 +172,56 @@ def accel(q, qd, tau, k, v, c, friction):
 
 
 @njit(cache=True)
-def hold(q, qd, tau, dt, count, table, v, c, friction):
-    """Every arm count steps, time outermost (a failing step leaves every arm at it)."""
+def hold(q, qd, tau, dt, count, plant, friction, rec, at, end):
+    """Every arm count steps, time outermost (a failing step leaves every arm at it); plant
+    rows: the 33 constants, 6 viscous, then the Coulomb levels."""
     n = q.shape[0]
-    rec_q, rec_qd = np.empty((n, count, 6)), np.empty((n, count, 6))
-    rec_qdd = np.empty((n, count, 6))
-    q, qd = q.copy(), qd.copy()
+    end[0], end[1] = q, qd
     nq, nqd = np.empty((n, 6)), np.empty((n, 6))
     for j in range(count):
         for r in range(n):
-            rec_q[r, j] = q[r]
-            rec_qd[r, j] = qd[r]
+            rec[0, r, at + j] = end[0, r]
+            rec[1, r, at + j] = end[1, r]
+            rec[3, r, at + j] = tau[r]
         for r in range(n):
-            rk = r if table.shape[0] > 1 else 0
-            rf = r if v.shape[0] > 1 else 0
+            p = plant[r if plant.shape[0] > 1 else 0]
             try:
-                a, b, acc = step(q[r], qd[r], tau[r], dt, table[rk], v[rf], c[rf], friction)
+                a, b, acc = step(end[0, r], end[1, r], tau[r], dt, p[:33], p[33:39], p[39:],
+                                 friction)
             except Exception:
-                return rec_q, rec_qd, rec_qdd, q, qd, j
-            nq[r], nqd[r], rec_qdd[r, j] = a, b, acc
-        q[:], qd[:] = nq, nqd
-    return rec_q, rec_qd, rec_qdd, q, qd, count
+                return j
+            nq[r], nqd[r], rec[2, r, at + j] = a, b, acc
+        end[0], end[1] = nq, nqd
+    return count
+
+
+@njit(cache=True)
+def run_one(q, qd, q_d, qd_d, qdd_d, kp, kv, model, model_friction, plant, plant_friction, dt,
+            m, bound2, out):
+    """One arm under computed torque (5.7, the full model) over the whole grid, as the engine
+    runs it: the law every m steps, the plant between; False where an arm would stop."""
+    steps = q_d.shape[0] - 1
+    tau = np.zeros(6)
+    for k0 in range(0, steps, m):
+        qdd = command(kp, kv, q, qd, (q_d[k0], qd_d[k0], qdd_d[k0]))
+        tau = inverse_one(q, qd, qdd, model[:33], model[33:39], model[39:], model_friction,
+                          True)
+        for k in range(k0, min(k0 + m, steps)):
+            out[0, k] = q
+            out[1, k] = qd
+            out[3, k] = tau
+            try:
+                q, qd, acc = step(q, qd, tau, dt, plant[:33], plant[33:39], plant[39:],
+                                  plant_friction)
+            except Exception:
+                return False
+            out[2, k] = acc
+        if not (np.sum(q * q) < bound2 and np.sum(qd * qd) < bound2):
+            return False
+    out[0, steps] = q
+    out[1, steps] = qd
+    out[3, steps] = tau
+    return True
 '''
 
 
@@ -162,9 +234,10 @@ def _compiled_hold(integrator: str) -> Any:
     from numba import njit
 
     kernel = compiled_functions()
+    law = ast.unparse(_plain(pd_command, "command")) + "\n"
     source = "\n".join(
         ["import numpy as np", "from numba import njit", "", "@njit(cache=True)",
-         compiled_source(integrator), _DRIVER]
+         compiled_source(integrator), "", "@njit(cache=True)", law, _DRIVER]
     )  # fmt: skip
     key = hashlib.sha256((source + kernel.__name__).encode()).hexdigest()[:16]
     path = _compiled._cache_dir() / f"hold_{integrator}_{key}.py"
@@ -177,33 +250,88 @@ def _compiled_hold(integrator: str) -> Any:
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     module.__dict__["forward_into"] = kernel.forward_into
+    module.__dict__["inverse_one"] = kernel.inverse_one
     module.__dict__["njit"] = njit
     sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
 
 
-def holder(plant: Arms, integrator: str, dt: float) -> Hold:
-    """The hold of ``plant`` (compiled where its kernels are the compiled explicit model's)."""
+def holder(plant: Arms, integrator: str, dt: float, m: int) -> Hold:
+    """The hold of ``plant`` for up to ``m`` steps a call (compiled where its kernels are the
+    compiled explicit model's)."""
     kernel = plant._merged if plant._merged is not None else plant.kernels[0]
     fast = (
         isinstance(kernel, CompiledExplicitKernel)
         and (plant._merged is not None or plant.arms == 1)
         and _compiled.enabled()
     )
+    step = INTEGRATORS[integrator]
     if not fast:
         if plant.arms == 1:
-            return _python_hold_one(INTEGRATORS[integrator], kernel.forward_dynamics, dt)
-        return _python_hold(INTEGRATORS[integrator], plant.forward_dynamics, dt)
+            return Hold(1, m, plant.n, _python_hold_one(step, kernel.forward_dynamics, dt))
+        return Hold(plant.arms, m, plant.n, _python_hold(step, plant.forward_dynamics, dt))
     assert isinstance(kernel, CompiledExplicitKernel)
     module = _compiled_hold(integrator)
-    table, v, c, friction = kernel._table, kernel._v2, kernel._c2, kernel.has_friction
-    python = _python_hold(INTEGRATORS[integrator], plant.forward_dynamics, dt)
+    packed, friction = _packed(kernel), kernel.has_friction
+    python = _python_hold(step, plant.forward_dynamics, dt)
 
-    def hold(q: FloatArray, qd: FloatArray, tau: FloatArray, count: int) -> tuple[Any, ...]:
-        out = module.hold(q, qd, np.ascontiguousarray(tau), dt, count, table, v, c, friction)
-        if out[5] < count:  # a step failed: the Python hold names the error, from the same state
-            return python(q, qd, tau, count)
-        return (*out, None)
+    def run(
+        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
+    ) -> tuple[int, Exception | None]:
+        tau = np.ascontiguousarray(tau)
+        done: int = module.hold(q, qd, tau, dt, count, packed, friction, rec, at, end)
+        if done < count:  # a step failed: the Python hold names the error, from the same state
+            out: tuple[int, Exception | None] = python(q, qd, tau, count, rec, at, end)
+            return out
+        return done, None
 
-    return hold
+    return Hold(plant.arms, m, plant.n, run)
+
+
+def _packed(kernel: CompiledExplicitKernel) -> FloatArray:
+    """A compiled explicit kernel's rows as the compiled calls take them: the 33 constants, 6
+    viscous, then the Coulomb levels."""
+    parts = (kernel._table, kernel._v2, kernel._c2)
+    rows = max(len(x) for x in parts)
+    wide = np.hstack([np.broadcast_to(x, (rows, x.shape[1])) for x in parts])
+    return np.ascontiguousarray(wide)
+
+
+Run = Callable[[FloatArray, FloatArray, Any, float, int, float, FloatArray], bool]
+
+
+def whole_run(plant: Arms, controller: Any, integrator: str) -> Run | None:
+    """One compiled call for a whole one-arm run, where the law compiles: computed torque
+    (5.7, :func:`~puma_pin.control.computed_torque.pd_command`, the full model) on a compiled
+    explicit model, on a compiled explicit plant; else ``None``. The call
+    ``run(q, qd, reference, dt, m, bound2, out)`` writes the time series ``out`` (4, S+1, n) as
+    the engine would and says whether the arm ran to the end (else the engine runs it, to stop
+    it where and as it does)."""
+    if not (
+        plant.arms == 1
+        and type(controller) is ComputedTorque
+        and controller.command == "pd"
+        and controller._full
+    ):
+        return None
+    model, arm = controller._kernel.kernels[0], plant.kernels[0]
+    if not (
+        isinstance(model, CompiledExplicitKernel)
+        and isinstance(arm, CompiledExplicitKernel)
+        and _compiled.enabled()
+    ):
+        return None
+    fn = _compiled_hold(integrator).run_one
+    kp, kv = controller._kp[0], controller._kv[0]
+    law, plant_row = _packed(model)[0], _packed(arm)[0]
+    law_friction, plant_friction = model.has_friction, arm.has_friction
+
+    def run(
+        q: FloatArray, qd: FloatArray, ref: Any, dt: float, m: int, bound2: float, out: FloatArray
+    ) -> bool:
+        ok: bool = fn(q, qd, *ref, kp, kv, law, law_friction, plant_row, plant_friction, dt, m,
+                      bound2, out)  # fmt: skip
+        return ok
+
+    return run
