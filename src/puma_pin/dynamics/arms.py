@@ -10,6 +10,8 @@ fastest path for one arm, and the same numbers).
 ================================== ==========================================================
 kernels                            evaluation
 ================================== ==========================================================
+all explicit, compiled, N >= 16    one explicit kernel of N arms in SIMD lanes
+                                   (:data:`LANES_FROM`, :mod:`.lanes`)
 all explicit, compiled, N > 1      one explicit kernel with (N, 33) constants: numba's
                                    compiled rows
 all explicit, NumPy, N >= 24       the same on NumPy: array code over the arms
@@ -19,7 +21,8 @@ anything else                      a loop over the arms' kernels
 
 Either way row i is computed from arm i alone, and the same numbers as the arm's own
 one-state call (bit for bit: the explicit batch evaluates the same contractions and solves
-each row with the same Cholesky solve), so a run does not depend on which arms share its batch.
+each row with the same Cholesky solve; in lanes to about 1e-15 relative, every lane the same
+numbers whatever the batch), so a run does not depend on which arms share its batch.
 
 :func:`arms_of` takes the kernels as given (sharing them: fine for a plant or a model whose
 parameters never change); :meth:`Arms.fork` makes private copies first (an adaptive law's).
@@ -39,7 +42,7 @@ from .interface import solve_spd_rows
 Index = Sequence[int] | np.ndarray[Any, Any]
 """Arm or parameter indices: a sequence of ints or an integer array."""
 
-__all__ = ["MERGE_FROM", "Arms", "arms_of", "solve_spd_rows"]
+__all__ = ["LANES_FROM", "MERGE_FROM", "Arms", "arms_of", "solve_spd_rows"]
 
 MERGE_FROM = 24
 """From this many explicit-model arms on, NumPy evaluates them as one kernel of N arms (array
@@ -47,6 +50,20 @@ code over the arms); below it, arm by arm. Each NumPy operation costs about a mi
 whatever its length, so the batch pays only for enough arms: measured here (forward dynamics,
 2 cores under load, one run), a batch of 32 arms cost 0.64 of 32 single calls, one of 16 arms
 1.25, one of 128 arms 0.16. Compiled kernels have no such cost: two arms already merge."""
+
+
+LANES_FROM = 16
+"""From this many compiled explicit-model arms on, they run in SIMD lanes
+(:class:`~.lanes.LaneKernel`, where numba is installed and ``PUMA_PIN_LANES`` is not ``0``):
+the same numbers to about 1e-15 relative, not bit for bit. Measured in ``benchmarks/RESULTS.md``
+(the engine's rollout per arm-step, lanes against the compiled rows)."""
+
+
+def _in_lanes(kernel: CompiledExplicitKernel) -> ExplicitKernel:
+    """``kernel`` on the lanes if they are enabled, else itself."""
+    from . import lanes
+
+    return lanes.LaneKernel.of(kernel) if lanes.enabled() else kernel
 
 
 def _explicit_arms(kernels: Sequence[ExplicitKernel]) -> ExplicitKernel:
@@ -98,6 +115,8 @@ class Arms:
             widths = {k.parameter_table().shape[1] for k in kernels} if wanted else set()
             if wanted and len(widths) == 1 and all(k.arms is None for k in kernels):
                 self._merged = _explicit_arms(kernels)
+                if self.arms >= LANES_FROM and isinstance(self._merged, CompiledExplicitKernel):
+                    self._merged = _in_lanes(self._merged)
         if self.arms == 1:  # the simulator's hot call, without the general dispatch
             one = kernels[0].forward_dynamics
 

@@ -38,6 +38,7 @@ from ..dynamics import compiled as _compiled
 from ..dynamics.arms import Arms
 from ..dynamics.explicit import CompiledExplicitKernel, compiled_functions
 from ..dynamics.interface import DynamicsError
+from ..dynamics.lanes import LaneKernel
 from .integrators import INTEGRATORS
 
 __all__ = ["Hold", "compiled_source", "holder"]
@@ -188,6 +189,7 @@ def holder(plant: Arms, integrator: str, dt: float) -> Hold:
     kernel = plant._merged if plant._merged is not None else plant.kernels[0]
     fast = (
         isinstance(kernel, CompiledExplicitKernel)
+        and not isinstance(kernel, LaneKernel)  # lanes: the Python hold on their rows is faster
         and (plant._merged is not None or plant.arms == 1)
         and _compiled.enabled()
     )
