@@ -32,11 +32,11 @@ METHODS = (
 BASE = ExplicitConstants.from_parameters(AKB86)
 
 
-def _pair(constants: object, **kw: object) -> tuple[Any, lanes.LaneKernel]:
-    """(the NumPy kernel, the lane kernel) of one model."""
+def _pair(constants: object, fast: bool = False, **kw: object) -> tuple[Any, lanes.LaneKernel]:
+    """(the NumPy kernel, the lane kernel, exact or fast) of one model."""
     slow = ExplicitDynamics(constants, compiled=False, **kw).unchecked  # type: ignore[arg-type]
-    fast = ExplicitDynamics(constants, compiled=True, **kw).unchecked  # type: ignore[arg-type]
-    return slow, lanes.LaneKernel.of(fast)
+    kernel = ExplicitDynamics(constants, compiled=True, **kw).unchecked  # type: ignore[arg-type]
+    return slow, lanes.LaneKernel.of(kernel, fast)
 
 
 def _close(fast: np.ndarray, slow: np.ndarray, reference: np.ndarray | None = None) -> None:
@@ -51,16 +51,20 @@ def _close(fast: np.ndarray, slow: np.ndarray, reference: np.ndarray | None = No
     assert np.all(err <= 1e-12 * scale), (err / scale).max()
 
 
-def _compare(slow: Any, fast: lanes.LaneKernel, q: np.ndarray, qd: np.ndarray,
+def _compare(slow: Any, lane: lanes.LaneKernel, q: np.ndarray, qd: np.ndarray,
              x: np.ndarray) -> None:  # fmt: skip
-    """Every batch method; forward dynamics relative to the accelerations its torques alone
-    give (``M^-1 tau``: where ``tau`` balances the bias exactly, ``qdd`` is 0 on the NumPy path
-    and a rounding error on the lanes)."""
+    """Every batch method: the exact lanes bit for bit, the fast ones to 1e-12 relative
+    (forward dynamics relative to the accelerations its torques alone give, ``M^-1 tau``:
+    where ``tau`` balances the bias exactly, ``qdd`` is 0 on the NumPy path and a rounding
+    error on the fast lanes)."""
     for name, count in METHODS:
         args = (q, qd, x)[:count]
+        a, b = getattr(lane, name)(*args), getattr(slow, name)(*args)
+        if not lane.fast:
+            np.testing.assert_array_equal(a, b)
+            continue
         alone = np.linalg.solve(slow.mass_matrix_batch(q), x[..., None])[..., 0]
-        reference = alone if name == "forward_dynamics_batch" else None
-        _close(getattr(fast, name)(*args), getattr(slow, name)(*args), reference)
+        _close(a, b, alone if name == "forward_dynamics_batch" else None)
 
 
 def _states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
@@ -69,10 +73,10 @@ def _states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
 
 
 @settings(max_examples=60, deadline=None)
-@given(q=angles, qd=velocities, qdd=accelerations, m=st.floats(0.0, 3.0),
+@given(q=angles, qd=velocities, qdd=accelerations, m=st.floats(0.0, 3.0), fast=st.booleans(),
        friction=st.sampled_from(["none", "symmetric", "asymmetric"]))  # fmt: skip
 def test_lanes_equal_the_numpy_path_on_hypothesis_states(
-    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, m: float, friction: str
+    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, m: float, friction: str, fast: bool
 ) -> None:
     # the state in every lane of a batch of 9, beside others (shared constants)
     c = ExplicitConstants.from_parameters(AKB86.with_payload(m))
@@ -81,53 +85,56 @@ def test_lanes_equal_the_numpy_path_on_hypothesis_states(
         kw = {"viscous": 0.1 * AKB86.motor_inertias, "coulomb": 0.05 * AKB86.motor_inertias}
     if friction == "asymmetric":
         kw["coulomb_neg"] = 0.07 * AKB86.motor_inertias
-    slow, fast = _pair(c, **kw)
+    slow, lane = _pair(c, fast, **kw)
     rng = np.random.default_rng(0)
     others = _states(rng, 9)
     batch = [np.vstack([x, o])[:9] for x, o in zip((q, qd, qdd), others, strict=True)]
-    _compare(slow, fast, *batch)
-    _compare(slow, fast, batch[0], batch[1], slow.inverse_dynamics_batch(*batch))
+    _compare(slow, lane, *batch)
+    _compare(slow, lane, batch[0], batch[1], slow.inverse_dynamics_batch(*batch))
 
 
+@pytest.mark.parametrize("fast", [False, True])
 @pytest.mark.parametrize("asymmetric", [False, True])
-def test_per_arm_constants_and_friction(asymmetric: bool) -> None:
+def test_per_arm_constants_and_friction(asymmetric: bool, fast: bool) -> None:
     rng = np.random.default_rng(3)
     n = 37
     table = np.array([BASE.scaled(b).vector for b in rng.uniform(-0.2, 0.2, n)])
     kw = {"viscous": rng.uniform(0, 0.2, (n, 6)), "coulomb": rng.uniform(0, 0.1, (n, 6))}
     if asymmetric:
         kw["coulomb_neg"] = rng.uniform(0, 0.1, (n, 6))
-    slow, fast = _pair(table, **kw)
+    slow, lane = _pair(table, fast, **kw)
     q, qd, qdd = _states(rng, n)
     qd[:5, 2] = 0.0  # at rest: no Coulomb torque
-    _compare(slow, fast, q, qd, qdd)
+    _compare(slow, lane, q, qd, qdd)
     with pytest.raises(ValueError, match="one per arm"):
-        fast.inverse_dynamics_batch(q[:3], qd[:3], qdd[:3])
+        lane.inverse_dynamics_batch(q[:3], qd[:3], qdd[:3])
 
 
-def test_a_lane_does_not_depend_on_its_batch() -> None:
+@pytest.mark.parametrize("fast", [False, True])
+def test_a_lane_does_not_depend_on_its_batch(fast: bool) -> None:
     rng = np.random.default_rng(1)
-    _, fast = _pair(BASE, viscous=0.1 * AKB86.motor_inertias)
+    _, lane = _pair(BASE, fast, viscous=0.1 * AKB86.motor_inertias)
     q, qd, x = _states(rng, 19)
-    whole = [getattr(fast, name)(*(q, qd, x)[:count]) for name, count in METHODS]
+    whole = [getattr(lane, name)(*(q, qd, x)[:count]) for name, count in METHODS]
     for lo, hi in ((0, 1), (3, 4), (2, 9), (5, 19), (1, 18)):
         for (name, count), ref in zip(METHODS, whole, strict=True):
-            part = getattr(fast, name)(*(a[lo:hi] for a in (q, qd, x)[:count]))
+            part = getattr(lane, name)(*(a[lo:hi] for a in (q, qd, x)[:count]))
             np.testing.assert_array_equal(part, ref[lo:hi])
 
 
-def test_large_angles_take_the_compiled_path_and_nan_propagates() -> None:
+@pytest.mark.parametrize("fast", [False, True])
+def test_large_angles_take_the_compiled_path_and_nan_propagates(fast: bool) -> None:
     rng = np.random.default_rng(2)
-    slow, fast = _pair(BASE, viscous=0.1 * AKB86.motor_inertias)
+    slow, lane = _pair(BASE, fast, viscous=0.1 * AKB86.motor_inertias)
     q, qd, x = _states(rng, 8)
     q[2, 3], q[5, 1] = 3.0 * lanes.TRIG_LIMIT, -7.0e8
     for name, count in METHODS:
         args = (q, qd, x)[:count]
-        a, b = getattr(fast, name)(*args), getattr(slow, name)(*args)
+        a, b = getattr(lane, name)(*args), getattr(slow, name)(*args)
         np.testing.assert_array_equal(a[[2, 5]], b[[2, 5]])  # the compiled path's: bit for bit
         _close(a, b)
     q[4, 2] = np.nan
-    assert np.all(np.isnan(fast.inverse_dynamics_batch(q, qd, x)[4, 1:5]))
+    assert np.all(np.isnan(lane.inverse_dynamics_batch(q, qd, x)[4, 1:5]))
 
 
 def test_sincos_is_within_two_units_in_the_last_place_of_one_of_libm() -> None:
@@ -149,11 +156,12 @@ def test_sincos_is_within_two_units_in_the_last_place_of_one_of_libm() -> None:
         assert all(math.isnan(v) for v in lanes.sincos(math.inf) + lanes.sincos(math.nan))
 
 
-def test_not_positive_definite_names_the_row() -> None:
+@pytest.mark.parametrize("fast", [False, True])
+def test_not_positive_definite_names_the_row(fast: bool) -> None:
     bad = BASE.replace(Im1=-50.0, I1=-50.0).vector
-    _, fast = _pair(np.array([BASE.vector, BASE.vector, bad, BASE.vector]))
+    _, lane = _pair(np.array([BASE.vector, BASE.vector, bad, BASE.vector]), fast)
     with pytest.raises(SingularMassMatrix, match="row 2"):
-        fast.forward_dynamics_batch(np.zeros((4, 6)), np.zeros((4, 6)), np.zeros((4, 6)))
+        lane.forward_dynamics_batch(np.zeros((4, 6)), np.zeros((4, 6)), np.zeros((4, 6)))
 
 
 def test_parameters_set_in_place_reach_the_lanes() -> None:
@@ -179,7 +187,8 @@ def test_the_engine_picks_the_lanes_from_the_threshold(monkeypatch: pytest.Monke
     def plant(n: int) -> Arms:
         return Arms([ExplicitDynamics(BASE, compiled=True).unchecked for _ in range(n)])
 
-    assert isinstance(plant(LANES_FROM)._merged, lanes.LaneKernel)
+    merged = plant(LANES_FROM)._merged
+    assert isinstance(merged, lanes.LaneKernel) and not merged.fast  # the exact lanes
     assert not isinstance(plant(LANES_FROM - 1)._merged, lanes.LaneKernel)
     fork = plant(LANES_FROM).fork()
     assert isinstance(fork._merged, lanes.LaneKernel)
@@ -195,7 +204,7 @@ def test_the_engine_picks_the_lanes_from_the_threshold(monkeypatch: pytest.Monke
         lanes.build((), (), (), (), (), None)
 
 
-def test_engine_rows_in_lanes_equal_each_arm_alone() -> None:
+def test_engine_rows_in_lanes_equal_each_arm_alone_bit_for_bit() -> None:
     rng = np.random.default_rng(6)
     n = LANES_FROM + 3
     kernels = [ExplicitDynamics(BASE.scaled(b), compiled=True).unchecked

@@ -20,7 +20,11 @@ shared, so compare ratios, not absolute times. Sections (``--only`` picks some, 
   against ``mujoco.rollout`` (1 thread), per arm-step. The compiled engine's lead over each is
   to stay at least :data:`LEAD` (issue 20); ``tests/test_bench.py`` checks that every engine
   timed computes the same numbers on the inputs timed;
-* ``targets``: issue 20's targets for the engine, each a row with what it is measured from.
+* ``targets``: issue 20's targets for the engine, each a row with what it is measured from;
+* ``lanes``: issue 27's, the explicit model in SIMD lanes (:mod:`~puma_pin.dynamics.lanes`):
+  batch inverse and forward dynamics per state (exact and fast lanes, the compiled rows,
+  ``pin.rneaInParallel`` / ``pin.abaInParallel`` on 1 thread), the fraction of the machine's
+  peak, and the engine's rollout with and without the lanes against ``mujoco.rollout``.
 
 ``--arms`` and ``--steps`` size the last two (the tests run them tiny).
 """
@@ -55,6 +59,8 @@ __all__ = [
     "engine_inputs",
     "engine_rows",
     "explicit_rows",
+    "lane_operations",
+    "lane_rows",
     "machine",
     "mujoco_model",
     "recursive_rows",
@@ -66,7 +72,7 @@ __all__ = [
     "target_rows",
 ]
 
-SECTIONS = ("dynamics", "recursive", "closed-loop", "batch", "engines", "targets")
+SECTIONS = ("dynamics", "recursive", "closed-loop", "batch", "engines", "targets", "lanes")
 """The sections of a run, in order (``--only`` picks some)."""
 
 Row = tuple[str, float, str, float]
@@ -648,6 +654,143 @@ def target_rows(repeat: int, arms: int = 1000, steps: int = 500) -> list[Target]
     return rows
 
 
+# -- issue 27: the explicit model in SIMD lanes ---------------------------------------------------
+PEAK = 2.25e9 * 16
+"""Assumed peak, FLOP/s on one core: the EPYC (Zen 2) of ``lscpu`` (flags ``avx2 fma``, no
+AVX-512) at its 2.25 GHz base clock (BogoMIPS / 2), two 256-bit FMA pipes: 16 double
+operations a cycle."""
+
+
+def lane_operations() -> dict[str, int]:
+    """Instrumented operations (multiplications and additions, :mod:`~puma_pin.dynamics.opcount`)
+    of one state's inverse and forward dynamics on the explicit model's own formula functions
+    and plans (the lanes run the same ones; the sines and cosines are not counted)."""
+    from ..dynamics import explicit as ex
+    from ..dynamics.interface import cholesky_solve
+    from ..dynamics.opcount import OpCounter
+    from ..model.parameters import AKB86
+
+    out = {}
+    for name in ("inverse", "forward"):
+        c = OpCounter()
+        q, qd, qdd = ([c.wrap(x) for x in v] for v in (x[0] for x in states(1, seed=5)))
+        trig = [c.sincos(q[i]) for i in (1, 2, 3, 4)]
+        s23 = trig[0][0] * trig[1][1] + trig[0][1] * trig[1][0]
+        c23 = trig[0][1] * trig[1][1] - trig[0][0] * trig[1][0]
+        t = (*(v for sc in trig for v in sc), s23, c23)
+        k = tuple(c.wrap(v) for v in ex.ExplicitConstants.from_parameters(AKB86).values)
+        rates = [*(qd[i] * qd[j] for i, j in ex.PAIRS), *(v * v for v in qd), 1.0]
+        tau: list[Any] = [0.0] * 6
+        if name == "inverse":
+            for entries, contract in ex._STAGES:
+                contract(tau, entries(t, k), [*qdd, *rates])
+        else:
+            for entries, contract in ex._STAGES[1:]:
+                contract(tau, entries(t, k), [0.0] * 6 + rates)
+            a = ex._fill((), ex._mass_entries(t, k), ex.A_MAP)["A"].tolist()
+            cholesky_solve(a, [x - h for x, h in zip(qdd, tau, strict=True)])
+        out[name] = c.mul + c.add
+    return out
+
+
+def lane_rows(
+    repeat: int, n: int = 10_000, arms: int = 1000, steps: int = 500
+) -> tuple[list[Lead], list[Target]]:
+    """Issue 27: per state of a batch of ``n``, the lanes (exact: the NumPy path's numbers bit
+    for bit; fast: to about 1e-15) against the compiled rows and ``pin.rneaInParallel`` /
+    ``pin.abaInParallel`` (1 thread); the engine's open-loop rollout (``arms`` x ``steps``) with
+    the lanes (as it picks them) and without, against ``mujoco.rollout`` (1 thread), per
+    arm-step. Also the targets: time per state and fraction of :data:`PEAK`. Empty without
+    numba."""
+    from ..dynamics import compiled, lanes
+
+    if not compiled.enabled():
+        return [], []
+    q, qd, qdd, tau = engine_inputs(n)
+    leads, per = _compiled_lane_rows(q, qd, qdd, tau, repeat, lanes)
+    ops = lane_operations()
+    targets: list[Target] = []
+    for what, goal, pin_goal in (("inverse", 0.10e-6, 15.0), ("forward", 0.35e-6, 7.0)):
+        t = per[f"{what} lanes, fast"]
+        pin = next((v for k, v in per.items() if k.startswith(f"{what} pin.")), float("nan"))
+        targets.append(
+            (
+                f"explicit {what} dynamics, fast lanes, batch of {n}, per state",
+                f"{t * 1e6:.3f} us",
+                f"{ops[what]} operations: {ops[what] / t / PEAK:.0%} of {PEAK / 1e9:.0f} GFLOP/s",
+                f"<= {goal * 1e6:.2f} us",
+                t <= goal,
+            )
+        )
+        targets.append((f"lead over pin ({what}, 1 thread)", f"{pin / t:.3g}x",
+                        f"{pin * 1e6:.3f} us against {t * 1e6:.3f} us", f">= {pin_goal:g}x",
+                        pin / t >= pin_goal))  # fmt: skip
+    for warm in rollout_calls(2, 2).values():  # numba's compilation, caches
+        warm()
+    calls = rollout_calls(arms, steps)
+    mj = next((k for k in calls if k.startswith("mujoco")), "")
+    engine = calls["engine compiled"]
+
+    def without() -> Any:
+        old = os.environ.get(lanes.ENVIRONMENT_VARIABLE)
+        os.environ[lanes.ENVIRONMENT_VARIABLE] = "0"
+        try:
+            return engine()
+        finally:
+            if old is None:
+                del os.environ[lanes.ENVIRONMENT_VARIABLE]
+            else:
+                os.environ[lanes.ENVIRONMENT_VARIABLE] = old
+
+    pair = {"engine, lanes": engine, "engine, compiled rows": without}
+    if mj:
+        pair[mj] = calls[mj]
+    each = side_by_side(pair, 1, repeat, budget=20.0)
+    t_arm = {k: v / (arms * steps) for k, v in each.items()}
+    label = f"open-loop rollout, {arms} arms x {steps} steps, per arm-step"
+    leads.append((f"{label}, engine with lanes", t_arm["engine, lanes"], "engine, compiled rows",
+                  t_arm["engine, compiled rows"], 0.0))  # fmt: skip
+    if mj:
+        for name in ("engine, lanes", "engine, compiled rows"):
+            leads.append((f"{label}, {name}", t_arm[name], mj, t_arm[mj], 12.0))
+        r = t_arm[mj] / t_arm["engine, lanes"]
+        targets.append((f"{label}, engine (lanes) against {mj}", f"{r:.3g}x faster",
+                        f"{t_arm['engine, lanes'] * 1e6:.3f} us against {t_arm[mj] * 1e6:.3f} us",
+                        ">= 12x", r >= 12.0))  # fmt: skip
+    return leads, targets
+
+
+def _compiled_lane_rows(
+    q: FloatArray, qd: FloatArray, qdd: FloatArray, tau: FloatArray, repeat: int, lanes: Any
+) -> tuple[list[Lead], dict[str, float]]:
+    """The lanes' leads per state and every time per state by name."""
+    kernel = _explicit_kernels()["compiled"]
+    exact, fast = lanes.LaneKernel.of(kernel), lanes.LaneKernel.of(kernel, fast=True)
+    n = len(q)
+    leads: list[Lead] = []
+    per: dict[str, float] = {}
+    for what, x in (("inverse", qdd), ("forward", tau)):
+        method = f"{what}_dynamics_batch"
+        calls: dict[str, Callable[[], Any]] = {
+            f"{what} lanes, fast": partial(getattr(fast, method), q, qd, x),
+            f"{what} lanes, exact": partial(getattr(exact, method), q, qd, x),
+            f"{what} compiled rows": partial(getattr(kernel, method), q, qd, x),
+        }
+        others = dynamics_calls(q, qd, x, what == "inverse")
+        calls.update({f"{what} {k}": v for k, v in others.items() if k.startswith("pin.")})
+        for fn in calls.values():  # warm: numba's compilation, caches
+            fn()
+        each = side_by_side(calls, max(1, 20_000 // n), repeat, budget=10.0)
+        per.update({k: v / n for k, v in each.items()})
+        for ours in (f"{what} lanes, fast", f"{what} lanes, exact"):
+            for other in (k for k in calls if k not in (f"{what} lanes, fast", ours)):
+                goal = (15.0 if what == "inverse" else 7.0) if "pin." in other else 0.0
+                label = f"{what} dynamics, {ours.split(' ', 1)[1]}, N = {n}"
+                rows_other = other.split(" ", 1)[1]
+                leads.append((label, per[ours], rows_other, per[other], goal))
+    return leads, per
+
+
 def _table(title: str, rows: list[Row] | list[Lead], unit: str = "us") -> str:
     scale = {"us": 1e6, "ms": 1e3, "s": 1.0}[unit]
     leads = any(len(r) > 4 for r in rows)
@@ -780,4 +923,9 @@ def run(args: argparse.Namespace) -> int:
         print(_table(title, engine_rows(repeat, arms, steps)), flush=True)
     if "targets" in only:
         print(_targets(target_rows(repeat, arms, steps)), flush=True)
+    if "lanes" in only:
+        leads, targets = lane_rows(repeat, 10 * arms, arms, steps)
+        title = "The explicit model in SIMD lanes (issue 27), per state / per arm-step, 1 thread"
+        print(_table(title, leads), flush=True)
+        print(_targets(targets).replace("Issue 20's", "Issue 27's"), flush=True)
     return 0

@@ -11,22 +11,25 @@ applied to 4 arms per AVX2 instruction. Nothing here holds a formula either:
 * the Cholesky solve is :func:`~.interface.cholesky_solve`'s own generated source, its "not
   positive definite" exit turned into a flag, so that the lane loop has no branch;
 * one generated loop per driver calls them lane by lane; numba inlines them and LLVM vectorises
-  the loop (``inspect_asm`` shows packed ``vfmadd...pd`` on ``ymm`` registers: see
-  ``benchmarks/RESULTS.md``).
+  the loop (``inspect_asm`` shows packed ``vmulpd``/``vfmadd...pd`` on ``ymm`` registers: see
+  ``benchmarks/RESULTS.md``). The trigonometry runs first, in a loop of its own.
 
-Two choices make the lanes fast and cost at most a few units in the last place:
+Two variants come from the same generator:
 
-* ``sin`` and ``cos`` are :func:`sincos`, a branch-free Cody-Waite reduction and the fdlibm
-  kernels, which the loop vectoriser can widen (libm's calls cannot be; they alone would cost
-  more than the whole model). For ``|q| > ``:data:`TRIG_LIMIT` a lane is redone with libm's;
-* the formulas (not the Cholesky, never) are compiled with ``fastmath={"contract"}``: products
-  and sums fuse into FMA instructions. No other fast-math flag: NaN, infinities and signed
-  zeros keep IEEE semantics.
+* **exact** (:class:`LaneKernel`'s default, the engine's): libm's ``sin`` and ``cos`` (scalar:
+  calls cannot be vectorised) and no fast-math flag at all. The same operations in the same
+  order as the NumPy path, so the same numbers, bit for bit (tests prove it): a study's or a
+  run's numbers do not depend on whether its arms ran in lanes;
+* **fast**: ``sin`` and ``cos`` by :func:`sincos`, a branch-free Cody-Waite reduction and the
+  fdlibm kernels, which the vectoriser widens (libm's calls cost more than the rest of the
+  model), lanes with ``|q| >`` :data:`TRIG_LIMIT` redone by the compiled path's one-arm calls;
+  and the formulas (never the Cholesky) compiled with ``fastmath={"contract"}``: products and
+  sums fuse into FMA instructions. No other fast-math flag: NaN, infinities and signed zeros
+  keep IEEE semantics. The results equal the NumPy path to about 1e-15 relative (the tests
+  hold them to 1e-12).
 
-The results therefore equal the NumPy path to about 1e-15 relative, not bit for bit; the tests
-hold them to 1e-12. Every lane runs the same instructions whatever the batch (the loop is
-blocked by :data:`WIDTH` lanes, the tail padded), so a lane's numbers do not depend on which
-arms share its batch.
+Either way a lane's numbers do not depend on which arms share its batch (the vectorised body
+and the scalar remainder perform the same operations; tested).
 
 Without numba the lanes are not available (:func:`available`); the callers keep the compiled or
 NumPy path.
@@ -232,8 +235,9 @@ _ONE_ROW = "q[:, i].copy().reshape((1, 6)), k[:, j].copy().reshape((1, 33))"
 
 
 def _loop(
-    head: str, needs: Sequence[str], call: str, store: Sequence[str], fix: Sequence[str]
-) -> list[str]:
+    head: str, needs: Sequence[str], call: str, store: Sequence[str], fix: Sequence[str],
+    exact: bool,
+) -> list[str]:  # fmt: skip
     """A driver: ``call`` for every lane (constants and friction shared or per lane, index
     ``j``), then ``fix`` for the lanes whose angles exceed :data:`TRIG_LIMIT` (the compiled
     path's one-arm functions, libm's trigonometry). Arrays are read and written here only: the
@@ -243,7 +247,7 @@ def _loop(
         """(the loads of constants and friction, the loop's body): each loop its own names
         (numba wants one definition of a tuple per name)."""
         per_arm = ["kk{s} = " + _loads("k", range(33), "{j}")] + (["{f}"] if "f" in needs else [])
-        lines = ["t{s} = trig(q[1, i], q[2, i], q[3, i], q[4, i])"]
+        lines = ["t{s} = " + _loads("tt", range(10))]
         lines += [_ARGS[x] for x in needs if x != "f"] + [f"r{{s}} = {call}", *store]
         fmt = {"s": s, "j": j}
         return [x.format(f=_ARGS["f"], **fmt).format(**fmt) for x in per_arm], [
@@ -260,6 +264,10 @@ def _loop(
         _DRIVER.format(sig=sig),
         head,
         "    n = q.shape[1]",
+        "    tt = np.empty((10, n))  # the trigonometry first: libm's calls are not vectorised",
+        "    for i in range(n):",
+        "        t = trig(q[1, i], q[2, i], q[3, i], q[4, i])",
+        *(f"        tt[{r}, i] = t[{r}]" for r in range(10)),
         "    if k.shape[1] == 1:  # shared: loaded once",
         *(f"        {x}" for x in shared[0]),
         "        for i in range(n):",
@@ -267,13 +275,15 @@ def _loop(
         "    else:",
         "        for i in range(n):",
         *(f"            {x}" for x in own[0] + own[1]),
-        "    for i in range(n):",
-        "        if not (abs(q[1, i]) <= LIMIT and abs(q[2, i]) <= LIMIT and abs(q[3, i]) <= LIMIT"
-        " and abs(q[4, i]) <= LIMIT):",
-        "            j = 0 if k.shape[1] == 1 else i",
-        *(f"            {x}" for x in fix),
+        *([] if exact else [
+            "    for i in range(n):",
+            "        if not (abs(q[1, i]) <= LIMIT and abs(q[2, i]) <= LIMIT"
+            " and abs(q[3, i]) <= LIMIT and abs(q[4, i]) <= LIMIT):",
+            "            j = 0 if k.shape[1] == 1 else i",
+            *(f"            {x}" for x in fix),
+        ]),
         "",
-    ]
+    ]  # fmt: skip
 
 
 # Rows (N, n) in, rows out: the engine's layout, transposed to lanes and back in compiled loops
@@ -347,9 +357,14 @@ def mass_rows(q, k):
 
 
 def _source(
-    contractions: Sequence[str], a_map: Map, g_map: Map, pairs: Sequence[tuple[int, int]]
+    contractions: Sequence[str],
+    a_map: Map,
+    g_map: Map,
+    pairs: Sequence[tuple[int, int]],
+    exact: bool,
 ) -> str:
-    """The generated lane module (see the module docstring); deterministic text."""
+    """The generated lane module (see the module docstring); deterministic text. ``exact``:
+    libm's trigonometry and no fast-math flag at all (the NumPy path's numbers, bit for bit)."""
     a = [["0.0"] * 6 for _ in range(6)]
     for _, i, j, u, f in a_map:
         a[i][j] = f"e[{u}]" if f == 1.0 else f"{f!r} * e[{u}]"
@@ -374,10 +389,14 @@ def _source(
     lines += [
         _FAST,
         "def trig(a0, a1, a2, a3):",
-        "    s0, c0 = sincos(a0)",
-        "    s1, c1 = sincos(a1)",
-        "    s2, c2 = sincos(a2)",
-        "    s3, c3 = sincos(a3)",
+        *(
+            [
+                "    s0, s1, s2, s3 = math.sin(a0), math.sin(a1), math.sin(a2), math.sin(a3)",
+                "    c0, c1, c2, c3 = math.cos(a0), math.cos(a1), math.cos(a2), math.cos(a3)",
+            ]
+            if exact
+            else [f"    s{r}, c{r} = sincos(a{r})" for r in range(4)]
+        ),
         trig,
         "",
         _FAST,
@@ -413,6 +432,7 @@ def _source(
             "inverse_lane(t{s}, kk{s}, qd{s}, qdd{s}, v{s}, c{s}, cn{s}, friction)",
             [f"out[{r}, i] = r{{s}}[{r}]" for r in range(6)],
             ["out[:, i] = one_inverse(" + _ONE + ", qdd[:, i].copy(), " + _ONE_F + ", True)"],
+            exact,
         ),
         *_loop(
             "def bias_lanes(q, qd, k, v, c, cn, friction, out):",
@@ -420,6 +440,7 @@ def _source(
             "bias_lane(t{s}, kk{s}, qd{s}, v{s}, c{s}, cn{s}, friction)",
             [f"out[{r}, i] = r{{s}}[{r}]" for r in range(6)],
             ["out[:, i] = one_inverse(" + _ONE + ", np.zeros(6), " + _ONE_F + ", False)"],
+            exact,
         ),
         *_loop(
             "def forward_lanes(q, qd, tau, k, v, c, cn, friction, out, ok):",
@@ -430,6 +451,7 @@ def _source(
                 "x, ok[i] = one_forward(" + _ONE + ", tau[:, i].copy(), " + _ONE_F + ")",
                 "out[:, i] = x",
             ],
+            exact,
         ),
         *_loop(
             "def mass_lanes(q, k, out):",
@@ -437,6 +459,7 @@ def _source(
             "mass_tuple(mass_entries(t{s}, kk{s}))",
             [f"out[{r}, {c}, i] = r{{s}}[{r}][{c}]" for r in range(6) for c in range(6)],
             [f"out[:, :, i] = one_mass({_ONE_ROW})[0]"],
+            exact,
         ),
         *_loop(
             "def gravity_lanes(q, k, out):",
@@ -444,6 +467,7 @@ def _source(
             "gravity_entries(t{s}, kk{s})",
             [f"out[{r}, i] = {g[r]}" for r in range(6)],
             [f"out[:, i] = one_gravity({_ONE_ROW})[0]"],
+            exact,
         ),
         _ROWS.format(
             R="f8[:, :]",
@@ -452,7 +476,8 @@ def _source(
             OPT="cache=True, boundscheck=False",
         ),
     ]
-    return "\n".join(lines)
+    text = "\n".join(lines)
+    return text.replace(', fastmath={"contract"}', "") if exact else text
 
 
 def build(
@@ -462,6 +487,7 @@ def build(
     g_map: Map,
     pairs: Sequence[tuple[int, int]],
     scalar: Any,
+    exact: bool = True,
 ) -> Any:
     """The lane functions of the explicit model given by its formulas and plans (the arguments
     of :func:`.compiled.build`), and ``scalar``, the compiled path's module of the same model
@@ -483,16 +509,18 @@ def build(
         raise _compiled.CompiledPathUnavailable(
             "the lane kernel needs numba: pip install 'puma_pin[fast]'"
         )
-    source = _source(contractions, a_map, g_map, pairs)
+    source = _source(contractions, a_map, g_map, pairs, exact)
     digest = hashlib.sha256(source.encode())
     for f in (*formulas, sincos):
         digest.update(inspect.getsource(f).encode())
     digest.update(scalar.__name__.encode())  # the compiled module's own hash
-    return _built(digest.hexdigest()[:16], source, formulas, scalar)
+    return _built(digest.hexdigest()[:16], source, formulas, scalar, exact)
 
 
 @functools.cache
-def _built(key: str, source: str, formulas: tuple[Callable[..., Any], ...], scalar: Any) -> Any:
+def _built(
+    key: str, source: str, formulas: tuple[Callable[..., Any], ...], scalar: Any, exact: bool
+) -> Any:
     import llvmlite.binding as llvm  # type: ignore[import-untyped]
     from numba import njit
 
@@ -502,7 +530,8 @@ def _built(key: str, source: str, formulas: tuple[Callable[..., Any], ...], scal
         tmp.write_text(source, encoding="utf-8")
         os.replace(tmp, path)
     # as _FAST: inlined, so not cached
-    jit = njit(fastmath={"contract"}, error_model="numpy", boundscheck=False, forceinline=True)
+    flags = set() if exact else {"contract"}
+    jit = njit(fastmath=flags, error_model="numpy", boundscheck=False, forceinline=True)
     names = ("mass_entries", "velocity_entries", "gravity_entries")
     injected: dict[str, Any] = {n: jit(f) for n, f in zip(names, formulas, strict=True)}
     injected["sincos"] = jit(sincos)
@@ -534,8 +563,9 @@ def enabled() -> bool:
 
 
 @functools.cache
-def lane_functions() -> Any:
-    """The explicit model's lane functions (:func:`build` of its formulas and plans).
+def lane_functions(exact: bool = True) -> Any:
+    """The explicit model's lane functions (:func:`build` of its formulas and plans), exact (the
+    NumPy path's numbers, bit for bit) or fast (:func:`sincos`, fused multiply-adds).
 
     Raises
     ------
@@ -552,6 +582,7 @@ def lane_functions() -> Any:
         e.G_MAP,
         e.PAIRS,
         e.compiled_functions(),
+        exact,
     )
 
 
@@ -563,6 +594,7 @@ class LaneKernel(CompiledExplicitKernel):
     (R = 1 shared, or one per arm), kept in step with :meth:`set_parameters`.
     """
 
+    fast: bool
     _fl: Any
     _kl: FloatArray
     _vl: FloatArray
@@ -570,11 +602,13 @@ class LaneKernel(CompiledExplicitKernel):
     _cnl: FloatArray
 
     @classmethod
-    def of(cls, kernel: CompiledExplicitKernel) -> LaneKernel:
-        """The lane kernel of ``kernel``'s arms and parameters (a shallow copy)."""
+    def of(cls, kernel: CompiledExplicitKernel, fast: bool = False) -> LaneKernel:
+        """The lane kernel of ``kernel``'s arms and parameters (a shallow copy); ``fast``: the
+        fast lanes (to about 1e-15 relative), else the exact ones (bit for bit)."""
         out = object.__new__(cls)
         out.__dict__.update(kernel.__dict__)
-        out._fl = lane_functions()
+        out.fast = bool(fast)
+        out._fl = lane_functions(exact=not fast)
         out._lane_tables()
         return out
 
