@@ -217,3 +217,28 @@ def test_engine_rows_in_lanes_equal_each_arm_alone_bit_for_bit() -> None:
         [k.forward_dynamics(a, b, c) for k, a, b, c in zip(kernels, q, qd, tau, strict=True)]
     )
     _close(qdd, alone, np.linalg.solve(plant.mass_matrix(q), tau[..., None])[..., 0])
+
+
+def test_the_bench_section_runs_on_tiny_sizes(capsys: pytest.CaptureFixture[str]) -> None:
+    from puma_pin import cli
+    from puma_pin.cli.bench import lane_operations
+
+    argv = ["bench", "--only", "lanes", "--arms", "3", "--steps", "10", "--repeat", "1"]
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    titles = [line[3:] for line in out.splitlines() if line.startswith("## ")]
+    assert titles == [
+        "The explicit model in SIMD lanes (issue 27), per state / per arm-step, 1 thread",
+        "Issue 27's targets",
+    ]
+    rows = (
+        "inverse dynamics, lanes, fast, N = 30",
+        "forward dynamics, lanes, exact, N = 30",
+        "open-loop rollout, 3 arms x 10 steps, per arm-step, engine with lanes",
+    )
+    for what in rows:
+        assert f"| {what} |" in out
+    ops = lane_operations()  # the fraction of peak is the instrumented count's
+    assert ops["forward"] != ops["inverse"]
+    for what in ("inverse", "forward"):
+        assert f"| {ops[what]} operations: " in out

@@ -10,7 +10,7 @@ fastest path for one arm, and the same numbers).
 ================================== ==========================================================
 kernels                            evaluation
 ================================== ==========================================================
-all explicit, compiled, N >= 16    one explicit kernel of N arms in SIMD lanes
+all explicit, compiled, N >= 24    one explicit kernel of N arms in SIMD lanes
                                    (:data:`LANES_FROM`, :mod:`.lanes`)
 all explicit, compiled, N > 1      one explicit kernel with (N, 33) constants: numba's
                                    compiled rows
@@ -21,8 +21,8 @@ anything else                      a loop over the arms' kernels
 
 Either way row i is computed from arm i alone, and the same numbers as the arm's own
 one-state call (bit for bit: the explicit batch evaluates the same contractions and solves
-each row with the same Cholesky solve; in lanes to about 1e-15 relative, every lane the same
-numbers whatever the batch), so a run does not depend on which arms share its batch.
+each row with the same Cholesky solve; the lanes perform the same operations in the same
+order), so a run does not depend on which arms share its batch.
 
 :func:`arms_of` takes the kernels as given (sharing them: fine for a plant or a model whose
 parameters never change); :meth:`Arms.fork` makes private copies first (an adaptive law's).
@@ -52,11 +52,13 @@ whatever its length, so the batch pays only for enough arms: measured here (forw
 1.25, one of 128 arms 0.16. Compiled kernels have no such cost: two arms already merge."""
 
 
-LANES_FROM = 16
-"""From this many compiled explicit-model arms on, they run in SIMD lanes
-(:class:`~.lanes.LaneKernel`, where numba is installed and ``PUMA_PIN_LANES`` is not ``0``):
-the same numbers to about 1e-15 relative, not bit for bit. Measured in ``benchmarks/RESULTS.md``
-(the engine's rollout per arm-step, lanes against the compiled rows)."""
+LANES_FROM = 24
+"""From this many compiled explicit-model arms on, they run in SIMD lanes (the exact
+:class:`~.lanes.LaneKernel`: the same numbers, bit for bit), where numba is installed and
+``PUMA_PIN_LANES`` is not ``0``; the hold then steps them by the Python integrator on the
+lanes' rows instead of the compiled per-arm hold. Measured (``benchmarks/RESULTS.md``, hold of
+5 steps per call): at 16 arms the two break even (euler 1.01x, rk4 0.96x), from 24 the lanes
+win (1.4x, 1.1x), at 256 by 5.0x and 4.5x."""
 
 
 def _in_lanes(kernel: CompiledExplicitKernel) -> ExplicitKernel:
