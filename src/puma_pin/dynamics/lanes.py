@@ -238,10 +238,11 @@ def _loop(
     head: str, needs: Sequence[str], call: str, store: Sequence[str], fix: Sequence[str],
     exact: bool,
 ) -> list[str]:  # fmt: skip
-    """A driver: ``call`` for every lane (constants and friction shared or per lane, index
-    ``j``), then ``fix`` for the lanes whose angles exceed :data:`TRIG_LIMIT` (the compiled
-    path's one-arm functions, libm's trigonometry). Arrays are read and written here only: the
-    functions called see floats (so the loop has no reference counting)."""
+    """A driver: the trigonometry of every lane, ``call`` for every lane (constants and
+    friction shared or per lane, index ``j``), then (fast lanes only) ``fix`` for the lanes whose
+    angles exceed :data:`TRIG_LIMIT` (the compiled path's one-arm functions, libm's
+    trigonometry). Arrays are read and written here only: the functions called see floats (so
+    the loop has no reference counting)."""
 
     def body(j: str, s: str) -> tuple[list[str], list[str]]:
         """(the loads of constants and friction, the loop's body): each loop its own names
