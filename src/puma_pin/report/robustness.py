@@ -119,9 +119,13 @@ def robustness_figure(result: RobustnessResult, path: str | Path) -> Path:
     others = iter(_OTHERS * (1 + len(result.runs) // len(_OTHERS)))
     colour = {r.name: _COLOURS.get(r.name) or next(others) for r in result.runs}
     fig, axes = plt.subplots(2, 6, figsize=(18, 6), constrained_layout=True)
-    # two series read as overlapping shades; more as outlines
+    # two series read as overlapping shades; more as outlines. One filled outline per series,
+    # not a bar per bin: the same picture, drawn in half the time (the figure took longer than
+    # a 1000-arm sweep's runs).
     few = len(result.runs) <= 2
-    style: dict[str, Any] = {"alpha": 0.6} if few else {"histtype": "step", "linewidth": 1.5}
+    style: dict[str, Any] = (
+        {"alpha": 0.6, "histtype": "stepfilled"} if few else {"histtype": "step", "linewidth": 1.5}
+    )
     for j in range(6):
         for row, what in enumerate(("max |e|", "final e")):
             ax = axes[row, j]
