@@ -251,6 +251,9 @@ class CraigAdaptive(AdaptiveController):
     gains : Gains
         ``kp`` (1/s^2), ``kv`` (1/s).
     adaptation : Adaptation
+        What is adapted and how: the parameter names, the adaptation gains Gamma, the filter
+        constants psi, the bounds the estimates are projected onto, and where W's acceleration
+        comes from (measured or differenced).
     period : float, s
         ``dt_c`` of (6.1).
 

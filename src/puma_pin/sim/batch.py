@@ -257,7 +257,7 @@ class BatchResult:
     field              shape          meaning
     ================== ============== ===================================================
     t                  (S+1,)         s, the plant steps
-    max_abs_e          (N, 6)         ``max_k |e_k|``, rad (as :mod:`.metrics`)
+    max_abs_e          (N, 6)         ``max_k |e_k|``, rad (as :func:`~puma_pin.max_abs_error`)
     final_e            (N, 6)         the signed error at the end, rad
     rms_e              (N, 6)         ``sqrt(mean_k e_k^2)``, rad
     estimates          (N, p)         the estimates at the end (p = 0: computed torque)
@@ -267,7 +267,7 @@ class BatchResult:
     stop_t             (N,)           when each arm stopped (the run's end for status 0)
     q, qd, qdd, tau    (N, S+1, 6)    the time series (``keep="trajectories"``), else None
     q_d, qd_d, qdd_d   (S+1, 6)       the reference
-    method             --             the path that ran (:data:`METHODS`)
+    method             --             the path that ran (one of ``METHODS``)
     final_states       N states       each arm's controller state at the end
     message            N str          why each arm stopped ("" if it ran to the end)
     ================== ============== ===================================================
@@ -309,7 +309,18 @@ class BatchResult:
         return out
 
     def arm(self, i: int) -> SimulationResult:
-        """Arm ``i`` as a :class:`~.simulate.SimulationResult` (needs ``keep="trajectories"``)."""
+        """Arm ``i`` as a :class:`~.simulate.SimulationResult` (needs ``keep="trajectories"``).
+
+        Parameters
+        ----------
+        i : int
+            The arm's index, ``0 <= i < arms``.
+
+        Returns
+        -------
+        SimulationResult
+            The arm's run, as :func:`~puma_pin.simulate` would have returned it.
+        """
         if self.q is None or self.qd is None or self.qdd is None or self.tau is None:
             raise ValueError(
                 "arm() needs the time series: simulate_batch(..., keep='trajectories')"
@@ -382,7 +393,8 @@ def simulate_batch(
     plant : ExplicitDynamics (1 or N arms) or sequence of N backends
         The true arms (any :class:`~puma_pin.dynamics.interface.Dynamics`).
     control : BatchControl or sequence of N controllers
-        The controllers: a :class:`BatchControl`, or controller objects of one class (any of
+        The controllers: a ``BatchControl`` (computed torque or Craig's law on motor inertias, as
+        arrays), or controller objects of one class (any of
         the registry, each with its own model; they are copied, not changed). N is the larger
         of the plant's and the controllers' arm counts; the other must be N or 1 (shared).
     path : Path
@@ -390,9 +402,10 @@ def simulate_batch(
         Any integrator, sensing, torque limit, duration.
     keep : ``"summary"`` or ``"trajectories"``
         Whether to keep the (N, S+1, n) time series (memory: 4 x 8 x n (S+1) bytes per arm).
-    method : one of :data:`METHODS`
+    method : one of ``METHODS``
+        ``"auto"`` (the engine picks), or a named path of the module's ``METHODS``.
     chunk : int, optional
-        Arms per chunk; default :data:`NUMPY_CHUNK` or :data:`COMPILED_CHUNK`.
+        Arms per chunk; default the module's ``NUMPY_CHUNK`` or ``COMPILED_CHUNK``.
     on_divergence : ``"raise"`` or ``"mark"``
         Raise :class:`~.simulate.SimulationDiverged` for the first arm that diverges, or mark
         it in ``status`` and go on with the others.
@@ -405,6 +418,12 @@ def simulate_batch(
         For arm counts that do not match, an unknown method or option.
     SimulationDiverged
         With ``on_divergence="raise"``, naming the arm.
+
+    Returns
+    -------
+    BatchResult
+        Every arm's status, errors and estimates (and time series with
+        ``keep="trajectories"``); ``arm(i)`` gives arm i as a ``SimulationResult``.
     """
     s = SimulationSettings() if settings is None else settings
     if not isinstance(s, SimulationSettings):
