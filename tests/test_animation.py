@@ -204,6 +204,7 @@ def _changed(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.mean(np.abs(a - b).max(axis=2) > 24))
 
 
+@pytest.mark.slow
 def test_the_page_in_a_browser(browser: Browser, page: Path, tmp_path: Path) -> None:
     browser.open(page.as_uri() + "#t=0")
     assert browser.evaluate("window.pumaPin && window.pumaPin.ready") is True

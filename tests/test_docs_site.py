@@ -22,6 +22,8 @@ import pytest
 
 from browser import Browser, find_chromium
 
+pytestmark = pytest.mark.slow  # the docs build (gallery, a reduced study) and the browser
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -404,6 +404,7 @@ def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]
     return status, out, err
 
 
+@pytest.mark.slow
 def test_command_simulates_identifies_and_writes_every_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -430,6 +431,7 @@ def test_command_simulates_identifies_and_writes_every_file(
     assert base[1][0] == "ZZ1R" and base[1][2].startswith("ZZ1 + ")
 
 
+@pytest.mark.slow
 def test_command_identifies_a_record_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], puma: Experiment
 ) -> None:

@@ -111,6 +111,7 @@ def test_speed_refused_by_name(sticky: Sticky) -> None:
         near_reversal(sticky.measured, FACTOR)
 
 
+@pytest.mark.slow
 def test_the_pipeline_drops_them_by_default() -> None:
     """``identify`` on the same arm (its Settings.speed): every joint within 1.2 of the noise."""
     plant = PinocchioDynamics.from_urdf(

@@ -22,6 +22,7 @@ def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]
     return status, out, err
 
 
+@pytest.mark.slow
 def test_simulated_ur5_is_identified_against_its_truth(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -51,6 +52,7 @@ def test_simulated_ur5_is_identified_against_its_truth(
     assert np.all(np.abs(est - truth)[well] <= 4 * std[well])
 
 
+@pytest.mark.slow
 def test_a_ur5_record_is_identified_with_the_urdf_as_the_model(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

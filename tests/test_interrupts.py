@@ -164,6 +164,7 @@ def previous(tmp_path: Path) -> Path:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("group", [True, False], ids=["ctrl-c", "kill-int"])
 @pytest.mark.parametrize("command", [STUDY, ROBUSTNESS], ids=["study", "robustness"])
 def test_one_interrupt_stops_the_command_and_its_workers(
@@ -179,6 +180,7 @@ def test_one_interrupt_stops_the_command_and_its_workers(
     assert _snapshot(previous) == before  # nothing written, nothing left half-written
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("gap", [1.0, 0.05], ids=["1s-later", "during-the-stop"])
 def test_a_second_interrupt_does_not_hang(
     start: Callable[..., Command], previous: Path, gap: float
@@ -196,6 +198,7 @@ def test_a_second_interrupt_does_not_hang(
     assert _snapshot(previous) == before
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", [STUDY, ROBUSTNESS], ids=["study", "robustness"])
 def test_sigterm_stops_the_command_and_leaves_no_worker(
     start: Callable[..., Command], previous: Path, command: list[str]
@@ -210,6 +213,7 @@ def test_sigterm_stops_the_command_and_leaves_no_worker(
     assert _snapshot(previous) == before
 
 
+@pytest.mark.slow
 def test_workers_die_with_a_killed_main_process(
     start: Callable[..., Command], previous: Path
 ) -> None:
@@ -220,6 +224,7 @@ def test_workers_die_with_a_killed_main_process(
     assert run.survivors() == []
 
 
+@pytest.mark.slow
 def test_validate_stops_on_one_interrupt(start: Callable[..., Command]) -> None:
     run = start("validate", "--samples", "1000000", "--quiet")
     run.wait_for_library("pinocchio")  # the command runs (the CLI loads it only then)

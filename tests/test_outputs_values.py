@@ -445,6 +445,7 @@ def test_robustness_table_is_the_arms_percentiles() -> None:
     _check_robustness_table(text, broken)
 
 
+@pytest.mark.slow
 def test_robustness_command_table_md_is_the_arms_percentiles(tmp_path: Path) -> None:
     argv = ["--samples", "10", "--spread", "0.2", "--seed", "5", "--trials", "2", "--chunk", "10"]
     code = main(["robustness", *argv, "--workers", "0", "--quiet", "--out", str(tmp_path)])

@@ -17,6 +17,8 @@ import pytest
 
 from venvs import make_venv, run
 
+pytestmark = pytest.mark.slow  # the wheel build and a fresh venv
+
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("puma560.urdf", "puma560_physical.urdf", "puma560.xml")
 

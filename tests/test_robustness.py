@@ -43,6 +43,7 @@ def _same(a: RobustnessResult, b: RobustnessResult) -> None:
             np.testing.assert_array_equal(getattr(ra, f), getattr(rb, f), err_msg=f"{ra.name} {f}")
 
 
+@pytest.mark.slow
 def test_the_sweep_is_the_same_serial_with_processes_and_on_a_dask_cluster() -> None:
     import distributed  # the test extra installs the 'cluster' extra's dask.distributed
 
@@ -90,6 +91,7 @@ def _check_arm(result: RobustnessResult, i: int) -> None:
         np.testing.assert_allclose(run.record[i], own.record[-1], rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_a_sweep_of_other_controllers_each_arm_its_own_run(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -215,6 +217,7 @@ def test_bad_settings_raise_named_errors(kw: dict, match: str) -> None:
         RobustnessSettings(sensing=0.001)  # type: ignore[arg-type]
 
 
+@pytest.mark.slow
 def test_the_command_writes_table_and_figure(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -110,6 +110,7 @@ def reduced(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[Path]]
     return out, report.write_study(study, out, save_runs=True)
 
 
+@pytest.mark.slow
 def test_reduced_run_writes_every_file(reduced: tuple[Path, list[Path]]) -> None:
     out, written = reduced
     for name in ("REPORT.md", "table.md", "table.csv", "estimates.csv", "results.json"):
@@ -129,6 +130,7 @@ def test_reduced_run_writes_every_file(reduced: tuple[Path, list[Path]]) -> None
     assert (out / "RANKING.md").read_text(encoding="utf-8").startswith("| case |")
 
 
+@pytest.mark.slow
 def test_the_controllers_family_has_rows_for_every_controller_and_case(
     reduced: tuple[Path, list[Path]],
 ) -> None:
@@ -171,6 +173,7 @@ class _Exploding:
         return np.empty(0)
 
 
+@pytest.mark.slow
 def test_a_diverging_controller_is_reported_not_dropped(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
@@ -206,6 +209,7 @@ def _rows(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow
 def test_table_equals_what_the_saved_trajectories_give(reduced: tuple[Path, list[Path]]) -> None:
     out, _ = reduced
     rows = _rows(out / "table.csv")

@@ -6,10 +6,14 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
+
 from puma_pin.report.tables import summary_markdown
 from puma_pin.study.findings import check_all
 from puma_pin.study.run import run_study
 from puma_pin.study.scenarios import EXTENSIONS, THESIS_SCENARIOS
+
+pytestmark = pytest.mark.slow  # the whole thesis study and the controllers comparison
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -10,7 +10,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from venvs import make_venv, run
+
+pytestmark = pytest.mark.slow  # venvs and the wheel build, in real subprocesses
 
 ROOT = Path(__file__).resolve().parents[1]
 TESTS = Path(__file__).resolve().parent
