@@ -93,6 +93,7 @@ def test_not_run_without_the_convergence_scenario() -> None:
     assert x.identification(run_study([(NO_LOAD, THESIS)], trials=1)) is None
 
 
+@pytest.mark.slow  # writes the study's report with every figure
 def test_report_section_and_results_key(
     study: StudyResult, ident: x.OfflineIdentification, tmp_path: Path
 ) -> None:
