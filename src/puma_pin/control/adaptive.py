@@ -99,13 +99,23 @@ class Adaptation:
             raise TypeError(
                 f"parameters must be a non-empty sequence of names, got {parameters!r}"
             ) from None
-        if not names or not all(isinstance(p, str) for p in names):
+        if not names or not all(isinstance(p, str) and p for p in names):
             raise ValueError(
                 f"parameters must be a non-empty sequence of names, got {parameters!r}"
             )
         if len(set(names)) != len(names):
             raise ValueError(f"parameters must not repeat a name, got {names}")
         p = len(names)
+        for field, x in (("gamma", gamma), ("lower", lower), ("upper", upper)):
+            try:  # a ragged or odd value: the field's own check below names it
+                flat = isinstance(x, (list, tuple, np.ndarray)) and np.ndim(x) == 1
+            except ValueError:
+                flat = False
+            if flat and len(x) != p:  # type: ignore[arg-type]
+                raise ValueError(
+                    f"{field} must have shape ({p},), one entry per name of parameters "
+                    f"{names}, got ({len(x)},)"  # type: ignore[arg-type]
+                )
         set_ = object.__setattr__
         set_(self, "parameters", names)
         set_(self, "gamma", positive_vector("gamma", gamma, p, allow_zero=True))
