@@ -7,7 +7,7 @@ from puma_pin import Adaptation
 
 
 def test_an_empty_name_is_refused_by_parameters() -> None:
-    with pytest.raises(ValueError, match="^parameters must be a non-empty sequence of names"):
+    with pytest.raises(ValueError, match=r"^parameters must be a non-empty sequence of names"):
         Adaptation(["Im1", ""], [1.0, 1.0], [0.0, 0.0], [2.0, 2.0])
 
 
