@@ -1,4 +1,4 @@
-"""Mutation testing of the numerics with mutmut 3 (docs/mutation.md); not part of CI.
+"""Mutation testing with mutmut 3 (docs/mutation.md); not part of CI.
 
     python tools/mutation.py run [--workers 2] [--fresh]   # a sampled run, in mutants/
     python tools/mutation.py report [--markdown]          # killed / survived / equivalent
@@ -6,6 +6,8 @@
     python tools/mutation.py equivalents                  # the reviewed list, as Markdown
     python tools/mutation.py survivors [--only control]   # sampled survivors, not reviewed
     python tools/mutation.py kill NAME TESTS...           # do these tests kill this mutant?
+    python tools/mutation.py show NAME...                 # mutmut show, with the layers' config
+    python tools/mutation.py --layers upper run ...       # the same over study/, report/, cli/
 
 ``run`` lets mutmut generate every mutant of the modules ``[tool.mutmut] only_mutate`` names
 (pyproject.toml), about 4,500, then runs a deterministic sample of them that fits the time
@@ -27,11 +29,18 @@ no test can tell the mutant from the original) and its ``[untestable]`` table (c
 when the module is imported, before mutmut switches a mutant on). It prints per module the
 killed, survived (including "no tests"), equivalent and untestable counts and the score over the
 mutants that are neither.
+
+Two sets of layers, each with its own mutmut configuration and its own copy: ``numerics`` (the
+default; ``[tool.mutmut]`` in pyproject.toml, copied to ``mutants/``) and ``upper`` (the study,
+the report and the command line: ``[tool.mutmut.upper]`` overrides keys of ``[tool.mutmut]``,
+copied to ``mutants-upper/``). mutmut reads only ``[tool.mutmut]``, so for ``upper`` it is started
+in-process with its configuration reader pointed at the merged table (``_mutmut``).
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import os
 import re
@@ -51,6 +60,96 @@ BOOTSTRAP = "puma_pin.dynamics.vec3.x_add__mutmut_1"  # a cheap mutant: its run 
 PLANTED = ("puma_pin.dynamics.interface.x_friction_torque__mutmut_2", "tests/test_interface.py")
 """A mutant and a test file that must catch it (``mutmut show`` prints the change)."""
 
+LAYERS = {
+    "numerics": (BOOTSTRAP, PLANTED),
+    "upper": (
+        "puma_pin.study.findings.x_verdict__mutmut_1",
+        ("puma_pin.study.findings.x_verdict__mutmut_1", "tests/test_findings_values.py"),
+    ),
+}
+"""Per set of layers: the bootstrap mutant and the planted mutant with the test that catches it."""
+LAYER = "numerics"
+"""The set of layers of this invocation (``--layers``); ``MUTANTS`` is its copy."""
+
+_LAUNCH = """
+import sys, tomllib
+from pathlib import Path
+import mutmut.configuration as configuration
+table = tomllib.loads(Path(sys.argv[1]).read_text())["tool"]["mutmut"]
+merged = {**table, **table[sys.argv[2]]}
+configuration._config_reader = lambda: lambda key, default: merged.get(key, default)
+from mutmut.__main__ import cli
+sys.argv = ["mutmut", *sys.argv[3:]]
+cli()
+"""
+
+
+def _config() -> dict[str, object]:
+    """``[tool.mutmut]`` with the current layers' overrides applied."""
+    tool = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]
+    table: dict[str, object] = tool["mutmut"]
+    overrides = table.get(LAYER, {}) if LAYER != "numerics" else {}
+    assert isinstance(overrides, dict)
+    return {**table, **overrides}
+
+
+_WORDS = re.compile(r"[A-Za-z]{2,}\s+[A-Za-z]{2,}")
+"""Prose: two words. A string literal holding it is a sentence, a help text or a message."""
+
+
+def _fields(node: ast.AST) -> tuple[object, ...]:
+    return (type(node), *(v for f, v in ast.iter_fields(node) if not isinstance(v, ast.AST | list)))
+
+
+def text_mutants(where: Path | None = None) -> set[str]:
+    """The mutants whose only change is the wording of one prose literal (``_WORDS``): mutmut's
+    ``XX`` around it or its case changed, in a sentence of a report, a help text or a message.
+    Found by comparing each mutant's function with the original, node by node."""
+    out = set()
+    for path in sorted((where or MUTANTS).glob("src/**/*.py")):
+        if not path.with_name(path.name + ".meta").exists():
+            continue
+        module = ".".join(path.relative_to((where or MUTANTS) / "src").with_suffix("").parts)
+        funcs = {
+            n.name: n
+            for n in ast.walk(ast.parse(path.read_text()))
+            if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef) and "__mutmut_" in n.name
+        }
+        for name, node in funcs.items():
+            orig = funcs.get(name.rsplit("__mutmut_", 1)[0] + "__mutmut_orig")
+            if orig is None or node is orig:
+                continue
+            a, b = list(ast.walk(orig))[1:], list(ast.walk(node))[1:]  # the names differ
+            if len(a) != len(b):
+                continue
+            changed = [(x, y) for x, y in zip(a, b, strict=True) if _fields(x) != _fields(y)]
+            if (
+                len(changed) == 1
+                and isinstance(changed[0][0], ast.Constant)
+                and isinstance(changed[0][0].value, str)
+                and _WORDS.search(changed[0][0].value)
+            ):
+                out.add(f"{module}.{name}")
+    return out
+
+
+def _mutated_modules() -> tuple[str, ...]:
+    """Module-name prefixes of the files the current layers mutate (``only_mutate``)."""
+    patterns = _config()["only_mutate"]
+    assert isinstance(patterns, list)
+    return tuple(
+        p.removeprefix("src/").removesuffix("*").removesuffix(".py").replace("/", ".")
+        for p in patterns
+    )
+
+
+def _mutmut(*args: str) -> list[str]:
+    """The command running mutmut ``args`` with the current layers' configuration."""
+    if LAYER == "numerics":
+        return ["mutmut", *args]
+    return [sys.executable, "-c", _LAUNCH, str(ROOT / "pyproject.toml"), LAYER, *args]
+
+
 SAMPLED = {
     "puma_pin.dynamics.explicit.x__mass_entries",
     "puma_pin.dynamics.explicit.x__velocity_entries",
@@ -65,9 +164,9 @@ SURVIVED = {0, 5, 33}  # every selected test passed, or no test executes the fun
 _NAME = re.compile(r"^(?P<func>.+)__mutmut_(?P<num>\d+)$")
 
 
-def _results(where: Path = MUTANTS) -> dict[str, int | None]:
+def _results(where: Path | None = None) -> dict[str, int | None]:
     out: dict[str, int | None] = {}
-    for meta in sorted(where.glob("src/**/*.py.meta")):
+    for meta in sorted((where or MUTANTS).glob("src/**/*.py.meta")):
         out.update(json.loads(meta.read_text())["exit_code_by_key"])
     return out
 
@@ -105,7 +204,7 @@ def run(
         (MUTANTS / "models").symlink_to(Path("src") / "puma_pin" / "models")
     if not _results():
         subprocess.run(
-            ["mutmut", "run", "--max-children", str(workers), BOOTSTRAP],
+            _mutmut("run", "--max-children", str(workers), LAYERS[LAYER][0]),
             cwd=ROOT,
             env=env,
             check=True,
@@ -121,12 +220,12 @@ def run(
         print("every selected mutant has a result; see `python tools/mutation.py report`")
         return
     subprocess.run(
-        ["mutmut", "run", "--max-children", str(workers), *names], cwd=ROOT, env=env, check=True
+        _mutmut("run", "--max-children", str(workers), *names), cwd=ROOT, env=env, check=True
     )
 
 
 def check() -> None:
-    name, test = PLANTED
+    name, test = LAYERS[LAYER][1]
     env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0", "PYTHONPATH": str(MUTANTS / "src")}
     code = "import puma_pin; print(puma_pin.__file__)"
     where = subprocess.run(
@@ -164,8 +263,9 @@ def kill(name: str, tests: list[str]) -> None:
     """Run ``tests`` (paths, from any checkout) on the mutated copy with mutant ``name`` active,
     and once with none: the quick way to see whether a new test kills a survivor."""
     env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0", "PYTHONPATH": str(MUTANTS / "src")}
-    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mutmut"]
-    selection = [a for a in config["pytest_add_cli_args"] if not a.startswith("--ignore")]
+    args = _config()["pytest_add_cli_args"]
+    assert isinstance(args, list)
+    selection = [a for a in args if not a.startswith("--ignore")]
     pytest = [sys.executable, "-m", "pytest", "-x", *selection,
               *[str(Path(t).resolve()) for t in tests]]  # fmt: skip
     clean = subprocess.run(pytest, cwd=MUTANTS, env=env, capture_output=True, text=True)
@@ -177,14 +277,21 @@ def kill(name: str, tests: list[str]) -> None:
     print(f"{name}: {'killed' if mutated.returncode != 0 else 'SURVIVED'}")
 
 
-def report(markdown: bool, residue: int, where: Path) -> None:
+def report(markdown: bool, residue: int, where: Path | None) -> None:
+    """Per module (and, beyond the numerics, per layer) the counts and the score. Beyond the
+    numerics the surviving text mutants (:func:`text_mutants`) have a column of their own and
+    a second score counts them as survived."""
     results = _results(where)
     reviewed = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
     equivalent, untestable = reviewed.get("equivalent", {}), reviewed.get("untestable", {})
     prefixes = tuple(reviewed.get("untestable_code", {}))
-    stale = sorted((set(equivalent) | set(untestable)) - set(results))
+    ours = _mutated_modules()
+    listed = {n for n in set(equivalent) | set(untestable) if n.startswith(ours)}
+    stale = sorted(listed - set(results))
     if stale:
         sys.exit(f"equivalent mutants that no longer exist (review the list): {stale}")
+    with_text = LAYER != "numerics"
+    text = text_mutants(where) if with_text else set()
     rows: dict[str, Counter[str]] = {}
     for name in selected(sorted(results), residue):
         code = results[name]
@@ -199,17 +306,26 @@ def report(markdown: bool, residue: int, where: Path) -> None:
         elif name in untestable or name.startswith(prefixes):
             c["untestable"] += 1
         elif code in SURVIVED:
-            c["survived"] += 1
+            c["text" if name in text else "survived"] += 1
         else:
             c["not run" if code is None else "other"] += 1
     total: Counter[str] = Counter()
+    layers: dict[str, Counter[str]] = {}
     lines = []
     head = ("module", "killed", "(timeout)", "survived", "equivalent", "untestable", "not run",
             "score")  # fmt: skip
+    if with_text:
+        head = (*head[:4], "text", *head[4:], "text as survived")
     for module, c in sorted(rows.items()):
         total.update(c)
-        lines.append((module, *_cells(c)))
-    lines.append(("**all**" if markdown else "all", *_cells(total)))
+        layers.setdefault(".".join(module.split(".")[:2]), Counter()).update(c)
+        lines.append((module, *_cells(c, with_text)))
+    if with_text:
+        bold = "**{}**" if markdown else "{}"
+        lines += [
+            (bold.format(k + " (layer)"), *_cells(c, True)) for k, c in sorted(layers.items())
+        ]
+    lines.append(("**all**" if markdown else "all", *_cells(total, with_text)))
     if markdown:
         print("| " + " | ".join(head) + " |")
         print("|" + "---|" * len(head))
@@ -217,7 +333,7 @@ def report(markdown: bool, residue: int, where: Path) -> None:
             print("| " + " | ".join(row) + " |")
     else:
         for row in [head, *lines]:
-            print(f"{row[0]:<40}" + "".join(f"{x:>12}" for x in row[1:]))
+            print(f"{row[0]:<40}" + "".join(f"{x:>11}" for x in row[1:]))
 
 
 def equivalents() -> None:
@@ -231,15 +347,24 @@ def equivalents() -> None:
             print(f"* `{name.removeprefix('puma_pin.')}`: {reason}")
 
 
-def _cells(c: Counter[str]) -> tuple[str, ...]:
-    scored = c["killed"] + c["survived"] + c["other"]
-    score = f"{100.0 * c['killed'] / scored:.1f} %" if scored else "-"
-    return (str(c["killed"]), str(c["timeout"]), str(c["survived"] + c["other"]),
-            str(c["equivalent"]), str(c["untestable"]), str(c["not run"]), score)  # fmt: skip
+def _cells(c: Counter[str], with_text: bool = False) -> tuple[str, ...]:
+    def score(*survived: str) -> str:
+        scored = c["killed"] + sum(c[k] for k in survived)
+        return f"{100.0 * c['killed'] / scored:.1f} %" if scored else "-"
+
+    survived = str(c["survived"] + c["other"])
+    rest = (str(c["equivalent"]), str(c["untestable"]), str(c["not run"]))
+    if with_text:
+        return (str(c["killed"]), str(c["timeout"]), survived, str(c["text"]), *rest,
+                score("survived", "other"), score("survived", "other", "text"))  # fmt: skip
+    return (str(c["killed"]), str(c["timeout"]), survived, *rest, score("survived", "other"))
 
 
 def main() -> None:
+    global LAYER, MUTANTS
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--layers", choices=sorted(LAYERS), default="numerics",
+                        help="which set of layers (each has its own copy and results)")  # fmt: skip
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run")
     r.add_argument("--workers", type=int, default=2)
@@ -255,11 +380,15 @@ def main() -> None:
     k.add_argument("name")
     k.add_argument("tests", nargs="+")
     sub.add_parser("equivalents")
+    w = sub.add_parser("show", help="mutmut show, with these layers' configuration")
+    w.add_argument("names", nargs="+")
     p = sub.add_parser("report")
     p.add_argument("--markdown", action="store_true")
     p.add_argument("--residue", type=int, default=1, help="which sample (1: of record)")
-    p.add_argument("--results", type=Path, default=MUTANTS, help="a kept copy of mutants/")
+    p.add_argument("--results", type=Path, help="a kept copy of mutants/ (or mutants-upper/)")
     args = parser.parse_args()
+    LAYER = args.layers
+    MUTANTS = ROOT / str(_config().get("mutants_dir", "mutants"))
     if args.command == "run":
         run(args.workers, args.fresh, args.rerun, args.residue, args.only)
     elif args.command == "survivors":
@@ -270,6 +399,9 @@ def main() -> None:
         check()
     elif args.command == "equivalents":
         equivalents()
+    elif args.command == "show":
+        for name in args.names:
+            subprocess.run(_mutmut("show", name), cwd=ROOT, check=True)
     else:
         report(args.markdown, args.residue, args.results)
 
