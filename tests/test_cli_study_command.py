@@ -125,10 +125,8 @@ def test_the_comparison_prints_the_chapter5_claims_and_writes_the_ranking(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
     case = scenarios.COMPARISON[0]
-    status = cli.main(
-        ["study", "--out", str(tmp_path), "--scenario", case.name, "--trials", "1"]
-        + ["--no-sensitivity", "--no-figures", "--jobs", "1"]
-    )
+    quick = ["--trials", "1", "--no-sensitivity", "--no-figures", "--jobs", "1"]
+    status = cli.main(["study", "--out", str(tmp_path), "--scenario", case.name, *quick])
     out = capsys.readouterr().out.splitlines()
     assert status == 0
     claims = out[len(all_findings(StudyResult(()))["thesis"]) : -1]
