@@ -143,6 +143,25 @@ def _mutated_modules() -> tuple[str, ...]:
     )
 
 
+def _unlisted_tests() -> list[str]:
+    """Test files importing a mutated package that the layers' explicit test selection
+    (``pytest_add_cli_args_test_selection``) neither lists nor ignores."""
+    config = _config()
+    listed = config.get("pytest_add_cli_args_test_selection")
+    if not isinstance(listed, list):
+        return []  # the whole suite
+    args = config["pytest_add_cli_args"]
+    assert isinstance(args, list)
+    known = set(listed) | {a.removeprefix("--ignore=") for a in args if a.startswith("--ignore=")}
+    packages = "|".join(re.escape(m.rstrip(".")) for m in _mutated_modules())
+    uses = re.compile(rf"({packages})\b|from puma_pin import [^\n]*\bcli\b")
+    return [
+        str(path.relative_to(ROOT))
+        for path in sorted((ROOT / "tests").glob("test_*.py"))
+        if str(path.relative_to(ROOT)) not in known and uses.search(path.read_text())
+    ]
+
+
 def _mutmut(*args: str) -> list[str]:
     """The command running mutmut ``args`` with the current layers' configuration."""
     if LAYER == "numerics":
@@ -195,6 +214,8 @@ def run(
     # CI: the CI Hypothesis profile (derandomised). PUMA_PIN_COMPILED=0: numba cannot compile
     # mutmut's trampolines around the explicit model's formula functions (the NumPy path runs).
     env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0"}
+    for name in _unlisted_tests():
+        print(f"warning: {name} imports the mutated layers but is not in the test selection")
     if fresh and MUTANTS.exists():
         shutil.rmtree(MUTANTS)
     MUTANTS.mkdir(exist_ok=True)
