@@ -1,0 +1,197 @@
+"""What each figure of the study draws, read back from the matplotlib figure before it is saved:
+every curve's data against the runs it comes from (recomputed here), the reference lines
+(truth, bounds, goal), titles, axis labels and scales. Small fixtures: one reduced run per
+figure (1-2 trials)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from puma_pin.report import figures
+from puma_pin.study import extensions
+from puma_pin.study.run import StudyResult, run_study
+from puma_pin.study.scenarios import CONVERGENCE, EXCITATION, LOAD_ESTIMATION, NO_LOAD
+from puma_pin.trajectory.paths import thesis_path
+
+
+@pytest.fixture
+def drawn(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[Any]]:
+    """The figures drawn during a test, kept open instead of saved."""
+    import matplotlib.pyplot as plt
+
+    out: list[Any] = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: out.append(fig) or path)
+    yield out
+    for fig in out:
+        plt.close(fig)
+
+
+def _study(*specs: tuple[str, str], trials: int = 2) -> StudyResult:
+    return run_study(list(specs), trials=trials)
+
+
+def _lines(ax: Any) -> dict[str, Any]:
+    return {line.get_label(): line for line in ax.get_lines()}
+
+
+def _hlines(ax: Any) -> list[float]:
+    """The y of the horizontal reference lines (axhline: x in axes coordinates 0 -> 1)."""
+    return [
+        float(line.get_ydata()[0])
+        for line in ax.get_lines()
+        if list(line.get_xdata()) == [0, 1] and len(set(line.get_ydata())) == 1
+    ]
+
+
+def test_path_figure_draws_the_thesis_path_in_ms(drawn: list[Any], tmp_path: Path) -> None:
+    assert figures.path_figure(tmp_path / "p.png") == tmp_path / "p.png"
+    (fig,) = drawn
+    p = thesis_path()
+    t = np.linspace(0.0, p.duration, 501)
+    q = p.evaluate(t)
+    assert [ax.get_title() for ax in fig.axes] == [
+        "position (fig. 6.2)",
+        "velocity (fig. 6.3)",
+        "acceleration (fig. 6.4)",
+    ]
+    for ax, y, unit in zip(fig.axes, q, ("rad", "rad/s", "rad/s$^2$"), strict=True):
+        (line,) = ax.get_lines()
+        np.testing.assert_allclose(line.get_xdata(), 1e3 * t)
+        np.testing.assert_allclose(line.get_ydata(), y[:, 0])
+        assert ax.get_xlabel() == "time (ms)" and ax.get_ylabel() == unit
+
+
+def test_convergence_figure_lays_the_trials_end_to_end(drawn: list[Any], tmp_path: Path) -> None:
+    r = _study((CONVERGENCE, "thesis")).results[0]
+    figures.convergence_figure(r, tmp_path / "c.png")
+    (fig,) = drawn
+    length = r.adaptive[0].result.t[-1]
+    assert len(fig.axes) == 3 and len(r.adaptive) == 2
+    for k, ax in enumerate(fig.axes):
+        assert ax.get_title() == f"{r.parameters[k]} (fig. 6.{5 + k})"
+        curves = [line for line in ax.get_lines() if line.get_label() in ("estimate", "_child0")]
+        estimates = [line for line in ax.get_lines() if len(line.get_xdata()) > 2]
+        assert len(estimates) == len(r.adaptive) and curves
+        for run, line in zip(r.adaptive, estimates, strict=True):
+            shift = (run.trial - 1) * length
+            np.testing.assert_allclose(line.get_xdata(), run.result.record_t + shift)
+            np.testing.assert_allclose(line.get_ydata(), run.result.record[:, k])
+        assert sorted(_hlines(ax)) == sorted([r.truth[k], r.lower[k], r.upper[k]])
+        assert _lines(ax)["truth"].get_ydata()[0] == r.truth[k]
+        assert _lines(ax)["bounds"].get_ydata()[0] == r.lower[k]
+    assert fig.axes[0].get_ylabel() == "estimate (kg m$^2$)"
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert labels == ["estimate", "truth", "bounds"]
+    assert fig.get_suptitle() == "convergence over 2 trials (variant thesis)"
+
+
+def test_error_figure_draws_each_joints_error_in_degrees(drawn: list[Any], tmp_path: Path) -> None:
+    r = _study((NO_LOAD, "thesis")).results[0]
+    figures.error_figure(r, tmp_path / "e.png", joints=(0, 2))
+    (fig,) = drawn
+    assert [ax.get_title() for ax in fig.axes] == ["joint 1", "joint 3"]
+    for ax, j in zip(fig.axes, (0, 2), strict=True):
+        lines = _lines(ax)
+        base = lines["computed torque"]
+        assert base.get_linestyle() == "--"
+        np.testing.assert_allclose(base.get_xdata(), 1e3 * r.baseline.result.t)
+        np.testing.assert_allclose(base.get_ydata(), np.degrees(r.baseline.result.e[:, j]))
+        for run in r.adaptive:
+            line = lines[f"{run.controller} {run.trial}"]
+            assert line.get_linestyle() == "-"
+            np.testing.assert_allclose(line.get_ydata(), np.degrees(run.result.e[:, j]))
+        assert ax.get_xlabel() == "time (ms)"
+    assert fig.axes[0].get_ylabel() == "position error (deg)"
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == ["computed torque"] + [
+        f"{run.controller} {run.trial}" for run in r.adaptive
+    ]
+    s = r.scenario
+    assert fig.get_suptitle() == f"{s.name} ({s.variant}): {s.description}"
+    colours = [_lines(fig.axes[0])[f"{x.controller} {x.trial}"].get_color() for x in r.adaptive]
+    assert len({tuple(c) for c in colours}) == len(colours)  # one colour per trial
+
+
+def test_estimates_figure_has_a_row_per_scenario(drawn: list[Any], tmp_path: Path) -> None:
+    study = _study(("half-load", "thesis"), ("full-load", "thesis"))
+    figures.estimates_figure(list(study.results), tmp_path / "s.png")
+    (fig,) = drawn
+    assert len(fig.axes) == 2 * 3
+    for i, r in enumerate(study.results):
+        est = r.estimates()
+        for k in range(3):
+            ax = fig.axes[3 * i + k]
+            assert ax.get_title() == f"{r.scenario.name}: {r.parameters[k]}"
+            (curve,) = [line for line in ax.get_lines() if line.get_marker() == "o"]
+            np.testing.assert_array_equal(curve.get_xdata(), np.arange(len(est)))
+            np.testing.assert_allclose(curve.get_ydata(), est[:, k])
+            assert sorted(_hlines(ax)) == sorted([r.truth[k], r.lower[k], r.upper[k]])
+        assert fig.axes[3 * i].get_ylabel() == "kg m$^2$"
+    assert [ax.get_xlabel() for ax in fig.axes] == [""] * 3 + ["trial (0: initial)"] * 3
+
+
+def test_load_estimation_figure_draws_the_worst_final_error_per_trial(
+    drawn: list[Any], tmp_path: Path
+) -> None:
+    study = _study(("full-load", "thesis"), (LOAD_ESTIMATION, "full-load"), ("half-load", "thesis"))
+    lines = extensions.load_estimation(study)
+    assert lines
+    figures.load_estimation_figure(lines, tmp_path / "l.png", 0.25)
+    (fig,) = drawn
+    cases = list(dict.fromkeys(x.case for x in lines))
+    assert [ax.get_title() for ax in fig.axes] == cases
+    for ax, case in zip(fig.axes, cases, strict=True):
+        assert ax.get_yscale() == "log"
+        drawn_lines = _lines(ax)
+        group = [x for x in lines if x.case == case]
+        for x, style in zip(group, ("--", "-"), strict=False):
+            worst = [np.max(np.abs(run.final_deg)) for run in x.result.runs]
+            line = drawn_lines[x.short]
+            assert line.get_linestyle() == style
+            np.testing.assert_allclose(line.get_ydata(), worst)
+        assert drawn_lines["0.25 deg goal"].get_ydata()[0] == 0.25
+    assert fig.axes[0].get_ylabel() == "largest |final e| over the 6 joints (deg)"
+    assert fig.axes[-1].get_legend() is not None
+
+
+def test_no_acceleration_figure_draws_max_error_of_joints_1_to_3(
+    drawn: list[Any], tmp_path: Path
+) -> None:
+    from puma_pin.cli.study import specs
+
+    todo = [*specs(["no-acceleration"], False)[:2], (NO_LOAD, "thesis")]
+    groups = extensions.no_acceleration(_study(*todo, trials=1))
+    figures.no_acceleration_figure(groups, tmp_path / "n.png")
+    (fig,) = drawn
+    assert [ax.get_title() for ax in fig.axes] == list(groups)
+    for ax, group in zip(fig.axes, groups.values(), strict=True):
+        for x in group:
+            worst = [np.max(run.max_abs_deg[:3]) for run in x.result.runs]
+            np.testing.assert_allclose(_lines(ax)[x.short].get_ydata(), worst)
+    assert fig.axes[0].get_ylabel() == "max |e|, joints 1-3 (deg)"
+
+
+def test_excitation_figure_draws_each_paths_excitation_and_errors(
+    drawn: list[Any], tmp_path: Path
+) -> None:
+    from puma_pin.cli.study import specs
+
+    paths = extensions.excitation(_study(*specs([EXCITATION], False)[:2], trials=1))
+    assert len(paths) == 2
+    figures.excitation_figure(paths, tmp_path / "x.png")
+    (fig,) = drawn
+    left, right = fig.axes
+    assert left.get_yscale() == "log" and right.get_yscale() == "linear"
+    for x in paths:
+        v = x.result.scenario.variant
+        np.testing.assert_allclose(_lines(right)[v].get_ydata(), x.errors_pct)
+        point = _lines(left)[v]
+        assert list(point.get_xdata()) == [x.result.scenario.path_duration]
+        assert list(point.get_ydata()) == [x.smallest]
+    assert left.get_title() == "path excitation" and right.get_title() == "estimates"
+    assert right.get_ylabel() == "largest |error| of Im1-Im3 (%)"
