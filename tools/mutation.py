@@ -143,23 +143,15 @@ def _mutated_modules() -> tuple[str, ...]:
     )
 
 
-def _unlisted_tests() -> list[str]:
-    """Test files importing a mutated package that the layers' explicit test selection
-    (``pytest_add_cli_args_test_selection``) neither lists nor ignores."""
-    config = _config()
-    listed = config.get("pytest_add_cli_args_test_selection")
-    if not isinstance(listed, list):
-        return []  # the whole suite
-    args = config["pytest_add_cli_args"]
-    assert isinstance(args, list)
-    known = set(listed) | {a.removeprefix("--ignore=") for a in args if a.startswith("--ignore=")}
+def _ignored_users() -> list[str]:
+    """Test files the layers' test selection (``pytest_add_cli_args_test_selection``) leaves
+    out although they import a mutated package (by name, or ``cli`` from ``puma_pin``)."""
+    selection = _config().get("pytest_add_cli_args_test_selection", [])
+    assert isinstance(selection, list)
+    ignored = [a.removeprefix("--ignore=") for a in selection if a.startswith("--ignore=")]
     packages = "|".join(re.escape(m.rstrip(".")) for m in _mutated_modules())
     uses = re.compile(rf"({packages})\b|from puma_pin import [^\n]*\bcli\b")
-    return [
-        str(path.relative_to(ROOT))
-        for path in sorted((ROOT / "tests").glob("test_*.py"))
-        if str(path.relative_to(ROOT)) not in known and uses.search(path.read_text())
-    ]
+    return [name for name in ignored if uses.search((ROOT / name).read_text())]
 
 
 def _mutmut(*args: str) -> list[str]:
@@ -214,8 +206,8 @@ def run(
     # CI: the CI Hypothesis profile (derandomised). PUMA_PIN_COMPILED=0: numba cannot compile
     # mutmut's trampolines around the explicit model's formula functions (the NumPy path runs).
     env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0"}
-    for name in _unlisted_tests():
-        print(f"warning: {name} imports the mutated layers but is not in the test selection")
+    for name in _ignored_users():
+        print(f"warning: {name} imports the mutated layers but the test selection leaves it out")
     if fresh and MUTANTS.exists():
         shutil.rmtree(MUTANTS)
     MUTANTS.mkdir(exist_ok=True)
