@@ -1,0 +1,190 @@
+"""``puma-pin bench`` without timing anything: the tables' arithmetic on given times, the timer
+helpers on a scripted clock, and which sections, sizes and repeats a run asks for."""
+
+from __future__ import annotations
+
+import argparse
+import re
+from collections.abc import Callable
+from typing import Any
+
+import pytest
+
+from puma_pin import cli
+from puma_pin.cli import bench
+
+
+def _rows(text: str) -> list[list[str]]:
+    lines = [ln for ln in text.splitlines() if ln.startswith("| ")]
+    return [[c.strip() for c in ln.strip("|").split(" | ")] for ln in lines[1:]]
+
+
+def test_table_cells_are_the_times_scaled_and_their_ratio() -> None:
+    rows: list[bench.Row] = [("a", 2e-6, "ref a", 5e-6), ("b", 4e-3, "ref b", 1e-3)]
+    text = bench._table("Title", rows)
+    assert text.startswith("## Title\n\n") and text.endswith("\n")
+    assert _rows(text) == [
+        ["a", "2.000", "ref a", "5.000", "2.5x"],
+        ["b", "4000.000", "ref b", "1000.000", "0.25x"],
+    ]
+    assert _rows(bench._table("T", rows, "ms"))[1] == ["b", "4.000", "ref b", "1.000", "0.25x"]
+    assert _rows(bench._table("T", rows, "s"))[0][1] == "0.000"
+    assert "[ms]" in bench._table("T", rows, "ms")
+
+
+def test_a_lead_row_states_its_target_and_whether_it_is_met() -> None:
+    rows: list[bench.Lead] = [
+        ("fast", 1e-6, "other", 3e-6, 2.0),
+        ("slow", 1e-6, "other", 1.5e-6, 2.0),
+        ("exact", 1e-6, "other", 2e-6, 2.0),
+        ("free", 1e-6, "other", 1e-7, 0.0),
+    ]
+    got = _rows(bench._table("Leads", rows))
+    assert got == [
+        ["fast", "1.000", "other", "3.000", "3x", ">= 2x", "yes"],
+        ["slow", "1.000", "other", "1.500", "1.5x", ">= 2x", "**no**"],
+        ["exact", "1.000", "other", "2.000", "2x", ">= 2x", "yes"],
+        ["free", "1.000", "other", "0.100", "0.1x", "", ""],
+    ]
+    header = bench._table("Leads", rows).splitlines()[2]
+    assert "target" in header and "met" in header
+    assert "target" not in bench._table("T", [("a", 1.0, "b", 1.0)])
+
+
+def test_targets_table() -> None:
+    rows: list[bench.Target] = [
+        ("x", "2x", "from", ">= 1x", True),
+        ("y", "1x", "f", "<= 0x", False),
+    ]
+    text = bench._targets(rows)
+    assert text.startswith("## Issue 20's targets\n\n")
+    assert _rows(text) == [["x", "2x", "from", ">= 1x", "yes"], ["y", "1x", "f", "<= 0x", "**no**"]]
+
+
+class Clock:
+    """``timeit`` scripted: each call takes the next of ``times`` (s, for all its ``number``)."""
+
+    def __init__(self, times: list[float]) -> None:
+        self.times = list(times)
+        self.calls: list[tuple[str, int]] = []
+
+    def timeit(self, fn: Callable[[], Any], number: int) -> float:
+        self.calls.append((getattr(fn, "__name__", "?"), number))
+        return self.times.pop(0)
+
+    def repeat(self, fn: Callable[[], Any], number: int, repeat: int) -> list[float]:
+        return [self.timeit(fn, number) for _ in range(repeat)]
+
+
+def _named(name: str) -> Callable[[], None]:
+    def fn() -> None:
+        return None
+
+    fn.__name__ = name
+    return fn
+
+
+def test_best_is_the_fastest_repeat_per_call(monkeypatch: pytest.MonkeyPatch) -> None:
+    clock = Clock([0.9, 0.3, 0.6])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.best(_named("f"), 3, 3) == pytest.approx(0.1)
+    assert clock.calls == [("f", 3)] * 3
+
+
+def test_side_by_side_takes_turns_and_stops_at_the_budget(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = {"a": _named("a"), "b": _named("b")}
+    clock = Clock([4.0, 2.0, 1.0, 6.0, 3.0, 3.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    got = bench.side_by_side(calls, 2, 5, budget=9.0)  # rounds of 6 s then 7 s: stops after two
+    assert got == {"a": 0.5, "b": 1.0}
+    assert clock.calls == [("a", 2), ("b", 2)] * 2 and clock.times == [3.0, 3.0]
+    clock = Clock([1.0, 1.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.side_by_side(calls, 1, 1, budget=100.0) == {"a": 1.0, "b": 1.0}
+    clock = Clock([2.0, 1.0, 3.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.best_within(_named("c"), 5, budget=3.0) == 1.0  # 2 s, then 3 s: stop
+    assert clock.times == [3.0]
+    clock = Clock([1.0, 2.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.side_by_side({"d": _named("d")}, 1, 5, budget=1.0) == {"d": 1.0}  # at budget
+
+
+@pytest.fixture
+def sections(monkeypatch: pytest.MonkeyPatch) -> list[tuple[str, tuple[Any, ...]]]:
+    """Every section's rows replaced by one row that records the call."""
+    seen: list[tuple[str, tuple[Any, ...]]] = []
+
+    def fake(name: str, lead: bool = False) -> Callable[..., list[Any]]:
+        def rows(*args: Any) -> list[Any]:
+            seen.append((name, args))
+            return [(name, 1e-3, "ref", 2e-3, *((0.0,) if lead else ()))]
+
+        return rows
+
+    for name in ("explicit_rows", "recursive_rows", "closed_loop_rows", "batch_rows"):
+        monkeypatch.setattr(bench, name, fake(name))
+    monkeypatch.setattr(bench, "engine_rows", fake("engine_rows", lead=True))
+    monkeypatch.setattr(
+        bench,
+        "target_rows",
+        lambda *a: seen.append(("target_rows", a)) or [("t", "m", "f", "g", True)],
+    )
+    monkeypatch.setattr(bench, "machine", lambda: "a test machine")
+    return seen
+
+
+def test_a_run_asks_each_section_for_its_sizes_and_repeats(
+    sections: list[tuple[str, tuple[Any, ...]]], capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert cli.main(["bench"]) == 0
+    assert sections == [
+        ("explicit_rows", (5,)),
+        ("recursive_rows", (5,)),
+        ("closed_loop_rows", (5,)),
+        ("batch_rows", ((10, 100, 1000, 10000), 1000, 5)),
+        ("engine_rows", (5, 1000, 500)),
+        ("target_rows", (5, 1000, 500)),
+    ]
+    out = capsys.readouterr().out
+    assert out.startswith("# puma-pin bench\n\nMachine: a test machine\n\n")
+    titles = re.findall(r"^## (.*)$", out, re.M)
+    assert titles == [
+        "Inverse dynamics per state",
+        "Recursive algorithms per call",
+        "Closed loop, one 0.5 s run",
+        "Batched against sequential simulation",
+        "The engines a user would pick instead (the shipped MJCF, 1 ms steps)",
+        "Issue 20's targets",
+    ]
+    assert "| closed_loop_rows | 1.000 |" in out  # in ms
+    assert "| batch_rows | 0.001 |" in out  # in s
+    assert "| explicit_rows | 1000.000 |" in out  # in us
+    sections.clear()
+    assert cli.main(["bench", "--quick", "--only", "batch,targets"]) == 0
+    assert sections == [("batch_rows", ((10, 100), 1000, 2)), ("target_rows", (2, 100, 100))]
+    sections.clear()
+    argv = ["bench", "--repeat", "3", "--only", "engines", "--arms", "7", "--steps", "20"]
+    assert cli.main(argv) == 0
+    assert sections == [("engine_rows", (3, 7, 20))]
+    capsys.readouterr()
+
+
+def test_the_largest_run_is_accepted_and_one_step_more_refused(
+    sections: list[tuple[str, tuple[Any, ...]]], capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["bench", "--only", "targets", "--arms", "50000", "--steps", "100"]
+    assert cli.main(argv) == 0 and sections == [("target_rows", (5, 50000, 100))]
+    assert cli.main(["bench", "--only", "targets", "--arms", "50000", "--steps", "101"]) == 2
+    err = capsys.readouterr().err
+    assert "--arms: --arms x --steps must be <= 5000000, got 5050000" in err
+
+
+def test_section_and_range_parsers() -> None:
+    assert bench._sections("batch, engines") == ("batch", "engines")
+    parse = bench._between(10, 20)
+    assert parse("10") == 10 and parse("20") == 20 and parse.__name__ == "integer in 10..20"
+    for text in ("9", "21", "x"):
+        with pytest.raises(argparse.ArgumentTypeError) as exc:
+            parse(text)
+        assert str(exc.value) == f"expected an integer >= 10 and <= 20, got {text!r}"
