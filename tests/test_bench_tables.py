@@ -188,3 +188,87 @@ def test_section_and_range_parsers() -> None:
         with pytest.raises(argparse.ArgumentTypeError) as exc:
             parse(text)
         assert str(exc.value) == f"expected an integer >= 10 and <= 20, got {text!r}"
+
+
+C = 0.6
+"""The scripted clock's time of every ``timeit`` call (s, for all its ``number`` calls)."""
+
+
+class Constant:
+    """``timeit`` taking :data:`C` per call without running anything; records ``number``."""
+
+    def __init__(self) -> None:
+        self.numbers: list[int] = []
+
+    def timeit(self, fn: Callable[[], Any], number: int) -> float:
+        self.numbers.append(number)
+        return C
+
+    def repeat(self, fn: Callable[[], Any], number: int, repeat: int) -> list[float]:
+        return [self.timeit(fn, number) for _ in range(repeat)]
+
+
+def _approx(rows: list[Any]) -> list[Any]:
+    return [
+        tuple(pytest.approx(x, rel=1e-12) if isinstance(x, float) else x for x in r) for r in rows
+    ]
+
+
+def test_dynamics_rows_divide_each_time_by_its_calls_and_states(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import pinocchio as pin
+
+    from puma_pin.dynamics import compiled
+
+    monkeypatch.setattr(bench, "timeit", Constant())
+    rows = bench.explicit_rows(1, sizes=(10,))
+    ref, loop = "pin.rnea loop, per state", C / 1000
+    expected: list[Any] = []
+    par = hasattr(pin, "rneaInParallel")
+    if par:
+        expected += [(f"pin.rneaInParallel, {th} thread(s), N = 1e3", C / 5 / 1000, ref, loop)
+                     for th in (1, 2)]  # fmt: skip
+    for label, number in [("NumPy", 200)] + ([("compiled", 2000)] if compiled.enabled() else []):
+        expected.append((f"explicit {label}, single call (kernel)", C / number, ref, loop))
+        expected.append((f"explicit {label}, batch N = 1e+01, per state", C / 3 / 10, ref, loop))
+        if par:
+            expected.append(
+                (f"explicit {label}, batch N = 1e+01", C / 3 / 10, "rneaInParallel 2 thr", C / 5000)
+            )
+    assert rows == _approx(expected)
+
+
+def test_recursive_rows_set_each_algorithm_against_its_pinocchio_call(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(bench, "timeit", Constant())
+    assert bench.recursive_rows(2) == _approx(
+        [
+            ("Newton-Euler inverse dynamics", C / 100, "pin.rnea", C / 2000),
+            ("Walker-Orin 1 mass matrix", C / 30, "pin.crba", C / 2000),
+            ("Walker-Orin 3 mass matrix", C / 30, "pin.crba", C / 2000),
+            ("forward dynamics, Walker-Orin 3 + Cholesky", C / 30, "pin.aba", C / 2000),
+        ]
+    )
+
+
+def test_batch_rows_set_n_arms_against_n_sequential_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    from puma_pin.dynamics import compiled
+
+    clock = Constant()
+    monkeypatch.setattr(bench, "timeit", clock)
+    rows = bench.batch_rows((2, 3), 2, 1)
+    methods = (["compiled"] if compiled.enabled() else []) + ["numpy"]
+    expected = []
+    for n in (2, 3):
+        for method in methods:
+            if method == "numpy" and n > 2:
+                continue
+            what = f"simulate_batch {method}, N = {n} ({n * 0.5 / C:.0f}x real time per arm)"
+            seq = "explicit compiled" if method == "compiled" else "explicit NumPy"
+            expected.append((what, C, f"{n} x simulate, Pinocchio plant", n * C))
+            expected.append((what, C, f"{n} x simulate, {seq} plant", n * C))
+    assert rows == _approx(expected)
+    models = 3 if compiled.enabled() else 2
+    assert clock.numbers == [1] * (3 * (models - 1) + 5 + len(expected) // 2)  # best of 3, 5, 1
