@@ -272,3 +272,49 @@ def test_batch_rows_set_n_arms_against_n_sequential_runs(monkeypatch: pytest.Mon
     assert rows == _approx(expected)
     models = 3 if compiled.enabled() else 2
     assert clock.numbers == [1] * (3 * (models - 1) + 5 + len(expected) // 2)  # best of 3, 5, 1
+
+
+def test_closed_loop_rows_time_each_plant_model_and_integrator(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Every call of the section simulates what its row names (a spy stands in for simulate)."""
+    from puma_pin.sim import simulate as simulate_module
+
+    ran: list[tuple[object, object, str]] = []
+
+    def spy(plant: Any, ctrl: Any, path: Any, settings: Any) -> None:
+        ran.append((plant, ctrl.model, settings.integrator))
+
+    bare: list[tuple[object, object]] = []
+    monkeypatch.setattr(simulate_module, "simulate", spy)
+    monkeypatch.setattr(bench, "bare_loop", lambda plant, model, path: bare.append((plant, model)))
+    monkeypatch.setattr(bench, "timeit", Constant())
+    real = bench._plants_and_models()
+    models = {k: real[k] for k in ("Pinocchio", "explicit NumPy")}
+    monkeypatch.setattr(bench, "_plants_and_models", lambda: models)
+    (P, p), (E, e) = models.values()
+    rows = bench.closed_loop_rows(1)
+    names = (
+        ["bare loop"]
+        + [f"simulate: {p} plant, {m} model" for p in models for m in models]
+        + ["simulate: Pinocchio plant and model, euler", "simulate: Pinocchio plant and model, rk4"]
+    )
+    speed = f"{0.5 / C:.0f}x"
+    assert rows == _approx(
+        [
+            (
+                f"{n} ({speed}{' real time' if n == 'bare loop' else ''})",
+                C,
+                "bare raw-Pinocchio loop",
+                C,
+            )
+            for n in names
+        ]
+    )
+    expected = [(P, p, "thesis"), (P, e, "thesis"), (E, p, "thesis"), (E, e, "thesis"),
+                (P, p, "euler"), (P, p, "rk4")]  # fmt: skip
+    assert len(ran) == len(expected)
+    assert all(
+        a[0] is b[0] and a[1] is b[1] and a[2] == b[2] for a, b in zip(ran, expected, strict=True)
+    )
+    assert len(bare) == 1 and bare[0][0] is P.model and bare[0][1] is p.model
