@@ -85,6 +85,16 @@ def test_convergence_figure_lays_the_trials_end_to_end(drawn: list[Any], tmp_pat
         assert _lines(ax)["truth"].get_ydata()[0] == r.truth[k]
         assert _lines(ax)["bounds"].get_ydata()[0] == r.lower[k]
     assert fig.axes[0].get_ylabel() == "estimate (kg m$^2$)"
+    assert tuple(fig.get_size_inches()) == (9.0, 2.6)
+    first = next(line for line in fig.axes[0].get_lines() if len(line.get_xdata()) > 2)
+    assert first.get_label() == "estimate"  # the first trial carries the legend's entry
+    for k, ax in enumerate(fig.axes):
+        refs = {float(ln.get_ydata()[0]): ln for ln in ax.get_lines() if len(ln.get_xdata()) == 2}
+        truth, low, high = refs[r.truth[k]], refs[r.lower[k]], refs[r.upper[k]]
+        assert truth.get_color() == "k" and truth.get_linewidth() == 1
+        assert {low.get_color(), high.get_color()} == {"0.6"}
+        assert {low.get_linestyle(), high.get_linestyle()} == {":"}
+        assert low.get_linewidth() == high.get_linewidth() == 1
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert labels == ["estimate", "truth", "bounds"]
     assert fig.get_suptitle() == "convergence over 2 trials (variant thesis)"
@@ -174,6 +184,11 @@ def test_no_acceleration_figure_draws_max_error_of_joints_1_to_3(
             worst = [np.max(run.max_abs_deg[:3]) for run in x.result.runs]
             np.testing.assert_allclose(_lines(ax)[x.short].get_ydata(), worst)
     assert fig.axes[0].get_ylabel() == "max |e|, joints 1-3 (deg)"
+    assert {ax.get_xlabel() for ax in fig.axes} == {"trial (0: computed torque)"}
+    assert tuple(fig.get_size_inches()) == (3.0 * len(groups), 2.6)
+    assert fig.axes[0].get_legend() is not None
+    assert all(ax.get_legend() is None for ax in fig.axes[1:])
+    assert {line.get_marker() for ax in fig.axes for line in ax.get_lines()} == {"o"}
 
 
 def test_excitation_figure_draws_each_paths_excitation_and_errors(
@@ -195,3 +210,9 @@ def test_excitation_figure_draws_each_paths_excitation_and_errors(
         assert list(point.get_ydata()) == [x.smallest]
     assert left.get_title() == "path excitation" and right.get_title() == "estimates"
     assert right.get_ylabel() == "largest |error| of Im1-Im3 (%)"
+    assert left.get_ylabel() == "smallest eigenvalue of int W'W dt (rad$^2$/s$^3$)"
+    assert left.get_xlabel() == "path duration (s)" and right.get_xlabel() == "trial (0: initial)"
+    assert tuple(fig.get_size_inches()) == (9.0, 2.8)
+    assert {line.get_marker() for line in right.get_lines()} == {"o"}
+    assert {line.get_markersize() for line in right.get_lines()} == {3}
+    assert left.get_legend() is not None and right.get_legend() is not None
