@@ -216,3 +216,55 @@ def test_excitation_figure_draws_each_paths_excitation_and_errors(
     assert {line.get_marker() for line in right.get_lines()} == {"o"}
     assert {line.get_markersize() for line in right.get_lines()} == {3}
     assert left.get_legend() is not None and right.get_legend() is not None
+
+
+def test_comparison_figure_shares_a_log_axis_in_ms_and_names_the_diverged(
+    drawn: list[Any], tmp_path: Path
+) -> None:
+    from dataclasses import replace
+
+    import matplotlib
+
+    from puma_pin.study.run import Divergence
+
+    r = run_study([("controllers", "no-load")], trials=1).results[0]
+    gone = (Divergence("mrac", 1, 0.2, 2, "x"), Divergence("str", 1, 0.3, 1, "y"))
+    figures.comparison_figure(replace(r, diverged=gone), tmp_path / "c.png", floor=1e-2)
+    (fig,) = drawn
+    assert tuple(fig.get_size_inches()) == pytest.approx((3.6 * 3, 3.2))
+    names = list(dict.fromkeys(run.controller for run in r.runs))
+    assert len(names) > 5
+    cmap = matplotlib.colormaps["tab10"]
+    for ax in fig.axes:
+        assert ax.get_ylim()[0] == pytest.approx(1e-2) and ax.get_xlabel() == "time (ms)"
+        for k, name in enumerate(names):
+            last = [run for run in r.runs if run.controller == name][-1]
+            (line,) = [x for x in ax.get_lines() if x.get_label().startswith(f"{name} (trial")]
+            np.testing.assert_allclose(line.get_xdata(), 1e3 * last.result.t)
+            assert line.get_color() == cmap(k % 10)
+            assert line.get_linestyle() == ("-" if k < 5 else "--")
+    assert fig.axes[0].get_shared_y_axes().joined(fig.axes[0], fig.axes[2])
+    assert fig.axes[0].get_ylabel() == "|position error| (deg, log)"
+    assert fig.axes[-1].get_legend() is not None and fig.axes[0].get_legend() is None
+    assert fig.get_suptitle() == (
+        f"every controller of chapter 5, {r.scenario.variant}: last trial; "
+        "diverged: mrac (trial 1), str (trial 1)"
+    )
+    figures.comparison_figure(r, tmp_path / "d.png")
+    if not r.diverged:
+        title = f"every controller of chapter 5, {r.scenario.variant}: last trial"
+        assert drawn[1].get_suptitle() == title
+
+
+def test_load_estimation_figure_style(drawn: list[Any], tmp_path: Path) -> None:
+    study = _study(("full-load", "thesis"), (LOAD_ESTIMATION, "full-load"), trials=1)
+    figures.load_estimation_figure(extensions.load_estimation(study), tmp_path / "l.png", 0.5)
+    (fig,) = drawn
+    (ax,) = fig.axes
+    assert tuple(fig.get_size_inches()) == (4.5, 2.8)
+    goal = next(x for x in ax.get_lines() if x.get_label() == "0.5 deg goal")
+    assert (goal.get_linestyle(), goal.get_linewidth(), goal.get_color()) == (":", 0.8, "k")
+    curves = [x for x in ax.get_lines() if x is not goal]
+    assert {x.get_marker() for x in curves} == {"o"} and {x.get_markersize() for x in curves} == {3}
+    assert fig.get_suptitle() == "load estimation through the Pinocchio regressor"
+    assert ax.get_xlabel() == "trial (0: computed torque)"

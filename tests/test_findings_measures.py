@@ -138,3 +138,20 @@ def test_link_inertias_reads_both_runs_last_trial(study: StudyResult) -> None:
     np.testing.assert_allclose(n["link"], b.runs[-1].max_abs_deg[:3])
     assert n["motor_names"] == ", ".join(a.parameters) == "Im1, Im2, Im3"
     assert n["link_names"] == ", ".join(b.parameters) and n["link_names"] != n["motor_names"]
+
+
+def test_trend_words() -> None:
+    assert f.trend(1.0, 2.0) == "rises" and f.trend(2.0, 1.0) == "falls"
+    assert f.trend(1.0, 1.0) == "stays"
+    assert f.trend(1.0, 2.0, up="grows", down="shrinks") == "grows"
+    assert f.trend(2.0, 1.0, up="grows", down="shrinks") == "shrinks"
+
+
+def test_diagonal_growth_is_the_loaded_diagonal_over_the_unloaded() -> None:
+    from puma_pin import AKB86, ExplicitDynamics
+
+    q = np.full(6, 0.6)
+    d0 = np.diag(ExplicitDynamics.from_parameters(AKB86).mass_matrix(q))[:3]
+    d1 = np.diag(ExplicitDynamics.from_parameters(AKB86.with_payload(2.3)).mass_matrix(q))[:3]
+    np.testing.assert_allclose(f._diagonal_growth(2.3), d1 / d0 - 1.0)
+    assert np.all(f._diagonal_growth(2.3) > 0) and np.allclose(f._diagonal_growth(0.0), 0.0)
