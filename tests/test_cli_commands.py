@@ -69,7 +69,9 @@ def test_out_writes_the_file_and_prints_where(
         capsys, "validate", "--samples", "2", "--quiet", "--payload", "1", "--out", str(tmp_path)
     )
     assert status == 0 and "PASSED" in out
-    report = json.loads((tmp_path / "validation.json").read_text())
+    text = (tmp_path / "validation.json").read_text()
+    report = json.loads(text)
+    assert text == json.dumps(report, indent=2) + "\n"  # indented for a reader
     assert report["samples"] == 2 and report["passed"] is True
     assert report["params"] == str(AKB86.with_payload(1.0).name)
 
