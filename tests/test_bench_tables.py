@@ -318,3 +318,23 @@ def test_closed_loop_rows_time_each_plant_model_and_integrator(
         a[0] is b[0] and a[1] is b[1] and a[2] == b[2] for a, b in zip(ran, expected, strict=True)
     )
     assert len(bare) == 1 and bare[0][0] is P.model and bare[0][1] is p.model
+
+
+def test_the_bare_loop_computes_what_simulate_computes() -> None:
+    """The floor the closed loop is timed against runs the same loop: Pinocchio plant, computed
+    torque on the +10 % model every 5 ms, the thesis's integrator at 1 ms."""
+    import numpy as np
+
+    from puma_pin import ComputedTorque, Gains, thesis_path
+    from puma_pin.sim.simulate import SimulationSettings, simulate
+
+    plant, model = bench._plants_and_models()["Pinocchio"]
+    path = thesis_path()
+    ran = simulate(
+        plant, ComputedTorque(model, Gains.thesis()), path, SimulationSettings(duration=0.05)
+    )
+    q, qd = bench.bare_loop(plant.model, model.model, path, 50)
+    np.testing.assert_allclose(q, ran.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(qd, ran.qd, rtol=0, atol=1e-12)
+    assert np.abs(q[-1] - q[0]).max() > 1e-3  # it moved
+    assert bench.bare_loop(plant.model, model.model, path)[0].shape == (501, 6)  # 0.5 s at 1 ms

@@ -182,10 +182,13 @@ def recursive_rows(repeat: int) -> list[Row]:
     ]  # fmt: skip
 
 
-def bare_loop(model: Any, ctrl_model: Any, path: Any, steps: int | None = None) -> None:
+def bare_loop(
+    model: Any, ctrl_model: Any, path: Any, steps: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The floor: raw Pinocchio (``pin.aba`` plant, ``pin.rnea`` computed torque), the thesis's
     integrator, the torque held for 5 steps, the reference sampled up front; ``steps`` of 1 ms
-    (default: the path's duration)."""
+    (default: the path's duration). Returns the recorded ``q`` and ``qd``, ``(steps + 1, 6)``:
+    what ``simulate`` computes for the same loop."""
     import pinocchio as pin
 
     data, cdata = model.createData(), ctrl_model.createData()
@@ -205,6 +208,8 @@ def bare_loop(model: Any, ctrl_model: Any, path: Any, steps: int | None = None) 
         qdd = pin.aba(model, data, q, qd, tau)
         qd = qd + qdd * dt
         q = q + qd * dt + (0.5 * dt * dt) * qdd
+    out_q[steps], out_qd[steps] = q, qd
+    return out_q, out_qd
 
 
 def _plants_and_models() -> dict[str, Any]:
