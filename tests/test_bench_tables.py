@@ -8,6 +8,7 @@ import re
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 import pytest
 
 from puma_pin import cli
@@ -195,13 +196,19 @@ C = 0.6
 
 
 class Constant:
-    """``timeit`` taking :data:`C` per call without running anything; records ``number``."""
+    """``timeit`` taking :data:`C` per call; records ``number``. With ``run``, each timed
+    function is called once (the first time it is timed), so what it would time must work."""
 
-    def __init__(self) -> None:
+    def __init__(self, run: bool = False) -> None:
         self.numbers: list[int] = []
+        self.run, self.seen = run, []  # kept alive: a freed function's id can come back
+        self.outputs: list[Any] = []  # what each timed function returned, in order
 
     def timeit(self, fn: Callable[[], Any], number: int) -> float:
         self.numbers.append(number)
+        if self.run and not any(fn is f for f in self.seen):
+            self.seen.append(fn)
+            self.outputs.append(fn())
         return C
 
     def repeat(self, fn: Callable[[], Any], number: int, repeat: int) -> list[float]:
@@ -221,7 +228,8 @@ def test_dynamics_rows_divide_each_time_by_its_calls_and_states(
 
     from puma_pin.dynamics import compiled
 
-    monkeypatch.setattr(bench, "timeit", Constant())
+    clock = Constant(run=True)
+    monkeypatch.setattr(bench, "timeit", clock)
     rows = bench.explicit_rows(1, sizes=(10,))
     ref, loop = "pin.rnea loop, per state", C / 1000
     expected: list[Any] = []
@@ -237,12 +245,28 @@ def test_dynamics_rows_divide_each_time_by_its_calls_and_states(
                 (f"explicit {label}, batch N = 1e+01", C / 3 / 10, "rneaInParallel 2 thr", C / 5000)
             )
     assert rows == _approx(expected)
+    # what is timed computes the dynamics: every call against pin.rnea on the same states
+    from puma_pin.dynamics.pinocchio_backend import PinocchioDynamics
+
+    model = PinocchioDynamics().model
+    data = model.createData()
+    q, qd, qdd = bench.states(1000)
+    ref = np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(1000)])
+    outs = clock.outputs
+    np.testing.assert_allclose(np.array(outs.pop(0)), ref)
+    for _ in range(2 if par else 0):
+        np.testing.assert_allclose(np.asarray(outs.pop(0)).T, ref)
+    ref10 = np.array([pin.rnea(model, data, *(x[i] for x in bench.states(10))) for i in range(10)])
+    while outs:
+        np.testing.assert_allclose(outs.pop(0), ref[0], rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(outs.pop(0), ref10, rtol=1e-9, atol=1e-9)
 
 
 def test_recursive_rows_set_each_algorithm_against_its_pinocchio_call(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    monkeypatch.setattr(bench, "timeit", Constant())
+    clock = Constant(run=True)
+    monkeypatch.setattr(bench, "timeit", clock)
     assert bench.recursive_rows(2) == _approx(
         [
             ("Newton-Euler inverse dynamics", C / 100, "pin.rnea", C / 2000),
@@ -251,12 +275,21 @@ def test_recursive_rows_set_each_algorithm_against_its_pinocchio_call(
             ("forward dynamics, Walker-Orin 3 + Cholesky", C / 30, "pin.aba", C / 2000),
         ]
     )
+    # what is timed computes the dynamics of one state: rnea, crba, aba, then each algorithm
+    qdd = bench.states(1)[2][0]
+    tau, crba, aba, ne, wo1, wo3, forward = (np.array(x) for x in clock.outputs)
+    upper = np.triu_indices(6)
+    np.testing.assert_allclose(aba, qdd, rtol=1e-9)
+    np.testing.assert_allclose(ne, tau, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(wo1[upper], crba[upper], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(wo3, wo1, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(forward, qdd, rtol=1e-8, atol=1e-9)
 
 
 def test_batch_rows_set_n_arms_against_n_sequential_runs(monkeypatch: pytest.MonkeyPatch) -> None:
     from puma_pin.dynamics import compiled
 
-    clock = Constant()
+    clock = Constant(run=True)
     monkeypatch.setattr(bench, "timeit", clock)
     rows = bench.batch_rows((2, 3), 2, 1)
     methods = (["compiled"] if compiled.enabled() else []) + ["numpy"]
@@ -323,8 +356,6 @@ def test_closed_loop_rows_time_each_plant_model_and_integrator(
 def test_the_bare_loop_computes_what_simulate_computes() -> None:
     """The floor the closed loop is timed against runs the same loop: Pinocchio plant, computed
     torque on the +10 % model every 5 ms, the thesis's integrator at 1 ms."""
-    import numpy as np
-
     from puma_pin import ComputedTorque, Gains, thesis_path
     from puma_pin.sim.simulate import SimulationSettings, simulate
 
