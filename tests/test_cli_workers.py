@@ -38,6 +38,7 @@ def test_no_processes_is_no_pool() -> None:
 
 
 def test_the_workers_do_the_work_ignoring_ctrl_c_and_the_handlers_come_back() -> None:
+    others = set(multiprocessing.active_children())  # not the pool's
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     with process_pool(2) as pool:
         assert pool is not None
@@ -49,28 +50,30 @@ def test_the_workers_do_the_work_ignoring_ctrl_c_and_the_handlers_come_back() ->
         if sys.platform.startswith("linux"):
             assert pool.submit(_death_signal).result() == signal.SIGKILL
     assert {s: signal.getsignal(s) for s in before} == before
-    assert not multiprocessing.active_children()
+    assert set(multiprocessing.active_children()) <= others
 
 
 def test_an_error_in_the_body_ends_the_workers_and_goes_on() -> None:
+    others = set(multiprocessing.active_children())  # not the pool's
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     with pytest.raises(ValueError, match="in the body"), process_pool(2) as pool:
         assert pool is not None
         pool.submit(os.getpid).result()
-        assert multiprocessing.active_children()
+        assert set(multiprocessing.active_children()) - others
         raise ValueError("in the body")
-    assert not multiprocessing.active_children()
+    assert set(multiprocessing.active_children()) <= others
     assert {s: signal.getsignal(s) for s in before} == before  # not a signal: restored
 
 
 def test_a_stop_by_ctrl_c_leaves_the_signals_ignored() -> None:
+    others = set(multiprocessing.active_children())  # not the pool's
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         with pytest.raises(KeyboardInterrupt), process_pool(1) as pool:
             assert pool is not None
             pool.submit(os.getpid).result()
             raise KeyboardInterrupt
-        assert not multiprocessing.active_children()
+        assert set(multiprocessing.active_children()) <= others
         assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
         assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN
     finally:
