@@ -1,0 +1,371 @@
+"""``puma-pin bench`` without timing anything: the tables' arithmetic on given times, the timer
+helpers on a scripted clock, and which sections, sizes and repeats a run asks for."""
+
+from __future__ import annotations
+
+import argparse
+import re
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+
+from puma_pin import cli
+from puma_pin.cli import bench
+
+
+def _rows(text: str) -> list[list[str]]:
+    lines = [ln for ln in text.splitlines() if ln.startswith("| ")]
+    return [[c.strip() for c in ln.strip("|").split(" | ")] for ln in lines[1:]]
+
+
+def test_table_cells_are_the_times_scaled_and_their_ratio() -> None:
+    rows: list[bench.Row] = [("a", 2e-6, "ref a", 5e-6), ("b", 4e-3, "ref b", 1e-3)]
+    text = bench._table("Title", rows)
+    assert text.startswith("## Title\n\n") and text.endswith("\n")
+    assert _rows(text) == [
+        ["a", "2.000", "ref a", "5.000", "2.5x"],
+        ["b", "4000.000", "ref b", "1000.000", "0.25x"],
+    ]
+    assert _rows(bench._table("T", rows, "ms"))[1] == ["b", "4.000", "ref b", "1.000", "0.25x"]
+    assert _rows(bench._table("T", rows, "s"))[0][1] == "0.000"
+    assert "[ms]" in bench._table("T", rows, "ms")
+
+
+def test_a_lead_row_states_its_target_and_whether_it_is_met() -> None:
+    rows: list[bench.Lead] = [
+        ("fast", 1e-6, "other", 3e-6, 2.0),
+        ("slow", 1e-6, "other", 1.5e-6, 2.0),
+        ("exact", 1e-6, "other", 2e-6, 2.0),
+        ("free", 1e-6, "other", 1e-7, 0.0),
+    ]
+    got = _rows(bench._table("Leads", rows))
+    assert got == [
+        ["fast", "1.000", "other", "3.000", "3x", ">= 2x", "yes"],
+        ["slow", "1.000", "other", "1.500", "1.5x", ">= 2x", "**no**"],
+        ["exact", "1.000", "other", "2.000", "2x", ">= 2x", "yes"],
+        ["free", "1.000", "other", "0.100", "0.1x", "", ""],
+    ]
+    header = bench._table("Leads", rows).splitlines()[2]
+    assert "target" in header and "met" in header
+    assert "target" not in bench._table("T", [("a", 1.0, "b", 1.0)])
+
+
+def test_targets_table() -> None:
+    rows: list[bench.Target] = [
+        ("x", "2x", "from", ">= 1x", True),
+        ("y", "1x", "f", "<= 0x", False),
+    ]
+    text = bench._targets(rows)
+    assert text.startswith("## Issue 20's targets\n\n")
+    assert _rows(text) == [["x", "2x", "from", ">= 1x", "yes"], ["y", "1x", "f", "<= 0x", "**no**"]]
+
+
+class Clock:
+    """``timeit`` scripted: each call takes the next of ``times`` (s, for all its ``number``)."""
+
+    def __init__(self, times: list[float]) -> None:
+        self.times = list(times)
+        self.calls: list[tuple[str, int]] = []
+
+    def timeit(self, fn: Callable[[], Any], number: int) -> float:
+        self.calls.append((getattr(fn, "__name__", "?"), number))
+        return self.times.pop(0)
+
+    def repeat(self, fn: Callable[[], Any], number: int, repeat: int) -> list[float]:
+        return [self.timeit(fn, number) for _ in range(repeat)]
+
+
+def _named(name: str) -> Callable[[], None]:
+    def fn() -> None:
+        return None
+
+    fn.__name__ = name
+    return fn
+
+
+def test_best_is_the_fastest_repeat_per_call(monkeypatch: pytest.MonkeyPatch) -> None:
+    clock = Clock([0.9, 0.3, 0.6])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.best(_named("f"), 3, 3) == pytest.approx(0.1)
+    assert clock.calls == [("f", 3)] * 3
+
+
+def test_side_by_side_takes_turns_and_stops_at_the_budget(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = {"a": _named("a"), "b": _named("b")}
+    clock = Clock([4.0, 2.0, 1.0, 6.0, 3.0, 3.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    got = bench.side_by_side(calls, 2, 5, budget=9.0)  # rounds of 6 s then 7 s: stops after two
+    assert got == {"a": 0.5, "b": 1.0}
+    assert clock.calls == [("a", 2), ("b", 2)] * 2 and clock.times == [3.0, 3.0]
+    clock = Clock([1.0, 1.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.side_by_side(calls, 1, 1, budget=100.0) == {"a": 1.0, "b": 1.0}
+    clock = Clock([2.0, 1.0, 3.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.best_within(_named("c"), 5, budget=3.0) == 1.0  # 2 s, then 3 s: stop
+    assert clock.times == [3.0]
+    clock = Clock([1.0, 2.0])
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.side_by_side({"d": _named("d")}, 1, 5, budget=1.0) == {"d": 1.0}  # at budget
+
+
+@pytest.fixture
+def sections(monkeypatch: pytest.MonkeyPatch) -> list[tuple[str, tuple[Any, ...]]]:
+    """Every section's rows replaced by one row that records the call."""
+    seen: list[tuple[str, tuple[Any, ...]]] = []
+
+    def fake(name: str, lead: bool = False) -> Callable[..., list[Any]]:
+        def rows(*args: Any) -> list[Any]:
+            seen.append((name, args))
+            return [(name, 1e-3, "ref", 2e-3, *((0.0,) if lead else ()))]
+
+        return rows
+
+    for name in ("explicit_rows", "recursive_rows", "closed_loop_rows", "batch_rows"):
+        monkeypatch.setattr(bench, name, fake(name))
+    monkeypatch.setattr(bench, "engine_rows", fake("engine_rows", lead=True))
+    monkeypatch.setattr(
+        bench,
+        "target_rows",
+        lambda *a: seen.append(("target_rows", a)) or [("t", "m", "f", "g", True)],
+    )
+    monkeypatch.setattr(bench, "machine", lambda: "a test machine")
+    return seen
+
+
+def test_a_run_asks_each_section_for_its_sizes_and_repeats(
+    sections: list[tuple[str, tuple[Any, ...]]], capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert cli.main(["bench"]) == 0
+    assert sections == [
+        ("explicit_rows", (5,)),
+        ("recursive_rows", (5,)),
+        ("closed_loop_rows", (5,)),
+        ("batch_rows", ((10, 100, 1000, 10000), 1000, 5)),
+        ("engine_rows", (5, 1000, 500)),
+        ("target_rows", (5, 1000, 500)),
+    ]
+    out = capsys.readouterr().out
+    assert out.startswith("# puma-pin bench\n\nMachine: a test machine\n\n")
+    titles = re.findall(r"^## (.*)$", out, re.M)
+    assert titles == [
+        "Inverse dynamics per state",
+        "Recursive algorithms per call",
+        "Closed loop, one 0.5 s run",
+        "Batched against sequential simulation",
+        "The engines a user would pick instead (the shipped MJCF, 1 ms steps)",
+        "Issue 20's targets",
+    ]
+    assert "| closed_loop_rows | 1.000 |" in out  # in ms
+    assert "| batch_rows | 0.001 |" in out  # in s
+    assert "| explicit_rows | 1000.000 |" in out  # in us
+    sections.clear()
+    assert cli.main(["bench", "--quick", "--only", "batch,targets"]) == 0
+    assert sections == [("batch_rows", ((10, 100), 1000, 2)), ("target_rows", (2, 100, 100))]
+    sections.clear()
+    argv = ["bench", "--repeat", "3", "--only", "engines", "--arms", "7", "--steps", "20"]
+    assert cli.main(argv) == 0
+    assert sections == [("engine_rows", (3, 7, 20))]
+    capsys.readouterr()
+
+
+def test_the_largest_run_is_accepted_and_one_step_more_refused(
+    sections: list[tuple[str, tuple[Any, ...]]], capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["bench", "--only", "targets", "--arms", "50000", "--steps", "100"]
+    assert cli.main(argv) == 0 and sections == [("target_rows", (5, 50000, 100))]
+    assert cli.main(["bench", "--only", "targets", "--arms", "50000", "--steps", "101"]) == 2
+    err = capsys.readouterr().err
+    assert "--arms: --arms x --steps must be <= 5000000, got 5050000" in err
+
+
+def test_section_and_range_parsers() -> None:
+    assert bench._sections("batch, engines") == ("batch", "engines")
+    parse = bench._between(10, 20)
+    assert parse("10") == 10 and parse("20") == 20 and parse.__name__ == "integer in 10..20"
+    for text in ("9", "21", "x"):
+        with pytest.raises(argparse.ArgumentTypeError) as exc:
+            parse(text)
+        assert str(exc.value) == f"expected an integer >= 10 and <= 20, got {text!r}"
+
+
+C = 0.6
+"""The scripted clock's time of every ``timeit`` call (s, for all its ``number`` calls)."""
+
+
+class Constant:
+    """``timeit`` taking :data:`C` per call; records ``number``. With ``run``, each timed
+    function is called once (the first time it is timed), so what it would time must work."""
+
+    def __init__(self, run: bool = False) -> None:
+        self.numbers: list[int] = []
+        self.run, self.seen = run, []  # kept alive: a freed function's id can come back
+        self.outputs: list[Any] = []  # what each timed function returned, in order
+
+    def timeit(self, fn: Callable[[], Any], number: int) -> float:
+        self.numbers.append(number)
+        if self.run and not any(fn is f for f in self.seen):
+            self.seen.append(fn)
+            self.outputs.append(fn())
+        return C
+
+    def repeat(self, fn: Callable[[], Any], number: int, repeat: int) -> list[float]:
+        return [self.timeit(fn, number) for _ in range(repeat)]
+
+
+def _approx(rows: list[Any]) -> list[Any]:
+    return [
+        tuple(pytest.approx(x, rel=1e-12) if isinstance(x, float) else x for x in r) for r in rows
+    ]
+
+
+def test_dynamics_rows_divide_each_time_by_its_calls_and_states(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import pinocchio as pin
+
+    from puma_pin.dynamics import compiled
+
+    clock = Constant(run=True)
+    monkeypatch.setattr(bench, "timeit", clock)
+    rows = bench.explicit_rows(1, sizes=(10,))
+    ref, loop = "pin.rnea loop, per state", C / 1000
+    expected: list[Any] = []
+    par = hasattr(pin, "rneaInParallel")
+    if par:
+        expected += [(f"pin.rneaInParallel, {th} thread(s), N = 1e3", C / 5 / 1000, ref, loop)
+                     for th in (1, 2)]  # fmt: skip
+    for label, number in [("NumPy", 200)] + ([("compiled", 2000)] if compiled.enabled() else []):
+        expected.append((f"explicit {label}, single call (kernel)", C / number, ref, loop))
+        expected.append((f"explicit {label}, batch N = 1e+01, per state", C / 3 / 10, ref, loop))
+        if par:
+            expected.append(
+                (f"explicit {label}, batch N = 1e+01", C / 3 / 10, "rneaInParallel 2 thr", C / 5000)
+            )
+    assert rows == _approx(expected)
+    # what is timed computes the dynamics: every call against pin.rnea on the same states
+    from puma_pin.dynamics.pinocchio_backend import PinocchioDynamics
+
+    model = PinocchioDynamics().model
+    data = model.createData()
+    q, qd, qdd = bench.states(1000)
+    ref = np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(1000)])
+    outs = clock.outputs
+    np.testing.assert_allclose(np.array(outs.pop(0)), ref)
+    for _ in range(2 if par else 0):
+        np.testing.assert_allclose(np.asarray(outs.pop(0)).T, ref)
+    ref10 = np.array([pin.rnea(model, data, *(x[i] for x in bench.states(10))) for i in range(10)])
+    while outs:
+        np.testing.assert_allclose(outs.pop(0), ref[0], rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(outs.pop(0), ref10, rtol=1e-9, atol=1e-9)
+
+
+def test_recursive_rows_set_each_algorithm_against_its_pinocchio_call(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    clock = Constant(run=True)
+    monkeypatch.setattr(bench, "timeit", clock)
+    assert bench.recursive_rows(2) == _approx(
+        [
+            ("Newton-Euler inverse dynamics", C / 100, "pin.rnea", C / 2000),
+            ("Walker-Orin 1 mass matrix", C / 30, "pin.crba", C / 2000),
+            ("Walker-Orin 3 mass matrix", C / 30, "pin.crba", C / 2000),
+            ("forward dynamics, Walker-Orin 3 + Cholesky", C / 30, "pin.aba", C / 2000),
+        ]
+    )
+    # what is timed computes the dynamics of one state: rnea, crba, aba, then each algorithm
+    qdd = bench.states(1)[2][0]
+    tau, crba, aba, ne, wo1, wo3, forward = (np.array(x) for x in clock.outputs)
+    upper = np.triu_indices(6)
+    np.testing.assert_allclose(aba, qdd, rtol=1e-9)
+    np.testing.assert_allclose(ne, tau, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(wo1[upper], crba[upper], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(wo3, wo1, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(forward, qdd, rtol=1e-8, atol=1e-9)
+
+
+def test_batch_rows_set_n_arms_against_n_sequential_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    from puma_pin.dynamics import compiled
+
+    clock = Constant(run=True)
+    monkeypatch.setattr(bench, "timeit", clock)
+    rows = bench.batch_rows((2, 3), 2, 1)
+    methods = (["compiled"] if compiled.enabled() else []) + ["numpy"]
+    expected = []
+    for n in (2, 3):
+        for method in methods:
+            if method == "numpy" and n > 2:
+                continue
+            what = f"simulate_batch {method}, N = {n} ({n * 0.5 / C:.0f}x real time per arm)"
+            seq = "explicit compiled" if method == "compiled" else "explicit NumPy"
+            expected.append((what, C, f"{n} x simulate, Pinocchio plant", n * C))
+            expected.append((what, C, f"{n} x simulate, {seq} plant", n * C))
+    assert rows == _approx(expected)
+    models = 3 if compiled.enabled() else 2
+    assert clock.numbers == [1] * (3 * (models - 1) + 5 + len(expected) // 2)  # best of 3, 5, 1
+
+
+def test_closed_loop_rows_time_each_plant_model_and_integrator(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Every call of the section simulates what its row names (a spy stands in for simulate)."""
+    from puma_pin.sim import simulate as simulate_module
+
+    ran: list[tuple[object, object, str]] = []
+
+    def spy(plant: Any, ctrl: Any, path: Any, settings: Any) -> None:
+        ran.append((plant, ctrl.model, settings.integrator))
+
+    bare: list[tuple[object, object]] = []
+    monkeypatch.setattr(simulate_module, "simulate", spy)
+    monkeypatch.setattr(bench, "bare_loop", lambda plant, model, path: bare.append((plant, model)))
+    monkeypatch.setattr(bench, "timeit", Constant())
+    real = bench._plants_and_models()
+    models = {k: real[k] for k in ("Pinocchio", "explicit NumPy")}
+    monkeypatch.setattr(bench, "_plants_and_models", lambda: models)
+    (P, p), (E, e) = models.values()
+    rows = bench.closed_loop_rows(1)
+    names = (
+        ["bare loop"]
+        + [f"simulate: {p} plant, {m} model" for p in models for m in models]
+        + ["simulate: Pinocchio plant and model, euler", "simulate: Pinocchio plant and model, rk4"]
+    )
+    speed = f"{0.5 / C:.0f}x"
+    assert rows == _approx(
+        [
+            (
+                f"{n} ({speed}{' real time' if n == 'bare loop' else ''})",
+                C,
+                "bare raw-Pinocchio loop",
+                C,
+            )
+            for n in names
+        ]
+    )
+    expected = [(P, p, "thesis"), (P, e, "thesis"), (E, p, "thesis"), (E, e, "thesis"),
+                (P, p, "euler"), (P, p, "rk4")]  # fmt: skip
+    assert len(ran) == len(expected)
+    assert all(
+        a[0] is b[0] and a[1] is b[1] and a[2] == b[2] for a, b in zip(ran, expected, strict=True)
+    )
+    assert len(bare) == 1 and bare[0][0] is P.model and bare[0][1] is p.model
+
+
+def test_the_bare_loop_computes_what_simulate_computes() -> None:
+    """The floor the closed loop is timed against runs the same loop: Pinocchio plant, computed
+    torque on the +10 % model every 5 ms, the thesis's integrator at 1 ms."""
+    from puma_pin import ComputedTorque, Gains, thesis_path
+    from puma_pin.sim.simulate import SimulationSettings, simulate
+
+    plant, model = bench._plants_and_models()["Pinocchio"]
+    path = thesis_path()
+    ran = simulate(
+        plant, ComputedTorque(model, Gains.thesis()), path, SimulationSettings(duration=0.05)
+    )
+    q, qd = bench.bare_loop(plant.model, model.model, path, 50)
+    np.testing.assert_allclose(q, ran.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(qd, ran.qd, rtol=0, atol=1e-12)
+    assert np.abs(q[-1] - q[0]).max() > 1e-3  # it moved
+    assert bench.bare_loop(plant.model, model.model, path)[0].shape == (501, 6)  # 0.5 s at 1 ms
