@@ -131,6 +131,14 @@ def sections(monkeypatch: pytest.MonkeyPatch) -> list[tuple[str, tuple[Any, ...]
         "target_rows",
         lambda *a: seen.append(("target_rows", a)) or [("t", "m", "f", "g", True)],
     )
+    monkeypatch.setattr(
+        bench,
+        "lane_rows",
+        lambda *a: (
+            seen.append(("lane_rows", a))
+            or ([("lane", 1e-6, "ref", 2e-6, 0.0)], [("t", "m", "f", "g", True)])
+        ),
+    )
     monkeypatch.setattr(bench, "machine", lambda: "a test machine")
     return seen
 
@@ -146,6 +154,7 @@ def test_a_run_asks_each_section_for_its_sizes_and_repeats(
         ("batch_rows", ((10, 100, 1000, 10000), 1000, 5)),
         ("engine_rows", (5, 1000, 500)),
         ("target_rows", (5, 1000, 500)),
+        ("lane_rows", (5, 10000, 1000, 500)),
     ]
     out = capsys.readouterr().out
     assert out.startswith("# puma-pin bench\n\nMachine: a test machine\n\n")
@@ -157,6 +166,8 @@ def test_a_run_asks_each_section_for_its_sizes_and_repeats(
         "Batched against sequential simulation",
         "The engines a user would pick instead (the shipped MJCF, 1 ms steps)",
         "Issue 20's targets",
+        "The explicit model in SIMD lanes (issue 27), per state / per arm-step, 1 thread",
+        "Issue 27's targets",
     ]
     assert "| closed_loop_rows | 1.000 |" in out  # in ms
     assert "| batch_rows | 0.001 |" in out  # in s
