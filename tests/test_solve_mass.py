@@ -47,7 +47,7 @@ def test_a_mass_matrix_not_positive_definite_is_named(flag: bool) -> None:
     good = ExplicitDynamics.from_parameters(AKB86, compiled=flag)
     a = arms_of([good, good, ExplicitDynamics(bad, compiled=flag)])
     q, rhs = _rows(3)
-    with pytest.raises(SingularMassMatrix, match="row 2 of the batch"):
+    with pytest.raises(SingularMassMatrix, match=r"the batch is not positive definite \(row 2\)"):
         a.solve_mass(q, rhs)
     with pytest.raises(SingularMassMatrix, match="not positive definite"):
         arms_of([ExplicitDynamics(bad, compiled=flag)]).solve_mass(q[:1], rhs[:1])

@@ -223,8 +223,11 @@ class Arms:
             x, bad = k._fn.mass_solve_rows(np.ascontiguousarray(q), k._table,
                                            np.ascontiguousarray(rhs))  # fmt: skip
             if bad >= 0:
-                where = f"row {bad} of the batch: " if self.arms > 1 else ""
-                raise SingularMassMatrix(f"{where}mass matrix is not positive definite")
+                raise SingularMassMatrix(
+                    f"a mass matrix of the batch is not positive definite (row {bad})"
+                    if self.arms > 1
+                    else "mass matrix is not positive definite"
+                )
             out: FloatArray = x
             return out
         return solve_spd_rows(self.mass_matrix(q), rhs)

@@ -533,7 +533,7 @@ def solve_spd_rows(m: FloatArray, rhs: FloatArray) -> FloatArray:
     x = cholesky_solve([[cols[i, j] for j in range(n)] for i in range(n)], list(rhs.T))
     if x is None:
         bad = next(i for i in range(len(m)) if cholesky_solve(m[i].tolist(), [0.0] * n) is None)
-        raise SingularMassMatrix(f"row {bad} of the batch: mass matrix is not positive definite")
+        raise SingularMassMatrix(f"a mass matrix of the batch is not positive definite (row {bad})")
     out: FloatArray = np.array(x).T
     return out
 
