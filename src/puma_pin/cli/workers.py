@@ -37,6 +37,7 @@ __all__ = ["Terminated", "process_pool"]
 
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 _GRACE = 1.0  # seconds a terminated worker gets before SIGKILL
+_REAP = 10.0  # seconds at most to wait for a killed worker to be gone
 
 
 class Terminated(KeyboardInterrupt):
@@ -89,7 +90,8 @@ def _stop(pool: ProcessPoolExecutor, before: set[BaseProcess]) -> None:
     for p in workers:
         if p.is_alive():
             p.kill()
-            p.join(_GRACE)
+    for p in workers:  # SIGKILL cannot be refused: this waits only for the kernel to reap it,
+        p.join(_REAP)  # which on a loaded machine took longer than a second once (CI)
 
 
 @contextmanager
