@@ -86,12 +86,27 @@ def _stop(pool: ProcessPoolExecutor, before: set[BaseProcess]) -> None:
         p.terminate()
     deadline = time.monotonic() + _GRACE
     for p in workers:
-        p.join(max(0.0, deadline - time.monotonic()))
+        _reap(p, deadline)
     for p in workers:
-        if p.is_alive():
+        if p.exitcode is None:
             p.kill()
-    for p in workers:  # SIGKILL cannot be refused: this waits only for the kernel to reap it,
-        p.join(_REAP)  # which on a loaded machine took longer than a second once (CI)
+    deadline = time.monotonic() + _REAP  # SIGKILL cannot be refused: only the reaping is left
+    for p in workers:
+        _reap(p, deadline)
+
+
+def _reap(p: BaseProcess, deadline: float) -> None:
+    """Wait until ``p``'s exit is recorded, or ``deadline``.
+
+    The executor's own thread may reap the same worker: then this thread's ``waitpid`` fails
+    (ECHILD) and ``p`` reads as alive until that thread, which must get the GIL back first,
+    records the exit code. On a loaded machine that took long enough for a check right after
+    the stop to see a live worker (CI), so this waits for the exit code, not for one ``join``.
+    """
+    while p.exitcode is None and time.monotonic() < deadline:
+        p.join(0.01)
+        if p.exitcode is None:
+            time.sleep(0.01)
 
 
 @contextmanager
