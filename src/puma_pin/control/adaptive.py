@@ -42,7 +42,7 @@ from numpy.typing import ArrayLike
 from .._checks import FloatArray, _as_real, check_choice, check_real, check_vector
 from ..dynamics.arms import Arms, arms_of
 from ..dynamics.interface import Dynamics, LinearInParameters
-from .base import ArrayController, Gains, Reference, Sensed, check_period, positive_vector
+from .base import ArrayController, Gains, Reference, Sensed, check_period, law, positive_vector
 
 __all__ = [
     "ACCELERATION_SOURCES",
@@ -316,23 +316,10 @@ class CraigAdaptive(AdaptiveController):
         s["qd_previous"], s["has_previous"] = sensed.qd.copy(), np.ones((self.arms, 1))
         return qdd
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: computed torque on the current estimates (5.20), then the
-        estimates' adaptation step (6.1).
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        estimates' adaptation step (6.1)."""
         q, qd = sensed.q, sensed.qd
         e, ed = ref.q - q, ref.qd - qd
         k = self._kernel

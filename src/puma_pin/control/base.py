@@ -30,6 +30,8 @@ J. J. Craig, *Adaptive Control of Mechanical Manipulators*, Addison-Wesley, 1988
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
@@ -49,8 +51,33 @@ __all__ = [
     "check_model",
     "check_model_gains",
     "check_period",
+    "law",
     "positive_vector",
 ]
+
+
+_LAW_SECTIONS = """
+
+Parameters
+----------
+sensed : Sensed
+    What each arm measures, fields (N, n) (one row per arm).
+ref : Reference
+    The reference, fields (N, n).
+
+Returns
+-------
+(N, n) float ndarray, N m
+    The torques to hold over this period; the controller's state advances (use
+    :meth:`Controller.update` for one arm's (n,) vectors).
+"""
+
+
+def law(step: Callable[..., FloatArray]) -> Callable[..., FloatArray]:
+    """Decorator of a controller's ``step(sensed, ref)``, the law over rows: its docstring (what
+    the law computes) gets the Parameters and Returns every law shares, written once here."""
+    step.__doc__ = inspect.cleandoc(step.__doc__ or "") + _LAW_SECTIONS
+    return step
 
 
 class Sensed(NamedTuple):

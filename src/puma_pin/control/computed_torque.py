@@ -41,6 +41,7 @@ from .base import (
     Sensed,
     check_model_gains,
     check_period,
+    law,
     rows,
 )
 
@@ -217,20 +218,7 @@ class ComputedTorque(ArrayController):
             tau += friction
         return tau
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
-        """The law over rows: the model's torque at the command acceleration (5.6-5.7).
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        """The law over rows: the model's torque at the command acceleration (5.6-5.7)."""
         return self._torque(sensed.q, sensed.qd, self._command(sensed, ref))

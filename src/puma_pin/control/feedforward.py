@@ -16,7 +16,7 @@ from __future__ import annotations
 from .._checks import FloatArray
 from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
-from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period
+from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period, law
 
 __all__ = ["Feedforward"]
 
@@ -44,22 +44,9 @@ class Feedforward(ArrayController):
         self._model = arms_of([model])
         self._init_state({})
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: the model's ``inverse_dynamics(q_d, qd_d, qdd_d)`` plus PD
-        (5.4).
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        (5.4)."""
         tau: FloatArray = self._model.inverse_dynamics(ref.q, ref.qd, ref.qdd)
         return tau + self._kp * (ref.q - sensed.q) + self._kv * (ref.qd - sensed.qd)

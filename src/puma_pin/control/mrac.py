@@ -53,7 +53,7 @@ from .._checks import FloatArray, check_real, check_vector
 from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
 from ._joint import Q_NOMINAL, by_arm, effective_inertia
-from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period
+from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period, law
 
 __all__ = ["MRAC", "MRACSettings"]
 
@@ -177,23 +177,10 @@ class MRAC(ArrayController):
         """
         return np.concatenate([self._rows["kp"], self._rows["kv"]], axis=1)
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: ``kp (r - q) - kv qd`` with the adapted gains (``r`` the
-        reference model's input), plus the model's gravity; then the gains' gradient update.
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        reference model's input), plus the model's gravity; then the gains' gradient update."""
         a, b, kp, kv = self._a, self._b, self._rows["kp"], self._rows["kv"]
         e, ed, edd = ref.q - sensed.q, ref.qd - sensed.qd, ref.qdd - sensed.qdd
         r = a * ref.qdd + b * ref.qd + ref.q  # the reference model's output is q_d

@@ -68,6 +68,7 @@ from .base import (
     Sensed,
     check_model_gains,
     check_period,
+    law,
     rows,
 )
 from .rls import RLSSettings, rls_update_arms
@@ -313,23 +314,10 @@ class LeeChung(_Perturbation):
         out: FloatArray = theta.reshape(self.arms, -1)
         return out
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: the nominal torque plus the LQ perturbation torque; the RLS
-        model learns from the last period.
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        model learns from the last period."""
         st = self._rows
         dx = np.stack([sensed.q - ref.q, sensed.qd - ref.qd], axis=-1)
         learn = st["count"][:, 0] >= 1.0
@@ -413,23 +401,10 @@ class GuoAngeles(_Perturbation):
         kv = np.maximum(m * self._kv - c, 0.0)
         return kp, kv
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: the nominal torque plus the PD perturbation torque of the
-        estimated gains.
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        estimated gains."""
         st = self._rows
         dq, dqd, dqdd = sensed.q - ref.q, sensed.qd - ref.qd, sensed.qdd - ref.qdd
         learn = st["count"][:, 0] >= 1.0

@@ -27,6 +27,7 @@ from .base import (
     Sensed,
     check_model,
     check_period,
+    law,
     positive_vector,
 )
 
@@ -76,23 +77,10 @@ class PD(ArrayController):
             tau += self._gravity.gravity(sensed.q)
         return tau
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: ``tau = kp e + kv ed`` (5.2), plus the model's ``g(q)`` if
-        given.
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        given."""
         return self._servo(sensed, ref)
 
 
@@ -132,22 +120,9 @@ class PID(PD):
         self._bound = np.divide(self.integral_limit, ki, out=np.zeros(self.n), where=ki > 0)[None]
         self._init_state({"integral": np.zeros(self.n)})
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
-        """The law over rows: PD plus ``ki`` times the clamped integral of ``e`` (5.3).
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        """The law over rows: PD plus ``ki`` times the clamped integral of ``e`` (5.3)."""
         integral = self._rows["integral"] + (ref.q - sensed.q) * self.period
         integral = np.clip(integral, -self._bound, self._bound)
         self._rows["integral"] = integral

@@ -53,7 +53,7 @@ from ..dynamics.interface import Dynamics
 from ..kinematics.forward import link_transforms
 from ..kinematics.jacobian import jacobians
 from ..model.parameters import AKB86, ArmParameters
-from .base import ArrayController, Gains, Reference, Sensed, check_model, check_period, rows
+from .base import ArrayController, Gains, Reference, Sensed, check_model, check_period, law, rows
 
 __all__ = ["ResolvedAcceleration", "ResolvedAccelerationSettings", "damped_solve", "pose_error"]
 
@@ -214,21 +214,8 @@ class ResolvedAcceleration(ArrayController):
         self._rows["lambda"] = lam
         return qdd
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: the model's torque at the resolved joint acceleration
-        ``qdd_cmd``.
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        ``qdd_cmd``."""
         return self._kernel.inverse_dynamics(sensed.q, sensed.qd, self._command(sensed, ref))

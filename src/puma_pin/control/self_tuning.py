@@ -56,7 +56,7 @@ from .._checks import FloatArray, check_real, check_vector
 from ..dynamics.arms import arms_of
 from ..dynamics.interface import Dynamics
 from ._joint import Q_NOMINAL, by_arm, effective_inertia, where_arms
-from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period
+from .base import ArrayController, Gains, Reference, Sensed, check_model_gains, check_period, law
 from .rls import RLSSettings, rls_update_arms
 
 __all__ = ["SelfTuning", "SelfTuningSettings", "place_poles"]
@@ -263,23 +263,10 @@ class SelfTuning(ArrayController):
         for k, v in new.items():
             st[k] = where_arms(learn, v, st[k])
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: the RLS estimate of each joint's model, then the pole-
-        placement regulator (5.16).
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        placement regulator (5.16)."""
         st, T = self._rows, self.period
         y = sensed.q
         self._estimate(y)  # y(k) against the two samples before

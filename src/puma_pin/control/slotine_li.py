@@ -33,7 +33,7 @@ import numpy as np
 
 from .._checks import FloatArray
 from .adaptive import Adaptation, AdaptiveController, check_adaptive_arguments
-from .base import Gains, Reference, Sensed
+from .base import Gains, Reference, Sensed, law
 
 __all__ = ["SlotineLi"]
 
@@ -80,23 +80,10 @@ class SlotineLi(AdaptiveController):
     per_arm = (*AdaptiveController.per_arm, "_lam")
     shared = ("record_names", "joints")
 
+    @law
     def step(self, sensed: Sensed, ref: Reference) -> FloatArray:
         """The law over rows: ``M (qdd_r + Lambda s) + C qd_r + g + tau_f`` on the estimates,
-        with ``s = ed + Lambda e``, ``qd_r = qd_d + Lambda e``; then the estimates' update.
-
-        Parameters
-        ----------
-        sensed : Sensed
-            What each arm measures, fields (N, n) (one row per arm).
-        ref : Reference
-            The reference, fields (N, n).
-
-        Returns
-        -------
-        (N, n) float ndarray, N m
-            The torques to hold over this period; the controller's state advances (use
-            :meth:`Controller.update` for one arm's (n,) vectors).
-        """
+        with ``s = ed + Lambda e``, ``qd_r = qd_d + Lambda e``; then the estimates' update."""
         lam, k = self._lam, self._kernel
         q, qd = sensed.q, sensed.qd
         e, ed = ref.q - q, ref.qd - qd
