@@ -40,8 +40,25 @@ from puma_pin.report import animation as animation_module
 from puma_pin.study import robustness as robustness_module
 from puma_pin.study import run as run_module
 
-HOSTILE = ("abc", "true", "yes", "1+2j", "nan", "inf", "-inf", "1e308", "-1", "-5", "", "a\nb")
-"""Text, bool-ish words, complex, NaN, +-inf, huge, negative sizes, empty, a line break."""
+HOSTILE = (
+    "abc",
+    "true",
+    "yes",
+    "1+2j",
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "2147483647",
+    "99999999999999999999",
+    "-1",
+    "-5",
+    "",
+    "a\nb",
+)
+"""Text, bool-ish words, complex, NaN, +-inf, a huge real, the largest C ``int`` and a whole
+number beyond any machine integer (``--jobs 2147483647`` once overflowed the process pool's
+semaphore), negative sizes, empty, a line break."""
 
 NOT_A_NUMBER = re.compile(r"(?<![\w.])[-+]?(nan|inf|infinity)(?![\w])", re.IGNORECASE)
 

@@ -19,6 +19,7 @@ from .._io import OutputError, output_target
 
 __all__ = [
     "MAX_PAYLOAD",
+    "MAX_PROCESSES",
     "Parser",
     "UsageError",
     "count",
@@ -88,8 +89,8 @@ def _command_parser(
     return parser
 
 
-def count(low: int) -> Callable[[str], int]:
-    """Parser of an integer option ``>= low``.
+def count(low: int, high: int | None = None) -> Callable[[str], int]:
+    """Parser of an integer option ``>= low`` (and ``<= high`` if given).
 
     >>> count(1)("5")
     5
@@ -97,19 +98,31 @@ def count(low: int) -> Callable[[str], int]:
     Traceback (most recent call last):
     ...
     argparse.ArgumentTypeError: expected an integer >= 0, got '-1'
+    >>> count(1, 4)("5")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected an integer from 1 to 4, got '5'
     """
+    expected = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
 
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             value = low - 1
-        if value < low:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}")
+        if value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
         return value
 
-    parse.__name__ = f"integer >= {low}"
+    parse.__name__ = expected.removeprefix("an ")
     return parse
+
+
+MAX_PROCESSES = 256
+"""The most parallel processes ``study --jobs`` and ``robustness --workers`` start. The pool
+sizes an operating-system semaphore from it, which overflows beyond a C ``int``
+(``--jobs 2147483647`` was a traceback); and each worker loads Pinocchio (about 100 MB), so
+even 256 asks for more memory than most machines have. More processes than CPUs only contend."""
 
 
 MAX_PAYLOAD = 100.0

@@ -16,7 +16,15 @@ from concurrent.futures import Executor
 from contextlib import contextmanager
 from typing import Any
 
-from .arguments import MAX_PAYLOAD, UsageError, count, nonnegative_real, payload, writable_folder
+from .arguments import (
+    MAX_PAYLOAD,
+    MAX_PROCESSES,
+    UsageError,
+    count,
+    nonnegative_real,
+    payload,
+    writable_folder,
+)
 from .workers import process_pool
 
 __all__ = ["add_parser", "run"]
@@ -137,10 +145,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--workers",
-        type=count(0),
+        type=count(0, MAX_PROCESSES),
         default=None,
         metavar="W",
-        help="local processes (default: the CPUs; 0: serial)",
+        help=f"local processes, at most {MAX_PROCESSES} (default: the CPUs; 0: serial)",
     )
     p.add_argument(
         "--scheduler",
@@ -176,7 +184,8 @@ def _executor(args: argparse.Namespace) -> Iterator[Executor | None]:
         finally:
             client.close()  # type: ignore[no-untyped-call]  # its tasks go; the cluster stays
         return
-    with process_pool((os.cpu_count() or 1) if args.workers is None else args.workers) as pool:
+    workers = min(os.cpu_count() or 1, MAX_PROCESSES) if args.workers is None else args.workers
+    with process_pool(workers) as pool:
         yield pool
 
 

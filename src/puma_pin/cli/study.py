@@ -7,7 +7,7 @@ import os
 import time
 
 from .._io import OutputError
-from .arguments import UsageError, count, writable_folder
+from .arguments import MAX_PROCESSES, UsageError, count, writable_folder
 
 __all__ = ["add_parser", "run", "specs"]
 
@@ -55,10 +55,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
     )
     p.add_argument(
         "--jobs",
-        type=count(1),
-        default=os.cpu_count() or 1,
+        type=count(1, MAX_PROCESSES),
+        default=min(os.cpu_count() or 1, MAX_PROCESSES),
         metavar="N",
-        help="parallel processes (default: the number of CPUs, %(default)s here)",
+        help=f"parallel processes, at most {MAX_PROCESSES} (default: the number of CPUs, "
+        "%(default)s here)",
     )
     p.add_argument(
         "--animate",
