@@ -13,6 +13,7 @@ import pytest
 
 from puma_pin import cli
 from puma_pin.cli import bench
+from puma_pin.cli.arguments import count
 
 
 def _rows(text: str) -> list[list[str]]:
@@ -194,8 +195,8 @@ def test_the_largest_run_is_accepted_and_one_step_more_refused(
 
 def test_section_and_range_parsers() -> None:
     assert bench._sections("batch, engines") == ("batch", "engines")
-    parse = bench._between(10, 20)
-    assert parse("10") == 10 and parse("20") == 20 and parse.__name__ == "integer in 10..20"
+    parse = count(10, 20)
+    assert parse("10") == 10 and parse("20") == 20 and parse.__name__ == "integer >= 10 and <= 20"
     for text in ("9", "21", "x"):
         with pytest.raises(argparse.ArgumentTypeError) as exc:
             parse(text)

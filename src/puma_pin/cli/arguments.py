@@ -101,9 +101,9 @@ def count(low: int, high: int | None = None) -> Callable[[str], int]:
     >>> count(1, 4)("5")
     Traceback (most recent call last):
     ...
-    argparse.ArgumentTypeError: expected an integer from 1 to 4, got '5'
+    argparse.ArgumentTypeError: expected an integer >= 1 and <= 4, got '5'
     """
-    expected = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
+    expected = f"an integer >= {low}" + ("" if high is None else f" and <= {high}")
 
     def parse(text: str) -> int:
         try:

@@ -837,24 +837,6 @@ def _sections(text: str) -> tuple[str, ...]:
     return names
 
 
-def _between(low: int, high: int) -> Callable[[str], int]:
-    """Parser of an integer option in ``low..high``."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = low - 1
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(
-                f"expected an integer >= {low} and <= {high}, got {text!r}"
-            )
-        return value
-
-    parse.__name__ = f"integer in {low}..{high}"
-    return parse
-
-
 MAX_ARM_STEPS = 5_000_000
 """The largest ``--arms`` x ``--steps`` of a run: the rollout keeps every arm's states (the
 engine's q, qd, qdd, tau and MuJoCo's 13 numbers per step), about 1 GB at this size."""
@@ -883,14 +865,14 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--arms",
-        type=_between(1, 100_000),
+        type=count(1, 100_000),
         metavar="N",
         help="states per call, arms per rollout and batch (engines, targets; default 1000, "
         "--quick 100)",
     )
     p.add_argument(
         "--steps",
-        type=_between(10, 100_000),
+        type=count(10, 100_000),
         metavar="S",
         help="1 ms steps of a rollout or a run, >= 10: two 5 ms updates (engines, targets; "
         "default 500: the 0.5 s path; --quick 100)",
