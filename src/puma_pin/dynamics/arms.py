@@ -124,7 +124,9 @@ class Arms:
         if kind is not None and issubclass(kind, ExplicitKernel):
             least = 2 if issubclass(kind, CompiledExplicitKernel) else MERGE_FROM
             wanted = self.arms >= least if merge is None else merge and self.arms > 1
-            tables = [k.parameter_table() for k in kernels] if wanted else []
+            seen: dict[int, FloatArray] = {}  # a kernel shared by many arms is read once
+            tables = [seen[id(k)] if id(k) in seen else seen.setdefault(id(k), k.parameter_table())
+                      for k in kernels] if wanted else []  # fmt: skip
             if (
                 wanted
                 and len({t.shape[1] for t in tables}) == 1

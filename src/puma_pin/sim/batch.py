@@ -478,8 +478,10 @@ def simulate_batch(
     size = chunk or (COMPILED_CHUNK if method == "compiled" else NUMPY_CHUNK)
     p = len(c0.record_names)
     trajectories = keep == "trajectories"
-    shape = (arms, steps + 1, n) if trajectories else (0,)
-    q_all, qd_all, qdd_all, tau_all = (np.zeros(shape) for _ in range(4))
+    # one chunk: its trace's time series are the result's (no copy); more: each chunk's copied
+    # into its rows (every row written)
+    shape = (arms, steps + 1, n) if trajectories and arms > size else (0,)
+    q_all, qd_all, qdd_all, tau_all = (np.empty(shape) for _ in range(4))
     max_e, final_e, rms_e, q_end, qd_end = (np.zeros((arms, n)) for _ in range(5))
     record = np.zeros((arms, updates, p))
     status, stop_t = np.zeros(arms, dtype=np.int64), np.zeros(arms)
@@ -513,7 +515,10 @@ def simulate_batch(
         if trajectories:
             assert tr.q is not None and tr.qd is not None
             assert tr.qdd is not None and tr.tau is not None
-            q_all[sl], qd_all[sl], qdd_all[sl], tau_all[sl] = tr.q, tr.qd, tr.qdd, tr.tau
+            if arms <= size:
+                q_all, qd_all, qdd_all, tau_all = tr.q, tr.qd, tr.qdd, tr.tau
+            else:
+                q_all[sl], qd_all[sl], qdd_all[sl], tau_all[sl] = tr.q, tr.qd, tr.qdd, tr.tau
         states += [law.arm(i) for i in range(hi - lo)]
         message += tr.message
         if on_divergence == "raise" and np.any(tr.status):

@@ -447,10 +447,7 @@ def run(
         if ctrl is not full_ctrl:
             full_ctrl.put(live, ctrl)
     if keep:  # the metrics over each arm's recorded samples
-        for i in range(n_arms):
-            e = q_d[: samples[i]] - out_q[i, : samples[i]]
-            if len(e):
-                max_e[i], sq_e[i] = np.max(np.abs(e), axis=0), np.sum(e * e, axis=0)
+        _metrics(q_d, out_q, samples, max_e, sq_e)
     if progress is not None:
         progress(1.0)
     return Trace(
@@ -458,6 +455,36 @@ def run(
         out_tau if keep else None, q_d, qd_d, qdd_d, record, max_e, sq_e, samples, final_e,
         q_end, qd_end, status, stop_t, joint, message, m,
     )  # fmt: skip
+
+
+_BLOCK = 64
+"""Arms per block of :func:`_metrics` (the block's errors stay in cache)."""
+
+
+def _metrics(
+    q_d: FloatArray, out_q: FloatArray, samples: NDArray, max_e: FloatArray, sq_e: FloatArray
+) -> None:
+    """``max |e|`` and ``sum e^2`` over each arm's recorded samples, into ``max_e``, ``sq_e``:
+    the arms that ran to the end in blocks, their errors laid out time first (a reduction over
+    the time axis then runs over rows of the block's arms and joints, and adds the samples in
+    order as it does for one arm: the same numbers), the others one by one."""
+    whole = samples == len(q_d)
+    lo = 0
+    while lo < len(samples):
+        if not whole[lo]:
+            e = q_d[: samples[lo]] - out_q[lo, : samples[lo]]
+            if len(e):
+                max_e[lo], sq_e[lo] = np.max(np.abs(e), axis=0), np.sum(e * e, axis=0)
+            lo += 1
+            continue
+        hi = lo + 1
+        while hi < min(len(samples), lo + _BLOCK) and whole[hi]:
+            hi += 1
+        e = np.empty((len(q_d), hi - lo, q_d.shape[1]))
+        np.subtract(q_d[:, None], out_q[lo:hi].transpose(1, 0, 2), out=e)
+        max_e[lo:hi] = np.max(np.abs(e), axis=0)
+        sq_e[lo:hi] = np.sum(np.multiply(e, e, out=e), axis=0)
+        lo = hi
 
 
 # -- finding the arms whose own computation fails (only after a batch call raised) --------------

@@ -15,14 +15,21 @@ failed (a mass matrix not positive definite, a non-finite result: ``error``); ``
 then the state it failed at. The buffers are reused from call to call (no arrays are made per
 update: the compiled call returns one integer, not five arrays to box).
 
-Two implementations compute the same numbers, bit for bit:
+Three implementations compute the same numbers, bit for bit:
 
 * in Python, on any plant: the integrator of :data:`~.integrators.INTEGRATORS` called with the
   plant's forward dynamics over rows, step after step;
 * compiled, on explicit-model plants with the compiled kernels (the ``fast`` extra): the same
   integrator's source, with its calls of ``f`` pointed at the compiled model's forward dynamics,
-  compiled by numba and run over all the period's steps and arms in one call. The integrator is
-  not written twice: its Python source is transformed (:func:`compiled_source`).
+  compiled by numba and run over all the period's steps and arms in one call, arm after arm;
+* compiled in lanes, on explicit-model plants in SIMD lanes (:mod:`~puma_pin.dynamics.lanes`,
+  from :data:`~puma_pin.dynamics.arms.LANES_FROM` arms): the same source with ``f`` pointed at
+  the lanes' forward dynamics, run on the state as ``(6, N)`` lane arrays (the integrator's
+  array operations are numba's array expressions, the same operations element by element as
+  NumPy's), all the period's steps in one call; the rows are transposed in once and out once.
+
+The integrator is not written twice: its Python source is transformed
+(:func:`compiled_source`).
 """
 
 from __future__ import annotations
@@ -44,7 +51,7 @@ from ..dynamics import compiled as _compiled
 from ..dynamics.arms import Arms
 from ..dynamics.explicit import CompiledExplicitKernel, compiled_functions
 from ..dynamics.interface import DynamicsError
-from ..dynamics.lanes import LaneKernel
+from ..dynamics.lanes import LaneKernel, lane_functions
 from .integrators import INTEGRATORS
 
 __all__ = ["Hold", "compiled_source", "holder", "whole_run"]
@@ -121,13 +128,24 @@ def _python_hold_one(step: Any, f: Any, dt: float) -> Callable[..., Any]:
     return hold
 
 
+_MODEL = ("k", "v", "c", "friction")
+"""The compiled forward dynamics' model arguments (constants, viscous, Coulomb, the flag)."""
+
+_LANE_MODEL = ("k", "v", "c", "cn", "friction")
+"""The lanes' (:meth:`~puma_pin.dynamics.lanes.LaneKernel._lanes`: the Coulomb levels for
+``qd < 0`` apart)."""
+
+
 class _Rename(ast.NodeTransformer):
-    """``f(x, y, tau)`` -> ``accel(x, y, tau, k, v, c, friction)``; ``f`` leaves the signature."""
+    """``f(x, y, tau)`` -> ``accel(x, y, tau, *model)``; ``f`` leaves the signature."""
+
+    def __init__(self, model: tuple[str, ...]) -> None:
+        self.model = model
 
     def visit_Call(self, node: ast.Call) -> ast.AST:
         self.generic_visit(node)
         if isinstance(node.func, ast.Name) and node.func.id == "f":
-            extra = [ast.Name(id=x, ctx=ast.Load()) for x in ("k", "v", "c", "friction")]
+            extra = [ast.Name(id=x, ctx=ast.Load()) for x in self.model]
             return ast.Call(func=ast.Name(id="accel", ctx=ast.Load()), args=[*node.args, *extra],
                             keywords=[])  # fmt: skip
         return node
@@ -149,15 +167,17 @@ def _plain(fn: Any, name: str, drop: tuple[str, ...] = ()) -> ast.Module:
     return tree
 
 
-def compiled_source(name: str) -> str:
+def compiled_source(name: str, model: tuple[str, ...] = _MODEL) -> str:
     """The integrator ``name``'s own source as a numba-compilable function ``step(q, qd, tau,
-    dt, k, v, c, friction)``: annotations and docstring dropped, ``f(...)`` calls pointed at the
-    compiled forward dynamics (``accel``). Nothing else of it changes."""
+    dt, *model)`` (default ``k, v, c, friction``): annotations and docstring dropped, ``f(...)``
+    calls pointed at the compiled forward dynamics (``accel(..., *model)``). Nothing else of it
+    changes: on the lanes' ``(6, N)`` arrays its operations are numba's array expressions, the
+    same operations element by element as NumPy's."""
     tree = _plain(INTEGRATORS[name], "step", ("f",))
     fn = tree.body[0]
     assert isinstance(fn, ast.FunctionDef)
-    fn.args.args += [ast.arg(arg=a) for a in ("k", "v", "c", "friction")]
-    tree = _Rename().visit(tree)
+    fn.args.args += [ast.arg(arg=a) for a in model]
+    tree = _Rename(model).visit(tree)
     ast.fix_missing_locations(tree)
     return ast.unparse(tree) + "\n"
 
@@ -226,49 +246,107 @@ def run_one(q, qd, q_d, qd_d, qdd_d, kp, kv, model, model_friction, plant, plant
 '''
 
 
-@functools.cache
-def _compiled_hold(integrator: str) -> Any:
-    """The compiled module of ``integrator``'s hold (cached on disk by its source)."""
+_LANE_DRIVER = '''
+@njit(cache=True)
+def accel(q, qd, tau, k, v, c, cn, friction):
+    """The lanes' forward dynamics of (6, N) arrays (every arm at once)."""
+    out = np.empty(q.shape)
+    ok = np.empty(q.shape[1], np.bool_)
+    forward_lanes(q, qd, tau, k, v, c, cn, friction, out, ok)
+    if not ok.all():
+        raise ValueError("a mass matrix is not positive definite")
+    return out
+
+
+@njit(cache=True)
+def hold(q, qd, tau, dt, count, k, v, c, cn, friction, rec, at, end):
+    """Every arm count steps in lanes: (N, 6) rows in, the state kept as (6, N) lanes, each
+    step's record written to rec's rows; a failing step leaves every arm at it."""
+    n = q.shape[0]
+    x, y, u = lanes_of(q), lanes_of(qd), lanes_of(tau)
+    for j in range(count):
+        for r in range(n):
+            for s in range(6):
+                rec[0, r, at + j, s] = x[s, r]
+                rec[1, r, at + j, s] = y[s, r]
+                rec[3, r, at + j, s] = u[s, r]
+        try:
+            a, b, acc = step(x, y, u, dt, k, v, c, cn, friction)
+        except Exception:
+            end[0], end[1] = rows_of(x), rows_of(y)
+            return j
+        for r in range(n):
+            for s in range(6):
+                rec[2, r, at + j, s] = acc[s, r]
+        x, y = a, b
+    end[0], end[1] = rows_of(x), rows_of(y)
+    return count
+'''
+
+
+def _generated(prefix: str, source: str, injected: dict[str, Any]) -> Any:
+    """The generated module ``source`` (its globals ``injected``), written to the cache
+    directory under a name hashing it and the injected modules' names (numba's on-disk cache
+    stays valid exactly as long as both do)."""
     import importlib.util
     import sys
 
     from numba import njit
 
+    names = "".join(sorted(getattr(v, "__module__", "") or "" for v in injected.values()))
+    key = hashlib.sha256((source + names).encode()).hexdigest()[:16]
+    path = _compiled._cache_dir() / f"{prefix}_{key}.py"
+    if not path.exists() or path.read_text(encoding="utf-8") != source:
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(source, encoding="utf-8")
+        os.replace(tmp, path)
+    name = f"puma_pin_{prefix}_{key}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    module.__dict__.update(injected, njit=njit)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+@functools.cache
+def _compiled_hold(integrator: str) -> Any:
+    """The compiled module of ``integrator``'s hold (cached on disk by its source)."""
     kernel = compiled_functions()
     law = ast.unparse(_plain(pd_command, "command")) + "\n"
     source = "\n".join(
         ["import numpy as np", "from numba import njit", "", "@njit(cache=True)",
          compiled_source(integrator), "", "@njit(cache=True)", law, _DRIVER]
     )  # fmt: skip
-    key = hashlib.sha256((source + kernel.__name__).encode()).hexdigest()[:16]
-    path = _compiled._cache_dir() / f"hold_{integrator}_{key}.py"
-    if not path.exists() or path.read_text(encoding="utf-8") != source:
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(source, encoding="utf-8")
-        os.replace(tmp, path)
-    name = f"puma_pin_hold_{integrator}_{key}"
-    spec = importlib.util.spec_from_file_location(name, path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    module.__dict__["forward_into"] = kernel.forward_into
-    module.__dict__["inverse_one"] = kernel.inverse_one
-    module.__dict__["njit"] = njit
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    injected = {"forward_into": kernel.forward_into, "inverse_one": kernel.inverse_one}
+    return _generated(f"hold_{integrator}", source, injected)
+
+
+@functools.cache
+def _lane_hold(integrator: str, exact: bool) -> Any:
+    """The compiled module of ``integrator``'s hold in lanes (exact or fast lanes)."""
+    fl = lane_functions(exact)
+    source = "\n".join(
+        ["import numpy as np", "from numba import njit", "", "@njit(cache=True)",
+         compiled_source(integrator, _LANE_MODEL), _LANE_DRIVER]
+    )  # fmt: skip
+    injected = {"forward_lanes": fl.forward_lanes, "lanes_of": fl.lanes_of, "rows_of": fl.rows_of}
+    return _generated(f"lane_hold_{integrator}_{'exact' if exact else 'fast'}", source, injected)
 
 
 def holder(plant: Arms, integrator: str, dt: float, m: int) -> Hold:
     """The hold of ``plant`` for up to ``m`` steps a call (compiled where its kernels are the
     compiled explicit model's)."""
     kernel = plant._merged if plant._merged is not None else plant.kernels[0]
+    step = INTEGRATORS[integrator]
+    if isinstance(kernel, LaneKernel) and plant._merged is not None and _compiled.enabled():
+        return _lane_holder(plant, kernel, step, integrator, dt, m)
     fast = (
         isinstance(kernel, CompiledExplicitKernel)
-        and not isinstance(kernel, LaneKernel)  # lanes: the Python hold on their rows is faster
         and (plant._merged is not None or plant.arms == 1)
         and _compiled.enabled()
     )
-    step = INTEGRATORS[integrator]
     if not fast:
         if plant.arms == 1:
             return Hold(1, m, plant.n, _python_hold_one(step, kernel.forward_dynamics, dt))
@@ -283,6 +361,26 @@ def holder(plant: Arms, integrator: str, dt: float, m: int) -> Hold:
     ) -> tuple[int, Exception | None]:
         tau = np.ascontiguousarray(tau)
         done: int = module.hold(q, qd, tau, dt, count, packed, friction, rec, at, end)
+        if done < count:  # a step failed: the Python hold names the error, from the same state
+            out: tuple[int, Exception | None] = python(q, qd, tau, count, rec, at, end)
+            return out
+        return done, None
+
+    return Hold(plant.arms, m, plant.n, run)
+
+
+def _lane_holder(plant: Arms, kernel: LaneKernel, step: Any, integrator: str, dt: float,
+                 m: int) -> Hold:  # fmt: skip
+    """The hold of a plant in lanes: the integrator's step over the lanes' ``(6, N)`` arrays,
+    compiled, all the period's steps in one call (the same numbers as the Python hold on the
+    lanes' rows, bit for bit)."""
+    module = _lane_hold(integrator, not kernel.fast)
+    python = _python_hold(step, plant.forward_dynamics, dt)
+
+    def run(
+        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
+    ) -> tuple[int, Exception | None]:
+        done: int = module.hold(q, qd, tau, dt, count, *kernel._lanes(), rec, at, end)
         if done < count:  # a step failed: the Python hold names the error, from the same state
             out: tuple[int, Exception | None] = python(q, qd, tau, count, rec, at, end)
             return out
