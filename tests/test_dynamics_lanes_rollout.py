@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 from conftest import angles, vec, velocities
 from puma_pin import AKB86, ExplicitDynamics, thesis_path
 from puma_pin.control.registry import make_controller
-from puma_pin.dynamics import compiled, lanes
+from puma_pin.dynamics import compiled, explicit, lanes
 from puma_pin.dynamics.arms import LANES_FROM, Arms
 from puma_pin.dynamics.explicit import CompiledExplicitKernel, ExplicitConstants
 from puma_pin.dynamics.interface import SingularMassMatrix
@@ -252,3 +252,104 @@ def test_arms_sharing_a_kernel_read_its_parameters_once_and_keep_their_order() -
     table = plant.parameters()
     for i, k in enumerate((a, b, a, a, b)):
         np.testing.assert_array_equal(table[i], k.parameter_table()[0])
+
+
+# -- ExplicitDynamics' public batch methods on lanes ---------------------------------------------
+BATCHES = (
+    ("inverse_dynamics_batch", 3),
+    ("bias_torques_batch", 2),
+    ("mass_matrix_batch", 1),
+    ("gravity_batch", 1),
+    ("forward_dynamics_batch", 3),
+)
+
+
+def _models(friction: str, arms: int | None) -> tuple[ExplicitDynamics, ExplicitDynamics]:
+    """(NumPy, compiled) explicit models: one arm's constants, or ``arms`` arms' own."""
+    base = ExplicitConstants.from_parameters(AKB86)
+    constants: Any = (
+        base
+        if arms is None
+        else np.array([base.scaled(b).vector for b in np.linspace(-0.1, 0.1, arms)])
+    )
+    im = AKB86.motor_inertias
+    kw: dict[str, Any] = {}
+    if friction != "none":
+        kw = {"viscous": 0.1 * im, "coulomb": 0.05 * im}
+    if friction == "asymmetric":
+        kw["coulomb_neg"] = 0.07 * im
+    return (ExplicitDynamics(constants, compiled=False, **kw),
+            ExplicitDynamics(constants, compiled=True, **kw))  # fmt: skip
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    q=angles,
+    qd=velocities,
+    x=vec(10.0),
+    rows=st.integers(explicit.LANES_FROM, 40),
+    per_arm=st.booleans(),
+    friction=st.sampled_from(FRICTION),
+)
+def test_the_public_batches_in_lanes_equal_the_numpy_path_bit_for_bit(
+    q: np.ndarray, qd: np.ndarray, x: np.ndarray, rows: int, per_arm: bool, friction: str
+) -> None:
+    slow, fast = _models(friction, rows if per_arm else None)
+    a, b, c = _state(rows, rows)
+    a[-1], b[-1], c[-1] = q, qd, x
+    for name, count in BATCHES:
+        args = (a, b, c)[:count]
+        np.testing.assert_array_equal(getattr(fast, name)(*args), getattr(slow, name)(*args))
+    view = fast.unchecked._lane_view  # type: ignore[attr-defined]
+    assert isinstance(view, lanes.LaneKernel) and not view.fast
+
+
+def test_the_public_batches_take_the_lanes_from_the_threshold(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    _, dyn = _models("symmetric", None)
+    kernel = dyn.unchecked
+    assert isinstance(kernel, CompiledExplicitKernel)
+    q, qd, tau = _state(8, explicit.LANES_FROM)
+    dyn.forward_dynamics_batch(q[:1], qd[:1], tau[:1])
+    assert kernel._lane_view is None  # one row: the compiled rows
+    dyn.forward_dynamics_batch(q, qd, tau)
+    view = kernel._lane_view
+    assert isinstance(view, lanes.LaneKernel)
+    dyn.inverse_dynamics_batch(q, qd, tau)
+    assert kernel._lane_view is view  # made once
+    monkeypatch.setenv(lanes.ENVIRONMENT_VARIABLE, "fast")
+    slow, _ = _models("symmetric", None)
+    want = slow.forward_dynamics_batch(q, qd, tau)
+    got = dyn.forward_dynamics_batch(q, qd, tau)
+    assert kernel._lane_view.fast
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    monkeypatch.setenv(lanes.ENVIRONMENT_VARIABLE, "0")
+    kernel._lane_view = None
+    np.testing.assert_array_equal(dyn.forward_dynamics_batch(q, qd, tau), want)
+    assert kernel._lane_view is None  # lanes off: the rows
+
+
+def test_parameters_set_in_place_reach_the_public_batches_in_lanes() -> None:
+    n = 12
+    slow, fast = _models("symmetric", n)
+    q, qd, qdd = _state(9, n)
+    fast.inverse_dynamics_batch(q, qd, qdd)
+    assert fast.unchecked._lane_view is not None  # type: ignore[attr-defined]
+    index = [ExplicitDynamics.parameter_names.index(p) for p in ("Im2", "I5", "viscous3")]
+    table = fast.unchecked.parameter_table()  # type: ignore[attr-defined]
+    values = np.random.default_rng(2).uniform(0.5, 2.0, (n, 3)) * table[:, index]
+    for m in (slow, fast):
+        m.unchecked.set_parameters(index, values)
+    for name, count in BATCHES:
+        args = (q, qd, qdd)[:count]
+        np.testing.assert_array_equal(getattr(fast, name)(*args), getattr(slow, name)(*args))
+    bad = np.array([BASE_BAD] * n)
+    for m in (slow, fast):
+        m.unchecked.set_parameters(list(range(33)), bad)
+    for m in (slow, fast):
+        with pytest.raises(SingularMassMatrix, match="row 0"):
+            m.forward_dynamics_batch(q, qd, qdd)
+
+
+BASE_BAD = ExplicitConstants.from_parameters(AKB86).replace(Im1=-50.0, I1=-50.0).vector

@@ -24,7 +24,9 @@ shared, so compare ratios, not absolute times. Sections (``--only`` picks some, 
 * ``lanes``: issue 27's, the explicit model in SIMD lanes (:mod:`~puma_pin.dynamics.lanes`):
   batch inverse and forward dynamics per state (exact and fast lanes, the compiled rows,
   ``pin.rneaInParallel`` / ``pin.abaInParallel`` on 1 thread), the fraction of the machine's
-  peak, and the engine's rollout with and without the lanes against ``mujoco.rollout``.
+  peak, and the engine's rollout on the exact lanes (its default), the fast lanes
+  (``PUMA_PIN_LANES=fast``) and the compiled rows (``PUMA_PIN_LANES=0``) against
+  ``mujoco.rollout``.
 
 ``--arms`` and ``--steps`` size the last two (the tests run them tiny).
 """
@@ -736,32 +738,42 @@ def lane_rows(
     mj = next((k for k in calls if k.startswith("mujoco")), "")
     engine = calls["engine compiled"]
 
-    def without() -> Any:
-        old = os.environ.get(lanes.ENVIRONMENT_VARIABLE)
-        os.environ[lanes.ENVIRONMENT_VARIABLE] = "0"
-        try:
-            return engine()
-        finally:
-            if old is None:
-                del os.environ[lanes.ENVIRONMENT_VARIABLE]
-            else:
-                os.environ[lanes.ENVIRONMENT_VARIABLE] = old
+    def under(value: str) -> Callable[[], Any]:
+        """The engine's rollout with ``PUMA_PIN_LANES=value``."""
 
-    pair = {"engine, lanes": engine, "engine, compiled rows": without}
+        def call() -> Any:
+            old = os.environ.get(lanes.ENVIRONMENT_VARIABLE)
+            os.environ[lanes.ENVIRONMENT_VARIABLE] = value
+            try:
+                return engine()
+            finally:
+                if old is None:
+                    del os.environ[lanes.ENVIRONMENT_VARIABLE]
+                else:
+                    os.environ[lanes.ENVIRONMENT_VARIABLE] = old
+
+        return call
+
+    fast_lanes = "engine, fast lanes (PUMA_PIN_LANES=fast)"
+    pair = {"engine, lanes": engine, fast_lanes: under("fast"), "engine, compiled rows": under("0")}
+    under("fast")()  # warm: the fast lanes' hold compiles
     if mj:
         pair[mj] = calls[mj]
-    each = side_by_side(pair, 1, repeat, budget=20.0)
+    each = side_by_side(pair, 1, repeat, budget=30.0)
     t_arm = {k: v / (arms * steps) for k, v in each.items()}
     label = f"open-loop rollout, {arms} arms x {steps} steps, per arm-step"
-    leads.append((f"{label}, engine with lanes", t_arm["engine, lanes"], "engine, compiled rows",
-                  t_arm["engine, compiled rows"], 0.0))  # fmt: skip
+    tags = (("engine, lanes", "engine with lanes"), (fast_lanes, "engine with fast lanes"))
+    for name, tag in tags:
+        leads.append((f"{label}, {tag}", t_arm[name], "engine, compiled rows",
+                      t_arm["engine, compiled rows"], 0.0))  # fmt: skip
     if mj:
-        for name in ("engine, lanes", "engine, compiled rows"):
+        for name in ("engine, lanes", fast_lanes, "engine, compiled rows"):
             leads.append((f"{label}, {name}", t_arm[name], mj, t_arm[mj], 12.0))
-        r = t_arm[mj] / t_arm["engine, lanes"]
-        targets.append((f"{label}, engine (lanes) against {mj}", f"{r:.3g}x faster",
-                        f"{t_arm['engine, lanes'] * 1e6:.3f} us against {t_arm[mj] * 1e6:.3f} us",
-                        ">= 12x", r >= 12.0))  # fmt: skip
+        for name, what in (("engine, lanes", "exact lanes"), (fast_lanes, "fast lanes")):
+            r = t_arm[mj] / t_arm[name]
+            targets.append((f"{label}, engine ({what}) against {mj}", f"{r:.3g}x faster",
+                            f"{t_arm[name] * 1e6:.3f} us against {t_arm[mj] * 1e6:.3f} us",
+                            ">= 12x", r >= 12.0))  # fmt: skip
     return leads, targets
 
 

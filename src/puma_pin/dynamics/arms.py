@@ -62,10 +62,10 @@ win (1.4x, 1.1x), at 256 by 5.0x and 4.5x."""
 
 
 def _in_lanes(kernel: CompiledExplicitKernel) -> ExplicitKernel:
-    """``kernel`` on the lanes if they are enabled, else itself."""
+    """``kernel`` on the lanes if they are enabled (exact, or fast if asked), else itself."""
     from . import lanes
 
-    return lanes.LaneKernel.of(kernel) if lanes.enabled() else kernel
+    return lanes.LaneKernel.of(kernel, lanes.fast()) if lanes.enabled() else kernel
 
 
 def _explicit_arms(kernels: Sequence[ExplicitKernel], tables: list[FloatArray]) -> ExplicitKernel:

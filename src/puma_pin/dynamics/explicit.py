@@ -1397,11 +1397,21 @@ def _use_compiled(compiled: bool | None) -> bool:
     return bool(compiled)
 
 
+LANES_FROM = 2
+"""From this many rows on, a compiled kernel's inverse dynamics, bias torques, mass matrix and
+forward dynamics batches run in SIMD lanes (:mod:`.lanes`, the exact ones: the same numbers,
+bit for bit), where they are enabled. Measured (one arm's constants, best of 9 interleaved
+rounds, load 5; compiled rows / lanes): inverse 1.41 at 1 row, 2.2 at 2, 2.7 at 64; forward
+1.06, 1.1, 3.8, 5.0 at 1000; mass 0.65 at 1 row, 1.2 from 2 to 64, 1.0-1.7 beyond; gravity
+stays on the rows (0.9 at 256 to 10^4: libm's trigonometry is most of both)."""
+
+
 class CompiledExplicitKernel(ExplicitKernel):
     """:class:`ExplicitKernel` on the compiled functions; ``table`` (1 or N, 33) the constants.
 
     Inverse dynamics, mass matrix and gravity equal the NumPy kernel's bit for bit; forward
-    dynamics too (the same Cholesky solve, :func:`~.interface.cholesky_solve`).
+    dynamics too (the same Cholesky solve, :func:`~.interface.cholesky_solve`). Batches of
+    :data:`LANES_FROM` rows or more run in lanes (:meth:`_lanes_for`), with the same numbers.
     """
 
     def __init__(
@@ -1422,6 +1432,7 @@ class CompiledExplicitKernel(ExplicitKernel):
         or (rows, 12) with asymmetric friction (the levels for ``qd > 0``, then ``qd < 0``)."""
         self._table = np.ascontiguousarray(table, dtype=np.float64)
         self._k1 = self._table[0]
+        self._lane_view: Any = None  # made again on the next batch in lanes
         v, c, cn = self.viscous, self.coulomb_pos, self.coulomb_neg
         parts = (v, c) if cn is None else (v, c, cn)
         rows = max(np.atleast_2d(x).shape[0] for x in parts)
@@ -1436,6 +1447,7 @@ class CompiledExplicitKernel(ExplicitKernel):
     def _set_constants(self, idx: np.ndarray[Any, Any], values: FloatArray) -> None:
         super()._set_constants(idx, values)
         self._table[:, idx] = values  # in place: _k1 is its first row
+        self._lane_view = None
 
     def _unit_torques(
         self, t: Any, j: int, q: FloatArray, qd: FloatArray, qdd: FloatArray
@@ -1495,13 +1507,34 @@ class CompiledExplicitKernel(ExplicitKernel):
         if self.arms is not None and q.shape[0] != self.arms:
             raise ValueError(f"q must have {self.arms} rows, one per arm, got {q.shape[0]}")
 
+    def _lanes_for(self, q: FloatArray) -> Any:
+        """This kernel in lanes (:class:`~.lanes.LaneKernel`, exact, or fast with
+        ``PUMA_PIN_LANES=fast``; made once per parameters) for a batch of ``q``'s rows, or
+        ``None``: fewer than :data:`LANES_FROM` rows, or the lanes switched off."""
+        if q.shape[0] < LANES_FROM:
+            return None
+        from . import lanes
+
+        if not lanes.enabled():
+            return None
+        view = self._lane_view
+        if view is None or view.fast != lanes.fast():
+            view = self._lane_view = lanes.LaneKernel.of(self, lanes.fast())
+        return view
+
     def inverse_dynamics_batch(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:
+        if (view := self._lanes_for(q)) is not None:
+            out: FloatArray = view.inverse_dynamics_batch(q, qd, qdd)
+            return out
         q, qd, qdd = self._rows_of(q, qd, qdd)
         f = self._fn.inverse_rows
-        out: FloatArray = f(q, qd, qdd, self._table, self._v2, self._c2, self.has_friction, True)
+        out = f(q, qd, qdd, self._table, self._v2, self._c2, self.has_friction, True)
         return out
 
     def bias_torques_batch(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        if (view := self._lanes_for(q)) is not None:
+            h: FloatArray = view.bias_torques_batch(q, qd)
+            return h
         q, qd = self._rows_of(q, qd)
         zero = np.zeros_like(qd)
         f = self._fn.inverse_rows
@@ -1509,6 +1542,9 @@ class CompiledExplicitKernel(ExplicitKernel):
         return out
 
     def mass_matrix_batch(self, q: FloatArray) -> FloatArray:
+        if (view := self._lanes_for(q)) is not None:
+            a: FloatArray = view.mass_matrix_batch(q)
+            return a
         (q,) = self._rows_of(q)
         out: FloatArray = self._fn.mass_rows(q, self._table)
         return out
@@ -1519,6 +1555,9 @@ class CompiledExplicitKernel(ExplicitKernel):
         return out
 
     def forward_dynamics_batch(self, q: FloatArray, qd: FloatArray, tau: FloatArray) -> FloatArray:
+        if (view := self._lanes_for(q)) is not None:
+            x: FloatArray = view.forward_dynamics_batch(q, qd, tau)
+            return x
         q, qd, tau = self._rows_of(q, qd, tau)
         out, bad = self._fn.forward_rows(
             q, qd, tau, self._table, self._v2, self._c2, self.has_friction

@@ -20,7 +20,8 @@ Two variants come from the same generator:
   calls cannot be vectorised) and no fast-math flag at all. The same operations in the same
   order as the NumPy path, so the same numbers, bit for bit (tests prove it): a study's or a
   run's numbers do not depend on whether its arms ran in lanes;
-* **fast**: ``sin`` and ``cos`` by :func:`sincos`, a branch-free Cody-Waite reduction and the
+* **fast** (the engine's with ``PUMA_PIN_LANES=fast``, :data:`ENVIRONMENT_VARIABLE`): ``sin``
+  and ``cos`` by :func:`sincos`, a branch-free Cody-Waite reduction and the
   fdlibm kernels, which the vectoriser widens (libm's calls cost more than the rest of the
   model), lanes with ``|q| >`` :data:`TRIG_LIMIT` redone by the compiled path's one-arm calls;
   and the formulas (never the Cholesky) compiled with ``fastmath={"contract"}``: products and
@@ -59,6 +60,7 @@ __all__ = [
     "available",
     "build",
     "enabled",
+    "fast",
     "lane_functions",
     "sincos",
 ]
@@ -555,12 +557,19 @@ _MEMORY_CHECKS = 4096
 
 
 ENVIRONMENT_VARIABLE = "PUMA_PIN_LANES"
-"""Set to ``0`` to keep the engine off the lanes (the compiled path's rows instead)."""
+"""Set to ``0`` to keep the engine off the lanes (the compiled path's rows instead), to
+``fast`` for the fast lanes (the NumPy path's numbers to about 1e-15 relative, not bit for bit:
+a closed loop that amplifies round-off, an adaptive law's, then moves further)."""
 
 
 def enabled() -> bool:
     """Whether the engine may use the lanes: the compiled path enabled and not switched off."""
     return os.environ.get(ENVIRONMENT_VARIABLE, "1").strip() != "0" and _compiled.enabled()
+
+
+def fast() -> bool:
+    """Whether the engine's lanes are the fast ones (``PUMA_PIN_LANES=fast``); else exact."""
+    return os.environ.get(ENVIRONMENT_VARIABLE, "1").strip().lower() == "fast"
 
 
 @functools.cache
@@ -608,6 +617,7 @@ class LaneKernel(CompiledExplicitKernel):
         fast lanes (to about 1e-15 relative), else the exact ones (bit for bit)."""
         out = object.__new__(cls)
         out.__dict__.update(kernel.__dict__)
+        out._lane_view = None  # its batches are its own lanes'
         out.fast = bool(fast)
         out._fl = lane_functions(exact=not fast)
         out._lane_tables()

@@ -278,7 +278,9 @@ def run(
     q_d, qd_d, qdd_d = reference
     q = np.repeat(q_d[:1], n_arms, axis=0) if q0 is None else q0.copy()
     qd = np.repeat(qd_d[:1], n_arms, axis=0) if qd0 is None else qd0.copy()
-    out = np.zeros((4, n_arms, steps + 1, n) if keep else (4, 0, 0, n))
+    # (4, N, S+1, n), laid out time first: the arms step in lockstep, so each step's rows of
+    # every arm are written side by side (arm first, a step's rows lie a whole run apart)
+    out = np.zeros((4, steps + 1, n_arms, n) if keep else (4, 0, 0, n)).transpose(0, 2, 1, 3)
     out_q, out_qd, out_qdd, out_tau = out  # the hold writes its steps into them
     record = np.zeros((n_arms, updates, len(controller.record_names)))
     max_e, sq_e = np.zeros((n_arms, n)), np.zeros((n_arms, n))
