@@ -68,7 +68,9 @@ class Hold:
     """
 
     def __init__(self, arms: int, m: int, n: int, run: Callable[..., Any]) -> None:
-        self.rec = np.empty((4, arms, m, n))
+        # laid out time first, as the engine's time series: a step's rows of every arm side by
+        # side (and the engine's reductions over time run along rows of arms and joints)
+        self.rec = np.empty((4, m, arms, n)).transpose(0, 2, 1, 3)
         self.end = np.empty((2, arms, n))
         self._run = run
 
