@@ -149,13 +149,13 @@ def test_the_lane_hold_writes_where_asked_and_reuses_its_buffers(
 def test_a_failing_step_in_lanes_stops_every_arm_at_its_state_and_names_the_error() -> None:
     kernels = _kernels("none")
     bad = ExplicitConstants.from_parameters(AKB86).replace(Im1=-50.0, I1=-50.0)
-    kernels[7] = ExplicitDynamics(bad, compiled=True).unchecked
+    kernels[N // 2] = ExplicitDynamics(bad, compiled=True).unchecked
     plant = Arms(kernels)
     assert isinstance(plant._merged, lanes.LaneKernel)
     x, v, u = _state(5)
     hold = holder(plant, "rk4", DT, 4)
     done, error = hold(x, v, u, 4)
-    assert done == 0 and isinstance(error, SingularMassMatrix) and "row 7" in str(error)
+    assert done == 0 and isinstance(error, SingularMassMatrix) and f"row {N // 2}" in str(error)
     np.testing.assert_array_equal(hold.end[0], x)
     np.testing.assert_array_equal(hold.end[1], v)
     np.testing.assert_array_equal(hold.rec[0][:, 0], x)

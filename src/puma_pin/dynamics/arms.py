@@ -10,10 +10,9 @@ fastest path for one arm, and the same numbers).
 ================================== ==========================================================
 kernels                            evaluation
 ================================== ==========================================================
-all explicit, compiled, N >= 24    one explicit kernel of N arms in SIMD lanes
-                                   (:data:`LANES_FROM`, :mod:`.lanes`)
-all explicit, compiled, N > 1      one explicit kernel with (N, 33) constants: numba's
-                                   compiled rows
+all explicit, compiled, N >= 2     one explicit kernel of N arms in SIMD lanes
+                                   (:data:`LANES_FROM`, :mod:`.lanes`); with the lanes off
+                                   (``PUMA_PIN_LANES=0``), numba's compiled rows
 all explicit, NumPy, N >= 24       the same on NumPy: array code over the arms
                                    (:data:`MERGE_FROM`)
 anything else                      a loop over the arms' kernels
@@ -52,13 +51,15 @@ whatever its length, so the batch pays only for enough arms: measured here (forw
 1.25, one of 128 arms 0.16. Compiled kernels have no such cost: two arms already merge."""
 
 
-LANES_FROM = 24
+LANES_FROM = 2
 """From this many compiled explicit-model arms on, they run in SIMD lanes (the exact
 :class:`~.lanes.LaneKernel`: the same numbers, bit for bit), where numba is installed and
-``PUMA_PIN_LANES`` is not ``0``; the hold then steps them by the Python integrator on the
-lanes' rows instead of the compiled per-arm hold. Measured (``benchmarks/RESULTS.md``, hold of
-5 steps per call): at 16 arms the two break even (euler 1.01x, rk4 0.96x), from 24 the lanes
-win (1.4x, 1.1x), at 256 by 5.0x and 4.5x."""
+``PUMA_PIN_LANES`` is not ``0``; the hold then steps them in lanes too (the integrator's step
+over the lanes' arrays, compiled: :mod:`puma_pin.sim.hold`). Measured (hold of 5 steps per
+call, N arms of AKB86, best of 11 interleaved rounds, load 4.7, us per arm-step, compiled per-arm
+hold / lane hold): at 2 arms euler 2.18 / 1.46 (1.5x), rk4 6.30 / 3.91 (1.6x); at 8 arms 2.3x;
+at 32 arms 4.7x and 3.7x. (The Python integrator on the lanes' rows, before the compiled lane
+hold, broke even only at 16 arms.)"""
 
 
 def _in_lanes(kernel: CompiledExplicitKernel) -> ExplicitKernel:
