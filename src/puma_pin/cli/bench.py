@@ -738,27 +738,13 @@ def lane_rows(
     mj = next((k for k in calls if k.startswith("mujoco")), "")
     engine = calls["engine compiled"]
 
-    def under(value: str) -> Callable[[], Any]:
-        """The engine's rollout with ``PUMA_PIN_LANES=value``."""
-
-        def call() -> Any:
-            old = os.environ.get(lanes.ENVIRONMENT_VARIABLE)
-            os.environ[lanes.ENVIRONMENT_VARIABLE] = value
-            try:
-                return engine()
-            finally:
-                if old is None:
-                    del os.environ[lanes.ENVIRONMENT_VARIABLE]
-                else:
-                    os.environ[lanes.ENVIRONMENT_VARIABLE] = old
-
-        return call
-
     fast_lanes = "engine, fast lanes (PUMA_PIN_LANES=fast)"
-    pair = {"engine, lanes": engine, fast_lanes: under("fast"), "engine, compiled rows": under("0")}
-    under("fast")()  # warm: the fast lanes' hold compiles
+    pair = {"engine, lanes": engine, fast_lanes: with_lanes("fast", engine),
+            "engine, compiled rows": with_lanes("0", engine)}  # fmt: skip
     if mj:
         pair[mj] = calls[mj]
+    for fn in pair.values():  # warm: each path's hold compiles (or loads) on its first call
+        fn()
     each = side_by_side(pair, 1, repeat, budget=30.0)
     t_arm = {k: v / (arms * steps) for k, v in each.items()}
     label = f"open-loop rollout, {arms} arms x {steps} steps, per arm-step"
@@ -777,11 +763,35 @@ def lane_rows(
     return leads, targets
 
 
+def with_lanes(value: str, fn: Callable[[], Any]) -> Callable[[], Any]:
+    """``fn`` called with ``PUMA_PIN_LANES=value`` (``0``: the compiled rows, ``fast``: the fast
+    lanes), the variable restored after."""
+    from ..dynamics import lanes
+
+    def call() -> Any:
+        old = os.environ.get(lanes.ENVIRONMENT_VARIABLE)
+        os.environ[lanes.ENVIRONMENT_VARIABLE] = value
+        try:
+            return fn()
+        finally:
+            if old is None:
+                del os.environ[lanes.ENVIRONMENT_VARIABLE]
+            else:
+                os.environ[lanes.ENVIRONMENT_VARIABLE] = old
+
+    return call
+
+
 def _compiled_lane_rows(
     q: FloatArray, qd: FloatArray, qdd: FloatArray, tau: FloatArray, repeat: int, lanes: Any
 ) -> tuple[list[Lead], dict[str, float]]:
-    """The lanes' leads per state and every time per state by name."""
+    """The lanes' leads per state and every time per state by name (the public batch,
+    ``ExplicitDynamics.*_batch``: checked, then on the exact lanes, against Pinocchio too)."""
+    from ..dynamics.explicit import ExplicitDynamics
+    from ..model.parameters import AKB86_PHYSICAL
+
     kernel = _explicit_kernels()["compiled"]
+    public = ExplicitDynamics.from_parameters(AKB86_PHYSICAL, compiled=True)
     exact, fast = lanes.LaneKernel.of(kernel), lanes.LaneKernel.of(kernel, fast=True)
     n = len(q)
     leads: list[Lead] = []
@@ -791,7 +801,8 @@ def _compiled_lane_rows(
         calls: dict[str, Callable[[], Any]] = {
             f"{what} lanes, fast": partial(getattr(fast, method), q, qd, x),
             f"{what} lanes, exact": partial(getattr(exact, method), q, qd, x),
-            f"{what} compiled rows": partial(getattr(kernel, method), q, qd, x),
+            f"{what} compiled rows": with_lanes("0", partial(getattr(kernel, method), q, qd, x)),
+            f"{what} public": partial(getattr(public, method), q, qd, x),
         }
         others = dynamics_calls(q, qd, x, what == "inverse")
         calls.update({f"{what} {k}": v for k, v in others.items() if k.startswith("pin.")})
@@ -799,8 +810,14 @@ def _compiled_lane_rows(
             fn()
         each = side_by_side(calls, max(1, 20_000 // n), repeat, budget=10.0)
         per.update({k: v / n for k, v in each.items()})
+        pin = [k for k in calls if "pin." in k]
+        for other in pin:
+            goal = 15.0 if what == "inverse" else 7.0
+            label = f"{what} dynamics, ExplicitDynamics.{method} (checked, exact lanes), N = {n}"
+            leads.append((label, per[f"{what} public"], other.split(" ", 1)[1], per[other], goal))
         for ours in (f"{what} lanes, fast", f"{what} lanes, exact"):
-            for other in (k for k in calls if k not in (f"{what} lanes, fast", ours)):
+            skip = (f"{what} lanes, fast", ours, f"{what} public")
+            for other in (k for k in calls if k not in skip):
                 goal = (15.0 if what == "inverse" else 7.0) if "pin." in other else 0.0
                 label = f"{what} dynamics, {ours.split(' ', 1)[1]}, N = {n}"
                 rows_other = other.split(" ", 1)[1]

@@ -201,7 +201,8 @@ class Trace:
     field            shape          meaning
     ================ ============== ======================================================
     t                (S+1,)         s
-    q, qd, qdd, tau  (N, S+1, n)    time series (``keep``), else ``None``
+    q, qd, qdd, tau  (N, S+1, n)    time series (``keep``), else ``None``: views of one
+                                    array laid out time first (the lockstep's order)
     q_d, qd_d, qdd_d (S+1, n)       the reference
     record           (N, K, m)      the controller's record after each update
     max_e, sq_e      (N, n)         ``max |e|`` and ``sum e^2`` over the samples recorded
