@@ -353,3 +353,19 @@ def test_parameters_set_in_place_reach_the_public_batches_in_lanes() -> None:
 
 
 BASE_BAD = ExplicitConstants.from_parameters(AKB86).replace(Im1=-50.0, I1=-50.0).vector
+
+
+def test_fast_lanes_on_request_step_the_plant_within_1e_12(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``PUMA_PIN_LANES=fast``: the engine's plant on the fast lanes and their hold; a few open-
+    loop steps (no controller to amplify round-off) within 1e-12 of the exact lanes'."""
+    exact, _ = _plants("symmetric")
+    monkeypatch.setenv(lanes.ENVIRONMENT_VARIABLE, "fast")
+    fast = Arms(_kernels("symmetric"))
+    assert isinstance(fast._merged, lanes.LaneKernel) and fast._merged.fast
+    x, v, u = _state(11)
+    a, b = holder(exact, "rk4", DT, 5), holder(fast, "rk4", DT, 5)
+    assert a(x, v, u, 5) == b(x, v, u, 5) == (5, None)
+    for got, want in zip(_outputs(b), _outputs(a), strict=True):
+        scale = np.abs(want).max(axis=(-1, -2) if want.ndim == 3 else -1, keepdims=True)
+        assert np.all(np.abs(got - want) <= 1e-12 * np.maximum(scale, 1.0))
+    assert not np.array_equal(b.rec[2], a.rec[2])  # other arithmetic: not the exact numbers
