@@ -12,3 +12,5 @@ importing the hand-written backends does not load it.
 * :mod:`.vec3`, :mod:`.opcount` -- generic-scalar 3-D primitives, operation counting;
 * :mod:`.backends` -- the registry; :mod:`.validate` -- every backend against Pinocchio.
 """
+
+from . import lanes as _lanes  # noqa: F401  (puts the compiled explicit kernel's batches on lanes)

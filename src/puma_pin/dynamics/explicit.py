@@ -1405,6 +1405,11 @@ rounds, load 5; compiled rows / lanes): inverse 1.41 at 1 row, 2.2 at 2, 2.7 at 
 1.06, 1.1, 3.8, 5.0 at 1000; mass 0.65 at 1 row, 1.2 from 2 to 64, 1.0-1.7 beyond; gravity
 stays on the rows (0.9 at 256 to 10^4: libm's trigonometry is most of both)."""
 
+LANE_VIEW: Callable[[Any, Any], Any] | None = None
+"""``(kernel, its last view) -> its view in lanes, or None`` (lanes off): set by :mod:`.lanes`
+as it is imported (the package imports it), since it builds on this module and cannot be
+imported from here."""
+
 
 class CompiledExplicitKernel(ExplicitKernel):
     """:class:`ExplicitKernel` on the compiled functions; ``table`` (1 or N, 33) the constants.
@@ -1511,15 +1516,9 @@ class CompiledExplicitKernel(ExplicitKernel):
         """This kernel in lanes (:class:`~.lanes.LaneKernel`, exact, or fast with
         ``PUMA_PIN_LANES=fast``; made once per parameters) for a batch of ``q``'s rows, or
         ``None``: fewer than :data:`LANES_FROM` rows, or the lanes switched off."""
-        if q.shape[0] < LANES_FROM:
+        if q.shape[0] < LANES_FROM or LANE_VIEW is None:
             return None
-        from . import lanes
-
-        if not lanes.enabled():
-            return None
-        view = self._lane_view
-        if view is None or view.fast != lanes.fast():
-            view = self._lane_view = lanes.LaneKernel.of(self, lanes.fast())
+        view = self._lane_view = LANE_VIEW(self, self._lane_view)
         return view
 
     def inverse_dynamics_batch(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> FloatArray:

@@ -50,6 +50,7 @@ import numpy as np
 
 from .._checks import FloatArray
 from . import compiled as _compiled
+from . import explicit as _explicit
 from .explicit import CompiledExplicitKernel
 from .interface import SingularMassMatrix, _cholesky_source
 
@@ -670,3 +671,16 @@ class LaneKernel(CompiledExplicitKernel):
             )
         qdd: FloatArray = out
         return qdd
+
+
+def _view(kernel: CompiledExplicitKernel, view: LaneKernel | None) -> LaneKernel | None:
+    """A compiled kernel's view in lanes for its batches (:data:`.explicit.LANE_VIEW`): ``view``
+    while it is still the kind asked for (exact, or fast with ``PUMA_PIN_LANES=fast``), else a
+    new one; ``None`` with the lanes off."""
+    if not enabled():
+        return None
+    want = fast()
+    return view if view is not None and view.fast == want else LaneKernel.of(kernel, want)
+
+
+_explicit.LANE_VIEW = _view
