@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
+from contextlib import ExitStack
 
 from .._io import OutputError
 from .arguments import MAX_PROCESSES, UsageError, count, writable_folder
@@ -116,29 +118,38 @@ def run(args: argparse.Namespace) -> int:
     todo = specs(args.scenario, not args.no_sensitivity)
     overrides = {} if args.trials is None else {"trials": args.trials}
     start = time.perf_counter()
-    with (
-        process_pool(args.jobs if args.jobs > 1 else 0) as executor,
-        progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress,
-    ):
-        done = [0]
+    with process_pool(args.jobs if args.jobs > 1 else 0) as executor:  # the runs', the figures'
+        with progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress:
+            done = [0]
 
-        def tick(result: object) -> None:
-            done[0] += 1
-            progress("scenarios", done[0])
+            def tick(result: object) -> None:
+                done[0] += 1
+                progress("scenarios", done[0])
 
-        study = run_study(todo, executor, tick, **overrides)
-    computed = time.perf_counter() - start
-    try:
-        written = write_study(
-            study,
-            out,
-            with_figures=not args.no_figures,
-            save_runs=args.save_runs,
-            animations=args.animate,
-            command=_command(args),
-        )
-    except OutputError as exc:
-        raise UsageError("--out", str(exc)) from exc
+            study = run_study(todo, executor, tick, **overrides)
+        computed = time.perf_counter() - start
+        with ExitStack() as bars:
+            figures: list[Callable[[str, int], None]] = []
+
+            def drawn(count: int, total: int) -> None:
+                if not figures:  # write_study knows the total once it is drawing
+                    bar = progress_bar(total, "figures", quiet=args.quiet, unit="figure")
+                    figures.append(bars.enter_context(bar))
+                figures[0]("figures", count)
+
+            try:
+                written = write_study(
+                    study,
+                    out,
+                    with_figures=not args.no_figures,
+                    save_runs=args.save_runs,
+                    animations=args.animate,
+                    command=_command(args),
+                    executor=executor,
+                    progress=drawn,
+                )
+            except OutputError as exc:
+                raise UsageError("--out", str(exc)) from exc
     if not args.quiet:
         from ..study.controllers import chapter5_claims, comparison_results
         from ..study.findings import all_findings

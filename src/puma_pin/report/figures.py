@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from .._io import atomic_output
 from ..study.extensions import WELL_IDENTIFIED, Excitation, Line, OfflineIdentification
 from ..study.run import ComparisonResult, ScenarioResult
 from ..trajectory.paths import thesis_path
@@ -52,11 +53,14 @@ def _plt() -> Any:
 
 
 def _save(fig: Any, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    """Save ``fig`` as ``path`` atomically (a temporary file beside it, renamed), close it."""
     import matplotlib.pyplot as plt
 
-    plt.close(fig)
+    try:
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, format="png")
+    finally:
+        plt.close(fig)
     return path
 
 

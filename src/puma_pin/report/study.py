@@ -11,7 +11,11 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, as_completed, wait
+from functools import partial
 from pathlib import Path
+from typing import Any
 
 from .._io import OutputError, move_into_place, output_target
 from ..study import extensions, scenarios
@@ -24,44 +28,63 @@ from . import figures, markdown, tables
 __all__ = ["FILES", "FOLDERS", "run_file_name", "write_study"]
 
 
-def _figures(
-    study: StudyResult, folder: Path, ident: extensions.OfflineIdentification | None = None
-) -> list[str]:
-    """Draw every figure whose results are present; returns the file names."""
-    made: list[Path] = [figures.path_figure(folder / "path.png")]
+Figure = tuple[str, Callable[..., Path], tuple[Any, ...]]
+"""A figure to draw: its file name, its function in :mod:`.figures` (or a ``partial`` of one) and
+what it draws: the function is called as ``function(*args, path)``."""
+
+
+def _figure_list(study: StudyResult) -> list[Figure]:
+    """Every figure whose results are present, in the report's order, but the identification's
+    (:func:`write_study` adds it once computed)."""
+    out: list[Figure] = [("path.png", figures.path_figure, ())]
     conv = study.get(CONVERGENCE)
     if conv is not None:
-        made.append(figures.convergence_figure(conv, folder / "convergence.png"))
+        out.append(("convergence.png", figures.convergence_figure, (conv,)))
     for s in scenarios.THESIS_SCENARIOS:
         r = study.get(s.name)
         if r is not None and s.name != CONVERGENCE:
-            made.append(figures.error_figure(r, folder / f"error_{s.name}.png"))
+            out.append((f"error_{s.name}.png", figures.error_figure, (r,)))
     loads = [
         r
         for s in scenarios.THESIS_SCENARIOS
         if s.payload > 0 and (r := study.get(s.name)) is not None
     ]
     if loads:
-        made.append(figures.estimates_figure(loads, folder / "estimates_loads.png"))
+        out.append(("estimates_loads.png", figures.estimates_figure, (loads,)))
     lines = extensions.load_estimation(study)
     if lines:
-        made.append(
-            figures.load_estimation_figure(
-                lines, folder / "load_estimation.png", extensions.GOAL_DEG
-            )
-        )
+        drawn = partial(figures.load_estimation_figure, goal_deg=extensions.GOAL_DEG)
+        out.append(("load_estimation.png", drawn, (lines,)))
     groups = extensions.no_acceleration(study)
     if any(x.result.scenario.name == NO_ACCELERATION for g in groups.values() for x in g):
-        made.append(figures.no_acceleration_figure(groups, folder / "no_acceleration.png"))
+        out.append(("no_acceleration.png", figures.no_acceleration_figure, (groups,)))
     paths = extensions.excitation(study)
     if paths:
-        made.append(figures.excitation_figure(paths, folder / "excitation.png"))
-    if ident is not None:
-        made.append(figures.identification_figure(ident, folder / "identification.png"))
+        out.append(("excitation.png", figures.excitation_figure, (paths,)))
     for case in comparison_results(study):
         name = f"controllers_{case.scenario.variant}.png"
-        made.append(figures.comparison_figure(case, folder / name))
-    return [p.name for p in made]
+        out.append((name, figures.comparison_figure, (case,)))
+    return out
+
+
+def _draw(function: Callable[..., Path], args: tuple[Any, ...], path: Path) -> str:
+    """Draw one figure into ``path`` (written atomically); a task for an executor."""
+    return function(*args, path).name
+
+
+def _submit(todo: list[Figure], folder: Path, executor: Executor) -> dict[Future[str], str]:
+    """Every figure of ``todo`` as a task on ``executor``, the costliest first (many lines on
+    three log axes: the controller comparison) so that the last task to finish is a short one."""
+    first = sorted(todo, key=lambda f: f[1] is not figures.comparison_figure)
+    return {executor.submit(_draw, fn, args, folder / name): name for name, fn, args in first}
+
+
+def _collect(futures: dict[Future[str], str], progress: Callable[[int, int], None] | None) -> None:
+    """Wait for the figures' tasks (an error in one is raised here), reporting each done."""
+    for done, f in enumerate(as_completed(futures), 1):
+        f.result()
+        if progress is not None:
+            progress(done, len(futures))
 
 
 def run_file_name(r: Result, controller: str, trial: int) -> str:
@@ -117,6 +140,8 @@ def write_study(
     save_runs: bool = False,
     animations: bool = False,
     command: str | None = None,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[Path]:
     """Write the study's files into ``out``; returns the paths written.
 
@@ -136,6 +161,11 @@ def write_study(
     animations : bool
         Also write ``animations/<scenario>--<variant>.html``, one 3-D page per scenario (needs
         the ``viz`` extra), linked from ``REPORT.md``.
+    executor : concurrent.futures.Executor, optional
+        Where to draw the figures, one task each (a process pool draws them in parallel while
+        the tables are written here); default here, serially. The files are the same.
+    progress : callable, optional
+        ``progress(done, total)`` once the figures are known (``done`` 0), then after each.
 
     Raises
     ------
@@ -154,10 +184,28 @@ def write_study(
         staging = Path(tempfile.mkdtemp(prefix=".puma-pin-study-", dir=target))
     except OSError as exc:
         raise OutputError(target, exc.strerror or str(exc)) from exc
+    futures: dict[Future[str], str] = {}
     try:
+        folder = (staging / "figures").absolute()  # the workers' cwd may not be this one's
+        todo = _figure_list(study) if with_figures else []  # all but the identification's
+        if executor is not None:
+            futures = _submit(todo, folder, executor)
         findings = all_findings(study)
         ident = extensions.identification(study)
-        names = _figures(study, staging / "figures", ident) if with_figures else []
+        if with_figures and ident is not None:  # in the report's order, before chapter 5's
+            at = next((i for i, f in enumerate(todo) if f[1] is figures.comparison_figure), None)
+            figure = ("identification.png", figures.identification_figure, (ident,))
+            todo.insert(len(todo) if at is None else at, figure)
+            if executor is not None:
+                futures.update(_submit([figure], folder, executor))
+        if progress is not None and todo:
+            progress(0, len(todo))
+        if executor is None:
+            for done, (name, fn, args) in enumerate(todo, 1):
+                _draw(fn, args, folder / name)
+                if progress is not None:
+                    progress(done, len(todo))
+        names = [name for name, _, _ in todo]
         pages = _animations(study, staging / "animations") if animations else []
         files = {
             "table.csv": tables.table_csv(study),
@@ -170,6 +218,7 @@ def write_study(
         }
         for name, text in files.items():
             (staging / name).write_text(text, encoding="utf-8")
+        _collect(futures, progress)
         if save_runs:
             for r in study.results:
                 for run in r.runs:
@@ -189,4 +238,7 @@ def write_study(
     except OSError as exc:
         raise OutputError(target, exc.strerror or str(exc)) from exc
     finally:
+        for f in futures:  # on an error: the queued figures are not drawn, and the running
+            f.cancel()  # ones finish before their folder goes (they would create it again)
+        wait(futures)
         shutil.rmtree(staging, ignore_errors=True)
