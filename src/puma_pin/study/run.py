@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor
+from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -47,7 +47,7 @@ from ..sim.simulate import (
     _grid,
 )
 from ..trajectory.paths import Path, ViaPath, thesis_path
-from .scenarios import Scenario, scenario
+from .scenarios import COMPARED, Scenario, scenario
 
 __all__ = [
     "LOAD_PARAMETERS",
@@ -736,7 +736,7 @@ def run_study(
     The runs go through the closed-loop engine in batches: runs that share a path, settings
     and a controller class are the arms of one batch (each arm computed from its own plant,
     controller and state only, so a batch's numbers do not depend on which runs share it). On
-    an executor the scenarios are dealt into as many tasks as it has workers.
+    an executor each batch's scenarios are one task, the costliest first.
 
     Parameters
     ----------
@@ -768,13 +768,41 @@ def run_study(
             for r in results:
                 progress(r)
         return StudyResult(tuple(results))
-    workers = max(1, int(getattr(executor, "_max_workers", 2)))
-    parts = [tasks[w::workers] for w in range(workers)]
-    futures = [executor.submit(_run_specs, p) for p in parts if p]
     by_spec: dict[int, Result] = {}
-    for w, f in enumerate(futures):
-        for j, r in enumerate(f.result()):
-            by_spec[w + j * workers] = r
+    futures = {executor.submit(_run_specs, [tasks[i] for i in t]): t for t in _deal(tasks)}
+    for f in as_completed(futures):
+        for i, r in zip(futures[f], f.result(), strict=True):
+            by_spec[i] = r
             if progress is not None:
                 progress(r)
     return StudyResult(tuple(by_spec[i] for i in range(len(tasks))))
+
+
+def _batch_key(s: Scenario) -> tuple[Any, ...]:
+    """What the runs of a batch share (as :func:`_grid_key` reads it from the built runs): the
+    path, the trial's length, the controller's period, the integrator, the sensing and the arm's
+    parameter set (its kernel's table)."""
+    return (s.path, s.path_duration, s.trial_length, s.period, s.integrator,
+            s.encoder_resolution, s.arm)  # fmt: skip
+
+
+def _cost(s: Scenario) -> float:
+    """A scenario's share of its batch's work, relative: control updates times trials times
+    its controllers (a batch's cost is mostly per step and per law, little per arm)."""
+    length = s.path_duration if s.trial_length is None else s.trial_length
+    laws = len(COMPARED) if s.scheme == "comparison" else 2
+    return length / s.period * (s.trials + 1) * laws
+
+
+def _deal(tasks: Sequence[tuple[str, str, dict[str, Any]]]) -> list[list[int]]:
+    """The executor's tasks: the specs of each batch together (a batch's cost per step is shared
+    by its arms, so it is never split across workers), the costliest batch first, so that the
+    workers that finish early take the smaller ones."""
+    batches: dict[tuple[Any, ...], list[int]] = {}
+    cost: dict[tuple[Any, ...], float] = {}
+    for i, (name, variant, o) in enumerate(tasks):
+        s = scenario(name, variant, **o)
+        key = _batch_key(s)
+        batches.setdefault(key, []).append(i)
+        cost[key] = cost.get(key, 0.0) + _cost(s)
+    return [batches[k] for k in sorted(batches, key=lambda k: -cost[k])]
