@@ -6,6 +6,7 @@ import argparse
 import os
 import time
 from collections.abc import Callable
+from concurrent.futures import Future
 from contextlib import ExitStack
 
 from .._io import OutputError
@@ -103,7 +104,9 @@ def _command(args: argparse.Namespace) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..report.study import FILES, FOLDERS, write_study
+    from ..study.extensions import OfflineIdentification, offline_identification
     from ..study.run import run_study
+    from ..study.scenarios import CONVERGENCE, THESIS
     from .progress import progress_bar
     from .workers import process_pool
 
@@ -119,12 +122,17 @@ def run(args: argparse.Namespace) -> int:
     overrides = {} if args.trials is None else {"trials": args.trials}
     start = time.perf_counter()
     with process_pool(args.jobs if args.jobs > 1 else 0) as executor:  # the runs', the figures'
+        offline: list[Future[OfflineIdentification]] = []
         with progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress:
             done = [0]
 
             def tick(result: object) -> None:
                 done[0] += 1
                 progress("scenarios", done[0])
+                if executor is not None and not offline and (CONVERGENCE, THESIS) in todo:
+                    # the identification reads no run: queued behind the runs, it takes the
+                    # first worker they leave idle
+                    offline.append(executor.submit(offline_identification))
 
             study = run_study(todo, executor, tick, **overrides)
         computed = time.perf_counter() - start
@@ -147,6 +155,7 @@ def run(args: argparse.Namespace) -> int:
                     command=_command(args),
                     executor=executor,
                     progress=drawn,
+                    offline=offline[0].result if offline else None,
                 )
             except OutputError as exc:
                 raise UsageError("--out", str(exc)) from exc

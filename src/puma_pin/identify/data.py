@@ -35,7 +35,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import FloatArray, _as_real, check_real
@@ -394,6 +393,8 @@ def filter_measurements(meas: Measurements, cutoff: float = 20.0, order: int = 4
         raise ValueError(
             f"meas has {len(meas.t)} samples; filtering at {fc:g} Hz needs more than {2 * edge}"
         )
+    import scipy.signal  # imported when used: 1 s of import the study's parent never needs
+
     q = scipy.signal.filtfilt(b, a, meas.q, axis=0)
     qd = np.gradient(q, meas.dt, axis=0)
     qdd = np.gradient(qd, meas.dt, axis=0)
@@ -412,6 +413,8 @@ def _lowpass(order: int, fc: float, dt: float, name: str) -> tuple[FloatArray, F
     nyquist = 0.5 / dt
     if fc >= nyquist:
         raise ValueError(f"{name} must be below the Nyquist frequency {nyquist:g} Hz, got {fc:g}")
+    import scipy.signal
+
     b, a = scipy.signal.butter(order, fc / nyquist)
     return np.asarray(b, dtype=np.float64), np.asarray(a, dtype=np.float64)
 
@@ -448,6 +451,8 @@ def decimate(x: FloatArray, dt: float, factor: int, order: int = 4) -> FloatArra
         return x
     fc = DECIMATION_CUTOFF * 0.5 / (dt * factor)
     b, a = _lowpass(order, fc, dt, "the decimation cutoff")
+    import scipy.signal
+
     out: FloatArray = scipy.signal.filtfilt(b, a, x, axis=0)[keep]
     return out
 

@@ -142,6 +142,7 @@ def write_study(
     command: str | None = None,
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
+    offline: Callable[[], extensions.OfflineIdentification] | None = None,
 ) -> list[Path]:
     """Write the study's files into ``out``; returns the paths written.
 
@@ -166,6 +167,10 @@ def write_study(
         the tables are written here); default here, serially. The files are the same.
     progress : callable, optional
         ``progress(done, total)`` once the figures are known (``done`` 0), then after each.
+    offline : callable, optional
+        Returns the identification's part that reads no study
+        (:func:`~puma_pin.study.extensions.offline_identification`), computed elsewhere, e.g.
+        ``future.result`` of a task run beside the study; default: computed here.
 
     Raises
     ------
@@ -191,7 +196,7 @@ def write_study(
         if executor is not None:
             futures = _submit(todo, folder, executor)
         findings = all_findings(study)
-        ident = extensions.identification(study)
+        ident = extensions.identification(study, offline=offline() if offline else None)
         if with_figures and ident is not None:  # in the report's order, before chapter 5's
             at = next((i for i, f in enumerate(todo) if f[1] is figures.comparison_figure), None)
             figure = ("identification.png", figures.identification_figure, (ident,))

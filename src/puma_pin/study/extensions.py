@@ -17,7 +17,7 @@ The report formats what this module computes and never names a scenario itself:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -79,6 +79,7 @@ __all__ = [
     "identification",
     "load_estimation",
     "no_acceleration",
+    "offline_identification",
     "worst_final",
 ]
 
@@ -421,14 +422,11 @@ def _adapted(study: StudyResult) -> tuple[Adapted, ...]:
     return tuple(out)
 
 
-def identification(
-    study: StudyResult, settings: IdentificationSettings = IDENTIFICATION
-) -> OfflineIdentification | None:
-    """The identification extension, beside the convergence scenario (``None`` when that did
-    not run): both paths identified, the chapter's adaptive estimates of the motor inertias
-    collected from ``study``."""
-    if study.get(CONVERGENCE) is None:
-        return None
+def offline_identification(
+    settings: IdentificationSettings = IDENTIFICATION,
+) -> OfflineIdentification:
+    """The identification extension's part that reads no study (both paths identified), its
+    ``adapted`` empty: computed while the study runs, completed by :func:`identification`."""
     s = settings
     plant = PinocchioDynamics(AKB86.with_thesis_friction())
     model = PinocchioDynamics(AKB86, inertia_bias=s.bias)
@@ -450,4 +448,19 @@ def identification(
     )
     theta = plant.parameters()
     im_truth = theta[[bp.standard_names.index(f"Im{j}") for j in range(1, 7)]]
-    return OfflineIdentification(bp.labels, bp.of(theta), paths, im_truth, _adapted(study), s)
+    return OfflineIdentification(bp.labels, bp.of(theta), paths, im_truth, (), s)
+
+
+def identification(
+    study: StudyResult,
+    settings: IdentificationSettings = IDENTIFICATION,
+    offline: OfflineIdentification | None = None,
+) -> OfflineIdentification | None:
+    """The identification extension, beside the convergence scenario (``None`` when that did
+    not run): both paths identified (``offline``, if :func:`offline_identification` computed it
+    already, with the same ``settings``), the chapter's adaptive estimates of the motor
+    inertias collected from ``study``."""
+    if study.get(CONVERGENCE) is None:
+        return None
+    done = offline_identification(settings) if offline is None else offline
+    return replace(done, adapted=_adapted(study))

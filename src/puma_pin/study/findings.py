@@ -898,8 +898,11 @@ def _diagonal_growth(payload: float) -> FloatArray:
     from ..model.parameters import AKB86
 
     q = np.full(6, 0.6)
-    d0 = np.diag(ExplicitDynamics.from_parameters(AKB86).mass_matrix(q))[:3]
-    d1 = np.diag(ExplicitDynamics.from_parameters(AKB86.with_payload(payload)).mass_matrix(q))[:3]
+    # the NumPy path (the compiled one's mass matrix is the same bit for bit): two matrices do
+    # not pay for loading numba's code into the process that writes the report
+    loaded = AKB86.with_payload(payload)
+    d0 = np.diag(ExplicitDynamics.from_parameters(AKB86, compiled=False).mass_matrix(q))[:3]
+    d1 = np.diag(ExplicitDynamics.from_parameters(loaded, compiled=False).mass_matrix(q))[:3]
     out: FloatArray = d1 / d0 - 1.0
     return out
 
