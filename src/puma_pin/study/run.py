@@ -786,12 +786,19 @@ def _batch_key(s: Scenario) -> tuple[Any, ...]:
             s.encoder_resolution, s.arm)  # fmt: skip
 
 
+_STAGES = {"rk4": 4}
+"""Plant evaluations per step of an integrator (1 unless listed)."""
+
+
 def _cost(s: Scenario) -> float:
-    """A scenario's share of its batch's work, relative: control updates times trials times
-    its controllers (a batch's cost is mostly per step and per law, little per arm)."""
+    """A scenario's share of its batch's work, for ordering the tasks only (a rough measure):
+    per trial and controller, the plant's evaluations (steps at ``dt``, times the
+    integrator's stages) and the law's updates (worth about five evaluations: an adaptive
+    law's regressor and estimate)."""
     length = s.path_duration if s.trial_length is None else s.trial_length
+    steps = length / SimulationSettings.dt * _STAGES.get(s.integrator, 1)
     laws = len(COMPARED) if s.scheme == "comparison" else 2
-    return length / s.period * (s.trials + 1) * laws
+    return (steps + 5.0 * length / s.period) * (s.trials + 1) * laws
 
 
 def _deal(tasks: Sequence[tuple[str, str, dict[str, Any]]]) -> list[list[int]]:
