@@ -57,6 +57,10 @@ def _save(fig: Any, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     try:
+        engine = fig.get_layout_engine()
+        if engine is not None:  # laid out once, without the dry draw savefig makes for it
+            engine.execute(fig)
+            fig.set_layout_engine("none")
         with atomic_output(path) as tmp:
             fig.savefig(tmp, format="png")
     finally:
