@@ -243,7 +243,9 @@ def write_study(
     except OSError as exc:
         raise OutputError(target, exc.strerror or str(exc)) from exc
     finally:
-        for f in futures:  # on an error: the queued figures are not drawn, and the running
-            f.cancel()  # ones finish before their folder goes (they would create it again)
-        wait(futures)
-        shutil.rmtree(staging, ignore_errors=True)
+        try:  # on an error: the queued figures are not drawn, and the running ones finish
+            for f in futures:  # before their folder goes (they would create it again)
+                f.cancel()
+            wait(futures)
+        finally:  # even if a second Ctrl-C ends the wait
+            shutil.rmtree(staging, ignore_errors=True)
