@@ -70,11 +70,12 @@ def test_a_figure_that_fails_on_the_executor_leaves_the_folder_as_it_was(
     small: StudyResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     (tmp_path / "REPORT.md").write_text("the previous report\n", encoding="utf-8")
-    monkeypatch.setattr(figures, "comparison_figure", _broken)
+    monkeypatch.setattr(figures, "comparison_figure", _broken)  # before the workers exist
     with (
-        ThreadPoolExecutor(2) as pool,
         pytest.raises(RuntimeError, match="cannot draw this figure"),
+        process_pool(2) as pool,
     ):
+        assert pool is not None
         write_study(small, tmp_path, executor=pool)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["REPORT.md"]
     assert (tmp_path / "REPORT.md").read_text(encoding="utf-8") == "the previous report\n"

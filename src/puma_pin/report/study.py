@@ -163,8 +163,9 @@ def write_study(
         Also write ``animations/<scenario>--<variant>.html``, one 3-D page per scenario (needs
         the ``viz`` extra), linked from ``REPORT.md``.
     executor : concurrent.futures.Executor, optional
-        Where to draw the figures, one task each (a process pool draws them in parallel while
-        the tables are written here); default here, serially. The files are the same.
+        Where to draw the figures, one task each: a process pool (``ProcessPoolExecutor``, a
+        Dask client's executor; not threads, pyplot's state is global) draws them in parallel
+        while the tables are written here; default here, serially. The files are the same.
     progress : callable, optional
         ``progress(done, total)`` once the figures are known (``done`` 0), then after each.
     offline : callable, optional
