@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
+from concurrent.futures import Future
+from contextlib import ExitStack
 
 from .._io import OutputError
 from .arguments import MAX_PROCESSES, UsageError, count, writable_folder
@@ -101,7 +104,9 @@ def _command(args: argparse.Namespace) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..report.study import FILES, FOLDERS, write_study
+    from ..study.extensions import OfflineIdentification, offline_identification
     from ..study.run import run_study
+    from ..study.scenarios import CONVERGENCE, THESIS
     from .progress import progress_bar
     from .workers import process_pool
 
@@ -116,29 +121,44 @@ def run(args: argparse.Namespace) -> int:
     todo = specs(args.scenario, not args.no_sensitivity)
     overrides = {} if args.trials is None else {"trials": args.trials}
     start = time.perf_counter()
-    with (
-        process_pool(args.jobs if args.jobs > 1 else 0) as executor,
-        progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress,
-    ):
-        done = [0]
+    with process_pool(args.jobs if args.jobs > 1 else 0) as executor:  # the runs', the figures'
+        offline: list[Future[OfflineIdentification]] = []
+        with progress_bar(len(todo), "study", quiet=args.quiet, unit="scenario") as progress:
+            done = [0]
 
-        def tick(result: object) -> None:
-            done[0] += 1
-            progress("scenarios", done[0])
+            def tick(result: object) -> None:
+                done[0] += 1
+                progress("scenarios", done[0])
+                if executor is not None and not offline and (CONVERGENCE, THESIS) in todo:
+                    # the identification reads no run: queued behind the runs, it takes the
+                    # first worker they leave idle
+                    offline.append(executor.submit(offline_identification))
 
-        study = run_study(todo, executor, tick, **overrides)
-    computed = time.perf_counter() - start
-    try:
-        written = write_study(
-            study,
-            out,
-            with_figures=not args.no_figures,
-            save_runs=args.save_runs,
-            animations=args.animate,
-            command=_command(args),
-        )
-    except OutputError as exc:
-        raise UsageError("--out", str(exc)) from exc
+            study = run_study(todo, executor, tick, **overrides)
+        computed = time.perf_counter() - start
+        with ExitStack() as bars:
+            figures: list[Callable[[str, int], None]] = []
+
+            def drawn(count: int, total: int) -> None:
+                if not figures:  # write_study knows the total once it is drawing
+                    bar = progress_bar(total, "figures", quiet=args.quiet, unit="figure")
+                    figures.append(bars.enter_context(bar))
+                figures[0]("figures", count)
+
+            try:
+                written = write_study(
+                    study,
+                    out,
+                    with_figures=not args.no_figures,
+                    save_runs=args.save_runs,
+                    animations=args.animate,
+                    command=_command(args),
+                    executor=executor,
+                    progress=drawn,
+                    offline=offline[0].result if offline else None,
+                )
+            except OutputError as exc:
+                raise UsageError("--out", str(exc)) from exc
     if not args.quiet:
         from ..study.controllers import chapter5_claims, comparison_results
         from ..study.findings import all_findings
