@@ -5,8 +5,9 @@
     python tools/mutation.py check                        # a planted mutant is caught
     python tools/mutation.py equivalents                  # the reviewed list, as Markdown
     python tools/mutation.py survivors [--only control]   # sampled survivors, not reviewed
-    python tools/mutation.py kill NAME TESTS...           # do these tests kill this mutant?
+    python tools/mutation.py kill NAME... TESTS... [--record]  # do these tests kill them?
     python tools/mutation.py show NAME...                 # mutmut show, with the layers' config
+    python tools/mutation.py stale [--apply]              # results of since-changed code (void)
     python tools/mutation.py --layers upper run ...       # the same over study/, report/, cli/
 
 ``run`` lets mutmut generate every mutant of the modules ``[tool.mutmut] only_mutate`` names
@@ -272,22 +273,105 @@ def survivors(only: list[str] | None, residue: int) -> None:
             print(name)
 
 
-def kill(name: str, tests: list[str]) -> None:
-    """Run ``tests`` (paths, from any checkout) on the mutated copy with mutant ``name`` active,
-    and once with none: the quick way to see whether a new test kills a survivor."""
+_KILL = """
+import json, os, signal, sys
+import pytest
+import importlib, pkgutil, hypothesis, matplotlib.pyplot, puma_pin
+for m in pkgutil.walk_packages(puma_pin.__path__, "puma_pin."):  # imported once; a run forks
+    if m.name.startswith(("puma_pin.cli", "puma_pin.report", "puma_pin.study")):
+        importlib.import_module(m.name)
+from mutmut.mutation.trampoline import set_mutant_under_test
+timeout, args, names = int(sys.argv[1]), json.loads(sys.argv[2]), sys.argv[3:]
+for name in ["", *names]:
+    pid = os.fork()
+    if pid == 0:
+        set_mutant_under_test(name)
+        sys.stdout = sys.stderr = open(os.devnull, "w")
+        signal.alarm(timeout)  # SIGALRM ends the child: a timeout counts as a kill
+        os._exit(int(pytest.main(args)))
+    _, status = os.waitpid(pid, 0)
+    print(name or "clean", os.waitstatus_to_exitcode(status), flush=True)
+"""
+
+
+def kill(items: list[str], record: bool, timeout: int) -> None:
+    """Run some tests (paths, from any checkout) on the mutated copy with each named mutant
+    active in turn, and once with none: do these tests kill these survivors? ``items`` are
+    mutant names then test paths. One process imports the package once and forks a pytest run
+    per mutant (as mutmut does). With ``record`` a killed mutant's result is written to its
+    ``.meta`` file, as mutmut would record it (exit code 1: a test failed)."""
+    names = [i for i in items if "__mutmut_" in i]
+    tests = [str(Path(t).resolve()) for t in items if "__mutmut_" not in t]
+    if not names or not tests:
+        sys.exit("kill takes mutant names, then test paths")
     env = {**os.environ, "CI": "true", "PUMA_PIN_COMPILED": "0", "PYTHONPATH": str(MUTANTS / "src")}
     args = _config()["pytest_add_cli_args"]
     assert isinstance(args, list)
     selection = [a for a in args if not a.startswith("--ignore")]
-    pytest = [sys.executable, "-m", "pytest", "-x", *selection,
-              *[str(Path(t).resolve()) for t in tests]]  # fmt: skip
-    clean = subprocess.run(pytest, cwd=MUTANTS, env=env, capture_output=True, text=True)
-    if clean.returncode != 0:
-        sys.exit(f"the tests fail with no mutant active:\n{clean.stdout[-3000:]}")
-    mutated = subprocess.run(
-        pytest, cwd=MUTANTS, env={**env, "MUTANT_UNDER_TEST": name}, capture_output=True
-    )
-    print(f"{name}: {'killed' if mutated.returncode != 0 else 'SURVIVED'}")
+    pytest = json.dumps(["-x", *selection, *tests])
+    with subprocess.Popen(
+        [sys.executable, "-c", _KILL, str(timeout), pytest, *names],
+        cwd=MUTANTS, env=env, stdout=subprocess.PIPE, text=True,
+    ) as child:  # fmt: skip
+        assert child.stdout is not None
+        for line in child.stdout:  # one line per run, as it ends
+            name, code = line.split()
+            if name == "clean" and code != "0":
+                child.kill()
+                sys.exit("the tests fail with no mutant active")
+            if name != "clean":
+                print(f"{name}: {'killed' if code != '0' else 'SURVIVED'}", flush=True)
+                if record and code != "0":
+                    _record(name)
+
+
+def _record(name: str) -> None:
+    """Write mutant ``name`` as killed (exit code 1: a test failed) to its ``.meta`` file."""
+    for meta in sorted(MUTANTS.glob("src/**/*.py.meta")):
+        data = json.loads(meta.read_text())
+        if name in data["exit_code_by_key"]:
+            data["exit_code_by_key"][name] = 1
+            meta.write_text(json.dumps(data, indent=4))
+            return
+
+
+def _functions(path: Path) -> dict[str, str]:
+    """The functions of a module, by mutmut's mangled name (``x_f``, ``xǁClassǁm``), each as
+    its code without its docstring (a mutated copy's ``__mutmut_orig`` under the plain name)."""
+    out = {}
+    for node in ast.parse(path.read_text()).body:
+        pairs = [("x_", node)] if isinstance(node, ast.FunctionDef) else []
+        if isinstance(node, ast.ClassDef):
+            pairs = [(f"xǁ{node.name}ǁ", n) for n in node.body if isinstance(n, ast.FunctionDef)]
+        for prefix, f in pairs:
+            body = f.body[1:] if ast.get_docstring(f) is not None else f.body
+            code = ast.dump(ast.Module(body=body, type_ignores=[]))
+            if f.name.endswith("__mutmut_orig"):  # over the trampoline of the same name
+                out[f.name.removesuffix("__mutmut_orig")] = code
+            elif "__mutmut_" not in f.name:
+                out.setdefault(prefix + f.name, code)
+    return out
+
+
+def stale(apply: bool) -> None:
+    """The mutants of functions whose code (docstring aside) differs between the mutated copy
+    and the checkout: their results describe code that no longer exists. With ``apply`` their
+    results are voided (not run), as mutmut does on its next run for a changed function."""
+    results = _results()
+    for meta in sorted(MUTANTS.glob("src/**/*.py.meta")):
+        source = ROOT / meta.relative_to(MUTANTS).with_suffix("")
+        old, new = _functions(meta.with_suffix("")), _functions(source)
+        data = json.loads(meta.read_text())
+        void = []
+        for name, code in data["exit_code_by_key"].items():
+            f = name.rsplit(".", 1)[1].rsplit("__mutmut_", 1)[0]
+            if code is not None and old.get(f) != new.get(f):
+                void.append(name)
+        for name in void:
+            print(name, results[name])
+        if apply and void:
+            data["exit_code_by_key"].update(dict.fromkeys(void))
+            meta.write_text(json.dumps(data, indent=4))
 
 
 def report(markdown: bool, residue: int, where: Path | None) -> None:
@@ -389,10 +473,13 @@ def main() -> None:
     v = sub.add_parser("survivors", help="the sampled survivors not yet reviewed")
     v.add_argument("--only", nargs="+", help="module prefixes")
     v.add_argument("--residue", type=int, default=1)
-    k = sub.add_parser("kill", help="run some tests against one mutant")
-    k.add_argument("name")
-    k.add_argument("tests", nargs="+")
+    k = sub.add_parser("kill", help="run some tests against some mutants")
+    k.add_argument("items", nargs="+", metavar="NAME... TESTS...")
+    k.add_argument("--record", action="store_true", help="write the kills to the results")
+    k.add_argument("--timeout", type=int, default=120, help="seconds per mutant")
     sub.add_parser("equivalents")
+    t = sub.add_parser("stale", help="results of functions changed since the copy was made")
+    t.add_argument("--apply", action="store_true", help="void them (not run)")
     w = sub.add_parser("show", help="mutmut show, with these layers' configuration")
     w.add_argument("names", nargs="+")
     p = sub.add_parser("report")
@@ -407,11 +494,13 @@ def main() -> None:
     elif args.command == "survivors":
         survivors(args.only, args.residue)
     elif args.command == "kill":
-        kill(args.name, args.tests)
+        kill(args.items, args.record, args.timeout)
     elif args.command == "check":
         check()
     elif args.command == "equivalents":
         equivalents()
+    elif args.command == "stale":
+        stale(args.apply)
     elif args.command == "show":
         for name in args.names:
             subprocess.run(_mutmut("show", name), cwd=ROOT, check=True)
