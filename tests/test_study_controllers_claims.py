@@ -71,7 +71,10 @@ def test_c2_degrades_by_the_first_trial_against_the_last() -> None:
         name for name in c.REVIEWED
         if (e := _per_trial(r, name))[-1] > c.DEGRADES * e[0]
     ]  # fmt: skip
-    assert [g.split(" ")[0] for g in c.C2.measure(_runs(r))["grew"]] == grew
+    n = c.C2.measure(_runs(r))
+    assert [g.split(" ")[0] for g in n["grew"]] == grew
+    e = _per_trial(r, c.CRAIG)
+    assert n["craig_grew"] == ([NO_LOAD] if e[-1] > c.DEGRADES * e[0] else [])
 
 
 def test_c3_ratio_and_a_missing_scheme(case: ComparisonResult) -> None:
@@ -101,6 +104,14 @@ def test_c5_pairs_and_rates(case: ComparisonResult) -> None:
     lost = c.C5.measure(_runs(_lost(case, "lpac")))["pairs"]
     assert np.isnan(lost[f"lpac on {NO_LOAD}"])
     assert not np.isnan(lost[f"str on {NO_LOAD}"])
+    without = replace(case, runs=tuple(x for x in case.runs if x.controller != "lpac"))
+    assert c.C5.measure(_runs(without))["pairs"][f"lpac on {NO_LOAD}"] == np.inf
+
+
+def test_claims_without_a_case_are_not_run() -> None:
+    for claim in c.CLAIMS:
+        finding = claim(StudyResult(()))
+        assert (finding.verdict, finding.measured) == ("not run", "")
 
 
 def test_ranking_rows_are_the_last_trials(case: ComparisonResult) -> None:

@@ -13,6 +13,7 @@ import pytest
 from puma_pin.study import findings as f
 from puma_pin.study.run import Run, ScenarioResult, StudyResult, run_study
 from puma_pin.study.scenarios import (
+    CONVERGENCE,
     FRICTION,
     FULL_LOAD,
     HALF_LOAD,
@@ -204,3 +205,10 @@ def test_fmt_prints_fixed_decimals() -> None:
     assert f._fmt(np.array([1.0, 2.5])) == "(1.00, 2.50)"
     assert f._fmt(np.array([1.0, 2.5]), 3) == "(1.000, 2.500)"
     assert f._fmt(np.array([[1.0], [2.0]]), 0) == "(1); (2)"
+
+
+def test_convergence_states_the_final_estimates_to_four_decimals() -> None:
+    study = run_study([(CONVERGENCE, THESIS)], trials=1)
+    r = study[(CONVERGENCE, THESIS)]
+    final = r.runs[-1].result.record[-1]
+    assert f"after 1 trials {_vec(final, 4)}: " in f.CONVERGENCE_CHECK(study).measured
