@@ -101,6 +101,11 @@ def test_ranking_md_headers(study: StudyResult) -> None:
     text = tables.ranking_markdown(study)
     table, verdicts = _tables(text)
     assert table[0] == ["case", "controllers, best first: last trial's max \\|e\\| j1-3 [deg]"]
+    lines = text.splitlines()
+    assert (
+        lines[1] == "|---|---|"
+        and lines[lines.index("| chapter 5 claim | verdict |") + 1] == "|---|---|"
+    )
     assert table[1][0] == NO_LOAD and table[2][0] == "mean rank"
     first = table[1][1].split(", ")
     assert len(first) == 9 and all(re.fullmatch(r"[a-z-]+ \d+\.\d\d", c) for c in first)

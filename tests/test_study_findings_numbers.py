@@ -21,6 +21,7 @@ from puma_pin.study.scenarios import (
     NEWTON_EULER,
     NO_LOAD,
     THESIS,
+    WIDE_BOUNDS,
 )
 
 SPECS = [
@@ -212,3 +213,14 @@ def test_convergence_states_the_final_estimates_to_four_decimals() -> None:
     r = study[(CONVERGENCE, THESIS)]
     final = r.runs[-1].result.record[-1]
     assert f"after 1 trials {_vec(final, 4)}: " in f.CONVERGENCE_CHECK(study).measured
+
+
+def test_wide_bounds_numbers_and_sentence() -> None:
+    study = run_study([(FULL_LOAD, THESIS), (FULL_LOAD, WIDE_BOUNDS)], trials=1)
+    a, b = study[(FULL_LOAD, THESIS)], study[(FULL_LOAD, WIDE_BOUNDS)]
+    finding = f.WIDE_BOUNDS_CHECK(study)
+    n = finding.numbers
+    wide = b.runs[-1].result.record[-1][1:3]
+    np.testing.assert_allclose(n["estimates_wide"], wide)
+    np.testing.assert_allclose(n["upper"], a.upper[1:3])
+    assert f"and {_vec(wide, 3)} ({n['upper_wide_pct']:+.0f} %)" in finding.measured
