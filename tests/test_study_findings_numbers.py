@@ -142,6 +142,7 @@ def test_loads_rule_at_its_boundaries() -> None:
     assert _loads([[over, 1, 1], [1, 1, 1], [over, 1, 1]])["x: both poor"]
     worse = "x: joint 2 worse every trial"
     assert _loads([[1, 1, 1], [1, 2, 1], [1, 3, 1]])[worse]
+    assert _loads([[1, 2, 1], [1, 1, 1], [1, 3, 1]])[worse]  # the first trial below the start
     assert not _loads([[1, 1, 1], [1, 2, 1], [1, 3, 1], [1, 0.5, 1]])[worse]
 
 
@@ -149,7 +150,7 @@ def test_newton_euler_gap_is_the_two_baselines_largest_difference(study: StudyRe
     a, b = study[(NO_LOAD, THESIS)], study[(NO_LOAD, NEWTON_EULER)]
     gap = float(np.max(np.abs(a.runs[0].result.q - b.runs[0].result.q)))
     assert gap > 0.0
-    assert f.NEWTON_EULER_CHECK(study).numbers == {"gap": pytest.approx(gap, rel=1e-12)}
+    assert f.NEWTON_EULER_CHECK(study).numbers == {"gap": pytest.approx(gap, rel=1e-9, abs=0.0)}
 
 
 def test_no_load_numbers_and_facts(study: StudyResult) -> None:

@@ -298,8 +298,8 @@ def kill(items: list[str], record: bool, timeout: int) -> None:
     """Run some tests (paths, from any checkout) on the mutated copy with each named mutant
     active in turn, and once with none: do these tests kill these survivors? ``items`` are
     mutant names then test paths. One process imports the package once and forks a pytest run
-    per mutant (as mutmut does). With ``record`` a killed mutant's result is written to its
-    ``.meta`` file, as mutmut would record it (exit code 1: a test failed)."""
+    per mutant (as mutmut does). With ``record`` each result is written to the mutant's ``.meta``
+    file (:func:`_record`)."""
     names = [i for i in items if "__mutmut_" in i]
     tests = [str(Path(t).resolve()) for t in items if "__mutmut_" not in t]
     if not names or not tests:
@@ -321,16 +321,18 @@ def kill(items: list[str], record: bool, timeout: int) -> None:
                 sys.exit("the tests fail with no mutant active")
             if name != "clean":
                 print(f"{name}: {'killed' if code != '0' else 'SURVIVED'}", flush=True)
-                if record and code != "0":
-                    _record(name)
+                if record:
+                    _record(name, 0 if code == "0" else 1)
 
 
-def _record(name: str) -> None:
-    """Write mutant ``name`` as killed (exit code 1: a test failed) to its ``.meta`` file."""
+def _record(name: str, code: int) -> None:
+    """Write mutant ``name``'s result to its ``.meta`` file as mutmut would: 1 (a test failed,
+    a timeout included) or 0 (every test passed; on a mutant that had no result the tests
+    given are then the only ones it was run against, so the score is a lower bound)."""
     for meta in sorted(MUTANTS.glob("src/**/*.py.meta")):
         data = json.loads(meta.read_text())
         if name in data["exit_code_by_key"]:
-            data["exit_code_by_key"][name] = 1
+            data["exit_code_by_key"][name] = code
             meta.write_text(json.dumps(data, indent=4))
             return
 
@@ -475,7 +477,7 @@ def main() -> None:
     v.add_argument("--residue", type=int, default=1)
     k = sub.add_parser("kill", help="run some tests against some mutants")
     k.add_argument("items", nargs="+", metavar="NAME... TESTS...")
-    k.add_argument("--record", action="store_true", help="write the kills to the results")
+    k.add_argument("--record", action="store_true", help="write the results to the .meta files")
     k.add_argument("--timeout", type=int, default=120, help="seconds per mutant")
     sub.add_parser("equivalents")
     t = sub.add_parser("stale", help="results of functions changed since the copy was made")
