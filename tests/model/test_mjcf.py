@@ -18,7 +18,7 @@ from puma_pin.dynamics.validate import random_states
 from puma_pin.model.mjcf import check_mujoco_valid, mjcf_path, mjcf_string, write_mjcf
 from puma_pin.model.urdf import urdf_path, urdf_string
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TOL = 1e-9
 SAMPLES = 40
 
