@@ -18,10 +18,9 @@ from puma_pin.kinematics.rotations import (
     rot_y,
     rot_z,
 )
+from strategies import pitch, yaw
 
 HALF_PI = math.pi / 2
-yaw = st.floats(-math.pi, math.pi)
-pitch = st.floats(-HALF_PI, HALF_PI)
 
 
 def _wrap(a: float) -> float:
