@@ -7,9 +7,9 @@ import pinocchio as pin
 import pytest
 from hypothesis import given
 
-from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, PinocchioDynamics
 from puma_pin.dynamics.pinocchio_backend import LINK_PARAMETERS, example_robot_urdf
+from strategies import accelerations, angles, payload_masses, velocities
 
 DYN = PinocchioDynamics()
 

@@ -10,10 +10,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from conftest import accelerations, angles, velocities
 from puma_pin import AKB86, ExplicitConstants, ExplicitDynamics
 from puma_pin.dynamics import compiled
 from puma_pin.dynamics.interface import SingularMassMatrix
+from strategies import accelerations, angles, velocities
 
 VISCOUS, COULOMB = 0.1 * AKB86.motor_inertias, 0.05 * AKB86.motor_inertias
 

@@ -10,15 +10,15 @@ import pytest
 from hypothesis import example, given
 from hypothesis import strategies as st
 
-from conftest import accelerations, angles, payload_masses, velocities
-from puma_pin import AKB86, ArmParameters, PinocchioDynamics
+from arms import COULOMB, VISCOUS, generic_arm
+from puma_pin import AKB86, PinocchioDynamics
 from puma_pin.dynamics.lagrange_euler import LagrangeEulerDynamics
 from puma_pin.dynamics.opcount import CountingFloat, OpCounter
 from puma_pin.dynamics.recursive import NewtonEulerDynamics
 from puma_pin.dynamics.walker_orin import cholesky_solve
+from strategies import accelerations, angles, coms, payload_masses, velocities
 
 TOL = 1e-9
-coms = st.tuples(*[st.floats(-0.1, 0.1)] * 3)
 
 
 @given(q=angles, qd=velocities, qdd=accelerations, m=payload_masses, com=coms)
@@ -97,37 +97,7 @@ def test_operation_counts_are_stable_and_plausible() -> None:
     assert counts[0]["trig"] == 12
 
 
-def _generic_arm() -> ArmParameters:
-    """A six-joint arm with nothing special: twists not multiples of 90 degrees, every length,
-    angle offset, centre-of-mass coordinate and product of inertia non-zero and all distinct,
-    gravity 9.7. Data on which any swap of two quantities, or a dropped term, changes the
-    torques (AKB86 has zero products of inertia, Ixx4 = Iyy4, Ixx5 = Iyy5, ...)."""
-    from puma_pin import Link
-
-    rng = np.random.default_rng(2024)
-    links = []
-    for i in range(6):
-        r = np.linalg.qr(rng.normal(size=(3, 3)))[0]  # a rotation (or reflection: fine here)
-        moments = np.array([0.02, 0.03, 0.04]) * (1.0 + 0.3 * i)
-        ic = r @ np.diag(moments) @ r.T
-        links.append(
-            Link(
-                alpha=float(rng.uniform(-2.5, 2.5)),
-                a=float(rng.uniform(-0.3, 0.3)),
-                d=float(rng.uniform(-0.3, 0.3)),
-                theta=float(rng.uniform(-1.0, 1.0)),
-                mass=float(3.0 - 0.4 * i),
-                com=tuple(rng.uniform(-0.1, 0.1, 3)),
-                inertia=(ic[0, 0], ic[1, 1], ic[2, 2], ic[0, 1], ic[0, 2], ic[1, 2]),
-                motor_inertia=0.5 + 0.1 * i,
-            )
-        )
-    return ArmParameters("generic", tuple(links), gravity=9.7)
-
-
-GENERIC = _generic_arm().with_friction(
-    [0.31, 0.47, 0.11, 0.023, 0.017, 0.052], [0.9, 1.7, 0.6, 0.13, 0.21, 0.08]
-)
+GENERIC = generic_arm().with_friction(VISCOUS, COULOMB)
 
 
 @given(q=angles, qd=velocities, qdd=accelerations, w=velocities)

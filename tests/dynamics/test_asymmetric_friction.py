@@ -14,8 +14,8 @@ import pinocchio as pin
 import pytest
 from hypothesis import example, given
 
+from arms import VISCOUS
 from backends import BACKENDS
-from conftest import accelerations, angles, velocities
 from puma_pin import AKB86, ExplicitDynamics, LinearInParameters, PinocchioDynamics
 from puma_pin.dynamics.arms import Arms
 from puma_pin.dynamics.backends import make
@@ -23,10 +23,10 @@ from puma_pin.dynamics.explicit import PARAMETER_NAMES, PARAMETER_NAMES_ASYMMETR
 from puma_pin.dynamics.interface import friction_names, friction_torque
 from puma_pin.model.mjcf import mjcf_string
 from puma_pin.model.urdf import urdf_string
+from strategies import accelerations, angles, velocities
 
 # Every level differs from every other (between joints, directions and kinds), so a swap of the
 # two directions, of two joints, or of viscous and Coulomb changes the torques.
-VISCOUS = np.array([0.31, 0.47, 0.11, 0.023, 0.017, 0.052])
 NEG = np.array([0.9, 1.7, 0.6, 0.13, 0.21, 0.08])
 POS = np.array([0.5, 2.3, 0.35, 0.19, 0.07, 0.15])
 PAIRS = np.column_stack([NEG, POS])

@@ -10,7 +10,6 @@ import pytest
 from hypothesis import example, given
 from hypothesis import strategies as st
 
-from conftest import accelerations, angles, payload_masses, velocities
 from puma_pin import AKB86, ArmParameters, PinocchioDynamics
 from puma_pin.dynamics.explicit import (
     NAMES,
@@ -19,6 +18,7 @@ from puma_pin.dynamics.explicit import (
     ExplicitConstants,
     ExplicitDynamics,
 )
+from strategies import accelerations, angles, payload_masses, velocities
 
 TOL = 1e-9  # N m and kg m^2: both models are the same rigid body, so only round-off differs
 EXPLICIT = ExplicitDynamics.from_parameters(AKB86)

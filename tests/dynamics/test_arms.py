@@ -1,6 +1,7 @@
 """Arms.solve_mass (dynamics/arms.py): ``M(q_i)^-1 rhs_i`` in one compiled call on compiled
 explicit arms, the numbers of ``solve_spd_rows(mass_matrix(q), rhs)`` bit for bit, on every
-kind of arms; a mass matrix that is not positive definite is named."""
+kind of arms; a mass matrix that is not positive definite is named.
+"""
 
 from __future__ import annotations
 

@@ -10,15 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import accelerations, angles, velocities
 from puma_pin import AKB86, ExplicitConstants, ExplicitDynamics
 from puma_pin.dynamics import arms as arms_module
 from puma_pin.dynamics import compiled, lanes
 from puma_pin.dynamics.arms import LANES_FROM, Arms
 from puma_pin.dynamics.explicit import CompiledExplicitKernel
 from puma_pin.dynamics.interface import SingularMassMatrix
-
-pytestmark = pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
+from strategies import accelerations, angles, velocities
 
 METHODS = (
     ("inverse_dynamics_batch", 3),
@@ -72,6 +70,7 @@ def _states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
     return q, qd, rng.uniform(-10, 10, (n, 6))
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 @settings(max_examples=60, deadline=None)
 @given(q=angles, qd=velocities, qdd=accelerations, m=st.floats(0.0, 3.0), fast=st.booleans(),
        friction=st.sampled_from(["none", "symmetric", "asymmetric"]))  # fmt: skip
@@ -93,6 +92,7 @@ def test_lanes_equal_the_numpy_path_on_hypothesis_states(
     _compare(slow, lane, batch[0], batch[1], slow.inverse_dynamics_batch(*batch))
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 @pytest.mark.parametrize("fast", [False, True])
 @pytest.mark.parametrize("asymmetric", [False, True])
 def test_per_arm_constants_and_friction(asymmetric: bool, fast: bool) -> None:
@@ -110,6 +110,7 @@ def test_per_arm_constants_and_friction(asymmetric: bool, fast: bool) -> None:
         lane.inverse_dynamics_batch(q[:3], qd[:3], qdd[:3])
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 @pytest.mark.parametrize("fast", [False, True])
 def test_a_lane_does_not_depend_on_its_batch(fast: bool) -> None:
     rng = np.random.default_rng(1)
@@ -122,6 +123,7 @@ def test_a_lane_does_not_depend_on_its_batch(fast: bool) -> None:
             np.testing.assert_array_equal(part, ref[lo:hi])
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 @pytest.mark.parametrize("fast", [False, True])
 def test_large_angles_take_the_compiled_path_and_nan_propagates(fast: bool) -> None:
     rng = np.random.default_rng(2)
@@ -137,6 +139,7 @@ def test_large_angles_take_the_compiled_path_and_nan_propagates(fast: bool) -> N
     assert np.all(np.isnan(lane.inverse_dynamics_batch(q, qd, x)[4, 1:5]))
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 def test_sincos_is_within_two_units_in_the_last_place_of_one_of_libm() -> None:
     rng = np.random.default_rng(4)
     near = np.arange(-40, 41) * (np.pi / 2)
@@ -156,6 +159,7 @@ def test_sincos_is_within_two_units_in_the_last_place_of_one_of_libm() -> None:
         assert all(math.isnan(v) for v in lanes.sincos(math.inf) + lanes.sincos(math.nan))
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 @pytest.mark.parametrize("fast", [False, True])
 def test_not_positive_definite_names_the_row(fast: bool) -> None:
     bad = BASE.replace(Im1=-50.0, I1=-50.0).vector
@@ -164,6 +168,7 @@ def test_not_positive_definite_names_the_row(fast: bool) -> None:
         lane.forward_dynamics_batch(np.zeros((4, 6)), np.zeros((4, 6)), np.zeros((4, 6)))
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 def test_parameters_set_in_place_reach_the_lanes() -> None:
     rng = np.random.default_rng(5)
     n = 20
@@ -183,6 +188,7 @@ def test_parameters_set_in_place_reach_the_lanes() -> None:
     _compare(slow, fast, q, qd, qdd)  # the fork's parameters are its own
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 def test_the_engine_picks_the_lanes_from_the_threshold(monkeypatch: pytest.MonkeyPatch) -> None:
     def plant(n: int) -> Arms:
         return Arms([ExplicitDynamics(BASE, compiled=True).unchecked for _ in range(n)])
@@ -204,6 +210,7 @@ def test_the_engine_picks_the_lanes_from_the_threshold(monkeypatch: pytest.Monke
         lanes.build((), (), (), (), (), None)
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 def test_engine_rows_in_lanes_equal_each_arm_alone_bit_for_bit() -> None:
     rng = np.random.default_rng(6)
     n = LANES_FROM + 3
@@ -219,6 +226,7 @@ def test_engine_rows_in_lanes_equal_each_arm_alone_bit_for_bit() -> None:
     _close(qdd, alone, np.linalg.solve(plant.mass_matrix(q), tau[..., None])[..., 0])
 
 
+@pytest.mark.skipif(not compiled.enabled(), reason="the lanes need numba")
 def test_the_bench_section_runs_on_tiny_sizes(capsys: pytest.CaptureFixture[str]) -> None:
     from puma_pin import cli
     from puma_pin.cli.bench import lane_operations
