@@ -1,4 +1,16 @@
-"""Quintic, LSPB, via-point and straight-line paths."""
+"""Quintic, LSPB, via-point and straight-line paths.
+
+Joint paths checked against their boundary conditions and against their own derivatives by
+finite differences (independent of the coefficient formulas), with end velocities and
+accelerations that differ per joint and per end, at the blend boundary of LSPB, and through via
+points whose slopes change sign.
+
+Joint paths at the edges the other path tests leave out: the sampling grid when the step is
+as long as the path or longer, the paths held at their ends before 0 and after the duration
+(every kind, with end states that differ per joint), the end state itself (not "outside"), and
+the argument checks of LSPB each with its message. Expected values are the end conditions and
+the grids worked by hand.
+"""
 
 from __future__ import annotations
 
@@ -9,11 +21,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from conftest import vec
 from puma_pin import LSPB, Quintic, ViaPath, sample, straight_line, thesis_path, tool_pose
 from puma_pin.trajectory.paths import Path
-
-durations = st.floats(0.1, 5.0)
+from strategies import durations, vec
 
 
 def _fd_check(path: Path, t: np.ndarray, h: float = 1e-6) -> None:
@@ -335,3 +345,226 @@ def test_sample_refuses_a_grid_too_fine_and_straight_line_a_duration_too_short()
     q0 = np.full(6, 0.3)
     with pytest.raises(ValueError, match=r"^duration 1e-300 s with 2 via points: times"):
         straight_line(q0, tool_pose(q0 + 0.2), 1e-300, 1e-3)
+
+
+# --- Joint paths checked against their boundary conditions and against their own derivatives by
+# finite differences (independent of the coefficient formulas), with end velocities and
+# accelerations that differ per joint and per end, at the blend boundary of LSPB, and through via
+# points whose slopes change sign.
+
+
+QI = np.array([0.1, -0.4, 0.9])
+QF = np.array([1.3, 0.2, -0.5])
+VI = np.array([0.5, -0.2, 0.7])
+VF = np.array([-0.3, 0.6, 0.1])
+AI = np.array([1.1, -0.9, 0.4])
+AF = np.array([-0.6, 0.8, 1.5])
+T = 1.7
+
+
+def _fd_agrees(path: object, t: np.ndarray) -> None:
+    h = 1e-6
+    _, qd, qdd = path.evaluate(t)  # type: ignore[attr-defined]
+    qp, qdp, _ = path.evaluate(t + h)  # type: ignore[attr-defined]
+    qm, qdm, _ = path.evaluate(t - h)  # type: ignore[attr-defined]
+    np.testing.assert_allclose((qp - qm) / (2 * h), qd, atol=1e-6)
+    np.testing.assert_allclose((qdp - qdm) / (2 * h), qdd, atol=1e-5)
+
+
+def test_quintic_boundary_conditions_each_distinct() -> None:
+    path = Quintic.between(QI, QF, T, VI, VF, AI, AF)
+    q, qd, qdd = path.polynomial(np.array([0.0, T]))
+    np.testing.assert_allclose(q, [QI, QF], atol=1e-12)
+    np.testing.assert_allclose(qd, [VI, VF], atol=1e-12)
+    np.testing.assert_allclose(qdd, [AI, AF], atol=1e-11)
+    _fd_agrees(path, np.linspace(0.01, T - 0.01, 13))
+    assert path.duration == T
+
+
+def test_quintic_defaults_at_rest_and_outside() -> None:
+    path = Quintic.between(QI, QF, T)
+    q, qd, qdd = path.evaluate(np.array([-1.0, 0.0, T / 2, T, T + 1.0]))
+    np.testing.assert_allclose(q[0], QI, atol=1e-15)
+    np.testing.assert_allclose(q[-1], QF, atol=1e-12)
+    np.testing.assert_allclose(q[2], (QI + QF) / 2, atol=1e-12)  # symmetric at rest
+    np.testing.assert_array_equal(qd[[0, -1]], 0.0)
+    np.testing.assert_array_equal(qdd[[0, -1]], 0.0)
+    moving = Quintic.between(QI, QF, T, VI, VF, AI, AF)
+    q, qd, qdd = moving.evaluate(np.array([-0.5, T + 0.5]))
+    np.testing.assert_allclose(q, [QI, QF], atol=1e-12)  # holds the end positions
+    np.testing.assert_array_equal(qd, 0.0)
+    np.testing.assert_array_equal(qdd, 0.0)
+    with pytest.raises(ValueError, match="duration"):
+        Quintic.between(QI, QF, 0.0)
+    for name in ("vi", "vf", "ai", "af"):
+        with pytest.raises(ValueError, match=rf"^{name} must have shape"):
+            Quintic.between(QI, QF, T, **{name: np.zeros(2)})
+
+
+def test_lspb_shape_and_boundary() -> None:
+    acc = np.array([3.0, 5.0, 4.0])
+    path = LSPB.between(QI, QF, T, acc)
+    t = np.linspace(0.0, T, 401)
+    q, qd, qdd = path.evaluate(t)
+    np.testing.assert_allclose(q[[0, -1]], [QI, QF], atol=1e-12)
+    np.testing.assert_allclose(qd[[0, -1]], 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.abs(qdd).max(axis=0), acc)
+    np.testing.assert_allclose(q[200], (QI + QF) / 2, atol=1e-12)  # symmetric in time
+    # the blend time solves tb^2 a - a T tb + |qf - qi| = 0 (cruise reached at tb)
+    h = np.abs(QF - QI)
+    np.testing.assert_allclose(acc * path.tb**2 - acc * T * path.tb + h, 0.0, atol=1e-12)
+    assert np.all(path.tb < T / 2)
+    _fd_agrees(path, np.array([0.05, 0.5, 0.85, 1.2, 1.6]))
+    np.testing.assert_allclose(np.trapezoid(qd, t, axis=0), QF - QI, atol=1e-4)
+
+
+def test_lspb_acceleration_at_and_below_the_bound() -> None:
+    need = 4.0 * np.abs(QF - QI) / T**2
+    path = LSPB.between(QI, QF, T, need)  # exactly at the bound: triangular velocity
+    np.testing.assert_allclose(path.tb, T / 2, atol=1e-6)
+    q, _, _ = path.evaluate(np.array([T]))
+    np.testing.assert_allclose(q[0], QF, atol=1e-9)
+    low = need.copy()
+    low[1] *= 0.99
+    with pytest.raises(ValueError, match=r"^acc of joint 1 must be >= 4 \|qf - qi\| / T\^2"):
+        LSPB.between(QI, QF, T, low)
+    for bad in (0.0, -1.0, np.inf):
+        with pytest.raises(ValueError, match=r"^acc must be finite and > 0"):
+            LSPB.between(QI, QF, T, bad)
+    with pytest.raises(ValueError, match=r"^acc must be a scalar or have shape \(3,\)"):
+        LSPB.between(QI, QF, T, np.ones(2))
+    scalar = LSPB.between(QI, QF, T, 10.0)
+    np.testing.assert_array_equal(np.abs(scalar.acc), [10.0] * 3)
+    np.testing.assert_array_equal(np.sign(scalar.acc), np.sign(QF - QI))
+
+
+def test_via_path_through_points_with_the_heuristic_velocities() -> None:
+    points = np.array([[0.0, 1.0], [0.5, 0.4], [1.5, 0.9], [1.2, 1.4]])
+    times = np.array([2.0, 2.6, 3.5, 4.2])  # not starting at 0: the path starts at 0
+    path = ViaPath.through(points, times)
+    assert path.duration == pytest.approx(2.2)
+    q, qd, qdd = path.evaluate(times - times[0])
+    np.testing.assert_allclose(q, points, atol=1e-12)
+    slopes = np.diff(points, axis=0) / np.diff(times)[:, None]
+    expected = np.zeros_like(points)
+    for k in (1, 2):
+        same = np.sign(slopes[k - 1]) == np.sign(slopes[k])
+        expected[k] = np.where(same, 0.5 * (slopes[k - 1] + slopes[k]), 0.0)
+    np.testing.assert_allclose(qd, expected, atol=1e-12)
+    np.testing.assert_allclose(qdd, 0.0, atol=1e-10)
+    _fd_agrees(path, np.array([0.1, 0.59, 0.61, 1.0, 1.49, 1.51, 2.0]))
+    with pytest.raises(ValueError, match="strictly increasing"):
+        ViaPath.through(points, [0.0, 1.0, 1.0, 2.0])
+    with pytest.raises(ValueError, match=r"^points must have shape \(K, n\) with K >= 2"):
+        ViaPath.through(points[:1], [0.0])
+
+
+# --- Joint paths at the edges the other path tests leave out: the sampling grid when the step is
+# as long as the path or longer, the paths held at their ends before 0 and after the duration
+# (every kind, with end states that differ per joint), the end state itself (not "outside"), and
+# the argument checks of LSPB each with its message. Expected values are the end conditions and the
+# grids worked by hand.
+
+
+@pytest.mark.parametrize(
+    ("dt", "count"),
+    [(T, 2), (3.0 * T, 2), (0.74 * T, 2), (0.6 * T, 3), (T / 2.6, 4), (T / 10, 11)],
+)
+def test_sample_grid_by_hand(dt: float, count: int) -> None:
+    """``round(T / dt)`` steps, at least one: a step as long as the path or longer gives the
+    two ends only."""
+    path = Quintic.between(QI, QF, T, VI, VF)
+    t, q, qd, qdd = sample(path, dt)
+    np.testing.assert_allclose(t, np.linspace(0.0, T, count), atol=1e-15)
+    assert t[0] == 0.0 and t[-1] == T
+    for got, want in zip((q, qd, qdd), path.evaluate(t), strict=True):
+        np.testing.assert_array_equal(got, want)
+    np.testing.assert_allclose(q[[0, -1]], [QI, QF], atol=1e-12)
+    np.testing.assert_allclose(qd[[0, -1]], [VI, VF], atol=1e-12)  # the ends are inside
+
+
+def _paths() -> dict[str, object]:
+    return {
+        "quintic": Quintic.between(QI, QF, T, VI, VF),
+        "lspb": LSPB.between(QI, QF, T, np.array([3.0, 5.0, 4.0])),
+        "via": ViaPath.through(np.array([QI, (QI + 2 * QF) / 3, QF]), np.array([0.0, 0.6, T])),
+    }
+
+
+@pytest.mark.parametrize("kind", ["quintic", "lspb", "via"])
+def test_every_path_holds_its_ends_outside(kind: str) -> None:
+    path = _paths()[kind]
+    q, qd, qdd = path.evaluate(np.array([-0.9, -1e-9, T + 1e-9, T + 2.0]))  # type: ignore[attr-defined]
+    np.testing.assert_allclose(q, [QI, QI, QF, QF], atol=1e-8)
+    np.testing.assert_array_equal(q[0], q[1])  # held: the same state however far before
+    np.testing.assert_array_equal(q[2], q[3])
+    np.testing.assert_array_equal(qd, np.zeros((4, 3)))
+    np.testing.assert_array_equal(qdd, np.zeros((4, 3)))
+    inside = path.evaluate(np.array([0.0, T]))  # type: ignore[attr-defined]
+    np.testing.assert_allclose(inside[0], [QI, QF], atol=1e-12)
+
+
+def test_lspb_at_its_ends_and_in_its_blends() -> None:
+    acc = np.array([3.0, 5.0, 4.0])
+    path = LSPB.between(QI, QF, T, acc)
+    a = np.sign(QF - QI) * acc
+    tb = path.tb
+    # inside the first blend q = qi + a t^2 / 2, in the last q = qf - a (T - t)^2 / 2
+    t = np.array([0.0, 0.5 * tb.min(), T - 0.5 * tb.min(), T])
+    q, qd, qdd = path.evaluate(t)
+    np.testing.assert_allclose(q[1], QI + 0.5 * a * t[1] ** 2, atol=1e-14)
+    np.testing.assert_allclose(q[2], QF - 0.5 * a * (T - t[2]) ** 2, atol=1e-14)
+    np.testing.assert_allclose(qd[1], a * t[1], atol=1e-14)
+    np.testing.assert_allclose(qdd[[1, 2]], [a, -a], atol=0.0)
+    np.testing.assert_allclose(q[[0, 3]], [QI, QF], atol=1e-14)
+
+
+def test_lspb_refuses_each_acceleration_argument_by_name() -> None:
+    with pytest.raises(TypeError, match=r"^acc must be a real array of shape \(\) or \(3,\)"):
+        LSPB.between(QI, QF, T, "fast")
+    with pytest.raises(TypeError, match=r"^acc must be a real array of shape \(\) or \(3,\)"):
+        LSPB.between(QI, QF, T, [1j, 1.0, 1.0])
+    with pytest.raises(ValueError, match=r"^acc must be a scalar or have shape \(3,\), got \(2,"):
+        LSPB.between(QI, QF, T, [[5.0], [5.0]])
+    with pytest.raises(ValueError, match=r"^acc must be finite and > 0, got \[5.0, nan, 5.0\]$"):
+        LSPB.between(QI, QF, T, [5.0, np.nan, 5.0])
+    with pytest.raises(ValueError, match=r"^qf must have shape \(3,\), got \(2,\)$"):
+        LSPB.between(QI, QF[:2], T, 5.0)
+    with pytest.raises(ValueError, match=r"^qi must have shape \(n,\), got \(1, 3\)$"):
+        LSPB.between([QI], QF, T, 5.0)
+    with pytest.raises(ValueError, match=r"^duration must be > 0, got 0$"):
+        LSPB.between(QI, QF, 0.0, 5.0)
+
+
+@pytest.mark.parametrize("kind", ["quintic", "lspb"])
+def test_start_positions_of_any_length_are_checked_by_name(kind: str) -> None:
+    def make(qi: object, qf: object = (1.0,)) -> object:
+        if kind == "quintic":
+            return Quintic.between(qi, qf, T)  # type: ignore[arg-type]
+        return LSPB.between(qi, qf, T, 5.0)  # type: ignore[arg-type]
+
+    with pytest.raises(TypeError, match=r"^qi must be a real array of shape \(n,\), got a string"):
+        make("0.1")
+    with pytest.raises(
+        TypeError, match=r"^qi must be a real array of shape \(n,\), got dtype bool"
+    ):
+        make([True, False])
+    with pytest.raises(ValueError, match=r"^qi must be finite, got \[0.1, inf\]$"):
+        make([0.1, np.inf])
+    with pytest.raises(ValueError, match=r"^qf must have shape \(2,\), got \(1,\)$"):
+        make([0.1, 0.2])
+    with pytest.raises(ValueError, match=r"^qf must have shape \(1,\), got \(\)$"):
+        make(0.1, 1.0)  # only the start is taken as one joint
+    one = make(0.25)  # a scalar is one joint
+    q = one.evaluate(np.array([0.0, T]))[0]  # type: ignore[attr-defined]
+    np.testing.assert_allclose(q, [[0.25], [1.0]], atol=1e-12)
+
+
+def test_a_via_path_of_one_joint() -> None:
+    """n = 1 is allowed (n >= 1); K = 2 points is the smallest path."""
+    path = ViaPath.through([[0.2], [0.9]], [0.0, 1.5])
+    q, qd, _ = path.evaluate(np.array([0.0, 0.75, 1.5]))
+    np.testing.assert_allclose(q[:, 0], [0.2, 0.55, 0.9], atol=1e-12)
+    np.testing.assert_allclose(qd[[0, 2], 0], [0.0, 0.0], atol=1e-12)
+    with pytest.raises(ValueError, match=r"^points must have shape \(K, n\) with K >= 2, n >= 1"):
+        ViaPath.through(np.zeros((2, 0)), [0.0, 1.0])
