@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from arms import COULOMB, VISCOUS
 from puma_pin import (
     AKB86,
     CONTROLLERS,
@@ -41,8 +42,6 @@ from puma_pin import (
 from puma_pin.control._joint import Q_NOMINAL, effective_inertia
 from puma_pin.dynamics.recursive import NewtonEulerDynamics
 
-VISCOUS = np.array([0.31, 0.47, 0.11, 0.023, 0.017, 0.052])
-COULOMB = np.array([0.9, 1.7, 0.6, 0.13, 0.21, 0.08])
 MODEL = PinocchioDynamics(AKB86.with_payload(0.7).with_friction(VISCOUS, COULOMB))
 KP = np.array([100.0, 90.0, 80.0, 70.0, 60.0, 50.0])
 KV = np.array([20.0, 19.0, 18.0, 17.0, 16.0, 15.0])
