@@ -1,4 +1,11 @@
-"""simulate_batch checked arm by arm and against independent results.
+"""simulate_batch against sequential simulate, arm by arm, on every path.
+
+The loop path of simulate_batch (``method="loop"``, what ``"auto"`` runs without numba for
+fewer than 8 arms) against the NumPy lockstep path, where it reported wrongly before: ``stop_t``
+of arms that ran to the end, the state, errors and joint of an arm that diverged; and
+BatchControl refusing text and booleans by name. Found by the batch mutation tests (issue 14).
+
+simulate_batch checked arm by arm and against independent results.
 
 * Every arm differs (payload, friction with viscous != Coulomb, controller model and its
   friction, adaptive bounds and estimates), gains and ``psi`` differ per joint, and the path
@@ -23,14 +30,15 @@ from typing import Any
 import numpy as np
 import pytest
 
+from puma_pin import AKB86, ExplicitConstants, ExplicitDynamics, Gains, thesis_path
 from puma_pin.control.adaptive import Adaptation, CraigAdaptive
-from puma_pin.control.base import Controller, Gains
+from puma_pin.control.base import Controller
 from puma_pin.control.computed_torque import ComputedTorque, ModelTerms
 from puma_pin.control.pid import PD
+from puma_pin.dynamics import compiled
 from puma_pin.dynamics import compiled as _compiled
-from puma_pin.dynamics.explicit import NAMES, ExplicitConstants, ExplicitDynamics
+from puma_pin.dynamics.explicit import NAMES
 from puma_pin.dynamics.pinocchio_backend import PinocchioDynamics
-from puma_pin.model.parameters import AKB86
 from puma_pin.sim import batch as batch_module
 from puma_pin.sim.batch import (
     COMPILED_CHUNK,
@@ -41,12 +49,263 @@ from puma_pin.sim.batch import (
     stack_arms,
 )
 from puma_pin.sim.simulate import (
+    Sensing,
     SimulationDiverged,
     SimulationResult,
     SimulationSettings,
     simulate,
 )
 from puma_pin.trajectory.paths import Quintic
+
+THESIS_PATH = thesis_path()
+TRUTH = ExplicitConstants.from_parameters(AKB86)
+IM = TRUTH.vector[22:25]
+METHODS = ["numpy", "loop", "compiled"]  # the test extra installs numba
+N_RANDOM = 4
+
+
+def _arms(seed: int) -> tuple[list[ExplicitDynamics], list[ExplicitDynamics]]:
+    """Per-arm plants (own payloads and friction) and per-arm controller models."""
+    rng = np.random.default_rng(seed)
+    plants = [
+        ExplicitDynamics.from_parameters(
+            AKB86.with_payload(m).with_thesis_friction() if i % 2 else AKB86.with_payload(m),
+            compiled=False,
+        )
+        for i, m in enumerate(rng.uniform(0.0, 2.3, N_RANDOM))
+    ]
+    models = [
+        ExplicitDynamics(TRUTH.scaled(b), compiled=False) for b in rng.uniform(-0.05, 0.1, N_RANDOM)
+    ]
+    return plants, models
+
+
+def _adaptive_for(model: ExplicitDynamics, i: int) -> CraigAdaptive:
+    lo, hi = 0.9 * IM * (1 - 0.01 * i), 1.15 * IM
+    return CraigAdaptive(
+        model, Gains.thesis(), Adaptation(("Im1", "Im2", "Im3"), (2, 2, 0.2), lo, hi)
+    )
+
+
+def _compare(batch: object, seq: list, atol: float = 1e-12) -> None:
+    for i, one in enumerate(seq):
+        arm = batch.arm(i)  # type: ignore[attr-defined]
+        for f in ("q", "qd", "qdd", "tau", "record"):
+            np.testing.assert_allclose(
+                getattr(arm, f), getattr(one, f), rtol=0, atol=atol, err_msg=f
+            )
+        np.testing.assert_allclose(
+            batch.max_abs_e[i],
+            np.abs(one.e).max(axis=0),
+            rtol=0,
+            atol=atol,  # type: ignore[attr-defined]
+        )
+        np.testing.assert_allclose(
+            batch.rms_e[i],
+            np.sqrt(np.mean(one.e**2, axis=0)),
+            rtol=0,
+            atol=atol,  # type: ignore[attr-defined]
+        )
+        np.testing.assert_allclose(batch.final_e[i], one.e[-1], rtol=0, atol=atol)  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("integrator", ["thesis", "rk4"])
+def test_computed_torque_batch_equals_each_sequential_run(method: str, integrator: str) -> None:
+    plants, models = _arms(1)
+    ctrls = [ComputedTorque(m, Gains.thesis()) for m in models]
+    s = SimulationSettings(integrator=integrator, torque_limit=60.0)
+    seq = [simulate(p, c, THESIS_PATH, s) for p, c in zip(plants, ctrls, strict=True)]
+    batch = simulate_batch(
+        plants,
+        BatchControl.from_controllers(ctrls),
+        THESIS_PATH,
+        s,
+        keep="trajectories",
+        method=method,
+    )
+    assert batch.method == method and batch.ok.all()
+    _compare(batch, seq)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_adaptive_batch_equals_sequential_trials_with_estimates_carried(method: str) -> None:
+    plants, models = _arms(2)
+    ctrls = [_adaptive_for(m, i) for i, m in enumerate(models)]
+    s = SimulationSettings(integrator="euler")
+    control = BatchControl.from_controllers(ctrls)
+    for _trial in range(2):
+        seq = [simulate(p, c, THESIS_PATH, s) for p, c in zip(plants, ctrls, strict=True)]
+        batch = simulate_batch(plants, control, THESIS_PATH, s, keep="trajectories", method=method)
+        _compare(batch, seq)
+        est = np.array([c.state["estimates"] for c in ctrls])
+        np.testing.assert_allclose(batch.estimates, est, rtol=0, atol=1e-12)
+        assert not np.allclose(est, control.estimates)  # the estimates did move
+        control = control.with_estimates(batch.estimates)
+    # from_controllers picks up the learned state just the same
+    np.testing.assert_allclose(
+        BatchControl.from_controllers(ctrls).estimates, control.estimates, rtol=0, atol=1e-12
+    )
+
+
+def test_paths_agree_on_summaries_and_auto_chooses_by_size() -> None:
+    plants, _ = _arms(3)
+    control = BatchControl(ExplicitDynamics(TRUTH.scaled(0.1)), Gains.thesis())
+    res = {
+        m: simulate_batch(stack_arms(plants), control, THESIS_PATH, method=m, chunk=3)
+        for m in METHODS
+    }
+    for r in res.values():
+        np.testing.assert_allclose(r.max_abs_e, res["loop"].max_abs_e, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(r.final_e, res["loop"].final_e, rtol=0, atol=1e-12)
+        assert r.q is None
+    auto = simulate_batch(plants, control, THESIS_PATH).method
+    assert auto == ("compiled" if compiled.enabled() else "loop")
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_divergence_is_marked_or_raised_by_arm(method: str) -> None:
+    good = TRUTH.vector
+    bad = TRUTH.replace(Im2=-40.0, I2=-40.0).vector  # a plant whose mass matrix is not SPD
+    plant = ExplicitDynamics(np.array([good, bad, good]), compiled=False)
+    control = BatchControl(ExplicitDynamics(TRUTH), Gains.thesis())
+    r = simulate_batch(plant, control, THESIS_PATH, method=method, on_divergence="mark")
+    assert r.status.tolist() == [0, 2, 0]
+    np.testing.assert_allclose(r.max_abs_e[0], r.max_abs_e[2], rtol=0, atol=1e-15)
+    with pytest.raises(SimulationDiverged, match="arm 1"):
+        simulate_batch(plant, control, THESIS_PATH, method=method)
+
+
+def test_bad_input_raises_named_errors() -> None:
+    plants, models = _arms(4)
+    control = BatchControl(models[0], Gains.thesis())
+    with pytest.raises(ValueError, match="method must be"):
+        simulate_batch(plants, control, THESIS_PATH, method="gpu")
+    with pytest.raises(ValueError, match="keep must be"):
+        simulate_batch(plants, control, THESIS_PATH, keep="all")
+    with pytest.raises(ValueError, match="arms"):
+        three = BatchControl(stack_arms(models[:3]), Gains.thesis())
+        simulate_batch(plants, three, THESIS_PATH)
+    with pytest.raises(ValueError, match="motor inertias only"):
+        BatchControl(models[0], Gains.thesis(), Adaptation(("I1",), [1.0], [0.0], [2.0]))
+    with pytest.raises(ValueError, match="within"):
+        BatchControl(models[0], Gains.thesis(), Adaptation(("Im1",), [1.0], [5.0], [6.0]))
+    with pytest.raises(ValueError, match="full model"):
+        BatchControl.from_controllers(
+            [ComputedTorque(models[0], Gains.thesis(), terms=ModelTerms(coriolis=False))]
+        )
+    with pytest.raises(ValueError, match="whole multiple"):
+        simulate_batch(
+            plants,
+            BatchControl(models[0], Gains.thesis(), period=0.0025),
+            THESIS_PATH,
+            SimulationSettings(dt=0.002),
+        )
+    with pytest.raises(TypeError, match="BatchControl"):
+        simulate_batch(plants, ComputedTorque(models[0], Gains.thesis()), THESIS_PATH)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_quantised_differenced_sensing_batch_equals_each_sequential_run(method: str) -> None:
+    plants, models = _arms(3)
+    s = SimulationSettings(sensing=Sensing(2e-4, "differenced"), integrator="euler")
+    ctrls = [ComputedTorque(m, Gains.thesis()) for m in models]
+    seq = [simulate(p, c, THESIS_PATH, s) for p, c in zip(plants, ctrls, strict=True)]
+    fresh = [ComputedTorque(m, Gains.thesis()) for m in models]
+    batch = simulate_batch(plants, fresh, THESIS_PATH, s, keep="trajectories", method=method)
+    assert batch.q is not None and batch.tau is not None
+    for i, r in enumerate(seq):
+        np.testing.assert_allclose(batch.q[i], r.q, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(batch.tau[i], r.tau, rtol=1e-12, atol=1e-10)
+    assert len({float(x) for x in batch.q[:, -1, 0]}) == len(plants)  # the arms differ
+
+
+@pytest.mark.parametrize("period", [float("nan"), float("inf"), 0.0, -0.005, "5 ms"])
+def test_batch_control_refuses_a_period_by_name_at_construction(period: object) -> None:
+    _, models = _arms(5)
+    with pytest.raises((ValueError, TypeError), match=r"^period must be"):
+        BatchControl(models[0], Gains.thesis(), period=period)  # type: ignore[arg-type]
+
+
+# --- The loop path of simulate_batch (``method="loop"``, what ``"auto"`` runs without numba for
+# fewer than 8 arms) against the NumPy lockstep path, where it reported wrongly before: ``stop_t``
+# of arms that ran to the end, the state, errors and joint of an arm that diverged; and
+# BatchControl refusing text and booleans by name. Found by the batch mutation tests (issue 14).
+
+
+def _heavy_constants() -> np.ndarray:
+    k: np.ndarray = TRUTH.vector.copy()
+    k[NAMES.index("g1") :] *= 400.0  # 400 times the gravity the controller expects: it falls
+    return k
+
+
+PLANT = ExplicitDynamics(np.array([TRUTH.vector, _heavy_constants()]), compiled=False)
+CONTROL = BatchControl(ExplicitDynamics(TRUTH, compiled=False), Gains.thesis())
+S = SimulationSettings(duration=0.1, divergence=20.0)
+
+
+def test_stop_t_is_the_runs_end_for_arms_that_ran_to_the_end() -> None:
+    # BatchResult docstring: "stop_t (N,) when each arm stopped (the run's end for status 0)"
+    for method in ("numpy", "loop"):
+        res = simulate_batch(PLANT, CONTROL, thesis_path(), S, method=method, on_divergence="mark")
+        assert res.status[0] == 0
+        assert res.stop_t[0] == pytest.approx(0.1), method  # loop: 0.0
+
+
+def test_a_diverged_arm_reports_where_it_stopped_on_every_path() -> None:
+    a, b = (
+        simulate_batch(PLANT, CONTROL, thesis_path(), S, method=m, on_divergence="mark")
+        for m in ("numpy", "loop")
+    )
+    assert a.status.tolist() == b.status.tolist() == [0, 1]
+    for f in ("q_end", "qd_end", "max_abs_e", "final_e", "rms_e"):
+        np.testing.assert_allclose(getattr(b, f)[1], getattr(a, f)[1], atol=1e-12, err_msg=f)
+    # loop: all zeros for the diverged arm
+
+
+def test_the_raised_error_names_the_diverging_joint_on_every_path() -> None:
+    joints = []
+    for method in ("numpy", "loop"):
+        with pytest.raises(SimulationDiverged) as info:
+            simulate_batch(PLANT, CONTROL, thesis_path(), S, method=method)
+        joints.append(info.value.joint)
+    assert joints[0] == 1 and joints[1] == joints[0]  # loop: 0 (argmax of zeros)
+
+
+def test_batch_control_refuses_text_and_booleans_by_name_like_adaptation() -> None:
+    # 4: _rows converts to float64 before check_batch, so check_batch's refusal of text and
+    # booleans (what Adaptation's check_vector does for the same numbers) never fires.
+    a = Adaptation(("Im1", "Im2"), [1.0, 2.0], [0.5, 0.5], [5.0, 9.0])
+    model = ExplicitDynamics(TRUTH, compiled=False)
+    with pytest.raises(TypeError, match="lower"):
+        Adaptation(("Im1", "Im2"), [1.0, 2.0], ["0.5", "0.5"], [5.0, 9.0])  # refused: passes
+    with pytest.raises(TypeError, match="estimates"):
+        BatchControl(model, Gains.thesis(), a, np.array(["1.0", "2.0"]))  # accepted as floats
+    with pytest.raises(TypeError, match="estimates"):
+        BatchControl(model, Gains.thesis(), a, np.array([True, True]))  # accepted as 1.0
+
+
+def test_simulate_reports_where_a_diverged_run_stopped() -> None:
+    from puma_pin.control.computed_torque import ComputedTorque
+    from puma_pin.sim.simulate import simulate
+
+    plant = ExplicitDynamics(_heavy_constants(), compiled=False)
+    model = ExplicitDynamics(TRUTH, compiled=False)
+    path = thesis_path()
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(plant, ComputedTorque(model, Gains.thesis()), path, S)
+    exc = info.value
+    assert exc.q is not None and exc.qd is not None and exc.e is not None
+    samples = round(exc.t / S.dt)  # the states before each step taken
+    assert exc.e.shape == (samples, 6)
+    assert not (exc.q @ exc.q < 400.0 and exc.qd @ exc.qd < 400.0)  # beyond the bound
+    short = SimulationSettings(duration=(samples - 1) * S.dt, divergence=1e9)
+    res = simulate(plant, ComputedTorque(model, Gains.thesis()), path, short)
+    np.testing.assert_allclose(exc.e, res.e, rtol=0, atol=1e-12)  # the same run, cut short
+
+
+# --- simulate_batch checked arm by arm and against independent results.
+
 
 DT, PERIOD, T = (
     0.001,
@@ -67,7 +326,6 @@ PATH = Quintic.between(
 )
 GAINS = Gains(kp=[81.0, 100.0, 121.0, 64.0, 144.0, 90.0], kv=[18.0, 20.0, 22.0, 16.0, 24.0, 19.0])
 PSI = np.array([7.0, 8.5, 6.0, 9.5, 5.5, 10.0])
-TRUTH = ExplicitConstants.from_parameters(AKB86)
 N = 3
 PARAMS = (
     "Im3",
