@@ -1,5 +1,14 @@
 """The study: settings read back against SPEC section 8, a reduced run of every scenario writing
-every file, the tables recomputed from the saved trajectories, determinism, interruption."""
+every file, the tables recomputed from the saved trajectories, determinism, interruption.
+
+``run_study`` on an executor deals the scenarios out and puts the results back in the order
+asked, the same numbers as serially; progress sees each result once; a reduced run keeps a
+scenario's own smaller trial count. Threads stand in for processes (same dealing, no spawn).
+
+The study's controller models: the link parameters of a biased model are the arm's with
+masses, inertias and motor inertias times ``1 + bias`` and gravity divided by it, so that
+their explicit constants are the arm's constants ``scaled(bias)``.
+"""
 
 from __future__ import annotations
 
@@ -15,13 +24,18 @@ from puma_pin import AKB86, ExplicitConstants, SimulationResult, cli
 from puma_pin.cli.study import specs
 from puma_pin.report import markdown, tables
 from puma_pin.report import study as report
+from puma_pin.report.tables import estimates_csv, table_csv
 from puma_pin.study import run as run_module
 from puma_pin.study.controllers import CASES, ranking
 from puma_pin.study.findings import CHECKS, check_all
-from puma_pin.study.run import StudyResult, build, run_scenario, run_study
+from puma_pin.study.run import Result, StudyResult, _biased, build, run_scenario, run_study
 from puma_pin.study.scenarios import (
     COMPARED,
+    CONVERGENCE,
+    FULL_LOAD,
+    NO_LOAD,
     SCENARIOS,
+    THESIS,
     THESIS_SCENARIOS,
     VARIANTS,
     Scenario,
@@ -353,3 +367,65 @@ def test_chapter5_claims_not_run_without_the_family() -> None:
     claims = chapter5_claims(run_study([("no-load", "thesis")], trials=1))
     assert [f.verdict for f in claims] == ["not run"] * 5
     assert markdown.controllers_markdown(StudyResult(())) == []
+
+
+# --- ``run_study`` on an executor deals the scenarios out and puts the results back in the order
+# asked, the same numbers as serially; progress sees each result once; a reduced run keeps a
+# scenario's own smaller trial count. Threads stand in for processes (same dealing, no spawn).
+
+
+SPECS = [(NO_LOAD, THESIS), (FULL_LOAD, THESIS), (CONVERGENCE, THESIS)]
+
+
+@pytest.mark.parametrize("workers", [2, 3, 5])
+def test_an_executor_gives_the_serial_results_in_order(workers: int) -> None:
+    serial = run_study(SPECS, trials=1)
+    seen: list[Result] = []
+    with ThreadPoolExecutor(workers) as pool:
+        dealt = run_study(SPECS, pool, seen.append, trials=1)
+    assert [r.key for r in dealt.results] == SPECS
+    assert table_csv(dealt) == table_csv(serial)
+    assert estimates_csv(dealt) == estimates_csv(serial)
+    assert sorted(r.key for r in seen) == sorted(SPECS)
+    assert all(any(r is d for d in dealt.results) for r in seen)
+
+
+def test_serial_progress_sees_each_result_in_order() -> None:
+    seen: list[Result] = []
+    study = run_study(SPECS[:2], progress=seen.append, trials=1)
+    assert [r.key for r in seen] == SPECS[:2]
+    assert all(a is b for a, b in zip(seen, study.results, strict=True))
+
+
+def test_a_reduced_run_keeps_a_scenarios_smaller_trial_count() -> None:
+    assert scenario(NO_LOAD).trials < scenario(CONVERGENCE).trials
+    wanted = scenario(NO_LOAD).trials + 1
+    study = run_study([(NO_LOAD, THESIS)], trials=wanted)
+    assert len(study.results[0].adaptive) == scenario(NO_LOAD).trials
+    assert len(run_study([(NO_LOAD, THESIS)], trials=2).results[0].adaptive) == 2
+
+
+# --- The study's controller models: the link parameters of a biased model are the arm's with
+# masses, inertias and motor inertias times ``1 + bias`` and gravity divided by it, so that their
+# explicit constants are the arm's constants ``scaled(bias)``.
+
+
+@pytest.mark.parametrize("bias", [0.1, -0.2])
+def test_a_biased_model_scales_every_link_and_divides_gravity(bias: float) -> None:
+    f = 1.0 + bias
+    out = _biased(AKB86, bias)
+    assert out.gravity == pytest.approx(AKB86.gravity / f)
+    assert out.name == f"{AKB86.name} inertia x {f:g}"
+    for a, b in zip(AKB86.links, out.links, strict=True):
+        assert b.mass == pytest.approx(f * a.mass)
+        np.testing.assert_allclose(b.inertia, f * np.asarray(a.inertia))
+        assert b.motor_inertia == pytest.approx(f * a.motor_inertia)
+        assert (b.com, b.alpha, b.a, b.d, b.viscous, b.coulomb) == (
+            a.com, a.alpha, a.a, a.d, a.viscous, a.coulomb,
+        )  # fmt: skip
+    np.testing.assert_allclose(
+        ExplicitConstants.from_parameters(out).vector,
+        ExplicitConstants.from_parameters(AKB86).scaled(bias).vector,
+        rtol=1e-12,
+        atol=1e-15,
+    )

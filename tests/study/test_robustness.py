@@ -1,5 +1,6 @@
 """The robustness sweep: the same numbers whatever runs the chunks; each arm its own run; the
-command and its options."""
+command and its options.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """The README's study summary and controllers ranking are what the study computes (the full
-thesis settings)."""
+thesis settings).
+"""
 
 from __future__ import annotations
 
@@ -13,9 +14,7 @@ from puma_pin.study.findings import check_all
 from puma_pin.study.run import run_study
 from puma_pin.study.scenarios import EXTENSIONS, THESIS_SCENARIOS
 
-pytestmark = pytest.mark.slow  # the whole thesis study and the controllers comparison
-
-README = Path(__file__).resolve().parents[1] / "README.md"
+README = Path(__file__).resolve().parents[2] / "README.md"
 
 # what the 13 checks need besides the six thesis scenarios
 NEEDED = [
@@ -31,6 +30,7 @@ NEEDED = [
 ]
 
 
+@pytest.mark.slow
 def test_readme_summary_is_computed() -> None:
     study = run_study([(s.name, s.variant) for s in THESIS_SCENARIOS] + NEEDED)
     text = README.read_text(encoding="utf-8")
@@ -41,6 +41,7 @@ def test_readme_summary_is_computed() -> None:
     )
 
 
+@pytest.mark.slow
 def test_readme_ranking_is_computed() -> None:
     from puma_pin.report.tables import ranking_markdown
     from puma_pin.study.scenarios import COMPARISON

@@ -1,9 +1,21 @@
 """Every finding and chapter-5 claim read for its values: measured numbers on both sides of each
 threshold flip the verdict, and the narrative's words follow the numbers (a sentence of one side
-never appears in the other's text). Synthetic numbers and synthetic results, no simulation."""
+never appears in the other's text). Synthetic numbers and synthetic results, no simulation.
+
+The numbers the variant findings measure, read from the runs they need: the 1 ms hold and
+the exact start of finding 1, the larger Gamma (9), the wider bounds (10), friction under load
+(12) and the link inertias (13), each recomputed here from the runs' raw records. One reduced
+run (2 trials) of the scenarios those findings need.
+
+The chapter-5 verdicts do not depend on the machine: the same verdicts on a machine a
+thousand times slower or faster (the timer monkeypatched), and C5's rule read back.
+"""
 
 from __future__ import annotations
 
+import re
+import time
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -13,9 +25,23 @@ from puma_pin import ControllerState, SimulationSettings
 from puma_pin.sim.simulate import SimulationResult
 from puma_pin.study import controllers as c5
 from puma_pin.study import findings as f
+from puma_pin.study.controllers import ADAPTIVE, CASES, TIMED_CLAIMS, chapter5_claims
 from puma_pin.study.findings import AGREES, DISAGREES, NOT_RUN, PART, Check, verdict
-from puma_pin.study.run import Run, ScenarioResult, StudyResult
-from puma_pin.study.scenarios import FULL_LOAD, NO_LOAD, scenario
+from puma_pin.study.run import Run, ScenarioResult, StudyResult, run_study
+from puma_pin.study.scenarios import (
+    CONVERGENCE,
+    EXACT_START,
+    FRICTION_LOAD,
+    FULL_LOAD,
+    HALF_LOAD,
+    HOLD_1MS,
+    LARGE_GAMMA,
+    LINK_INERTIAS,
+    NO_LOAD,
+    THESIS,
+    WIDE_BOUNDS,
+    scenario,
+)
 
 TRUTH = np.array([1.14, 4.71, 0.827])
 
@@ -335,11 +361,11 @@ def test_link_inertias_both_sides_and_the_explanation_only_when_it_disagrees() -
 
 
 # -- chapter 5 -------------------------------------------------------------------------------
-CASES = ["no-load", "full-load"]
+TWO_CASES = ["no-load", "full-load"]
 
 
 def test_c1_bound_both_sides() -> None:
-    n = {"cases": CASES, "diverged": [False, False]}
+    n = {"cases": TWO_CASES, "diverged": [False, False]}
     within, beyond = _flips(
         c5.C1, {**n, "ratio": np.array([0.9, 1.99])}, {**n, "ratio": np.array([0.9, 2.01])}
     )
@@ -362,18 +388,18 @@ def test_c2_needs_a_reviewed_scheme_to_degrade() -> None:
 
 def test_c3_factor_both_sides() -> None:
     inside, outside = _flips(
-        c5.C3, {"cases": CASES, "ratio": np.array([1.49, 0.67])},
-        {"cases": CASES, "ratio": np.array([1.51, 0.67])},
+        c5.C3, {"cases": TWO_CASES, "ratio": np.array([1.49, 0.67])},
+        {"cases": TWO_CASES, "ratio": np.array([1.51, 0.67])},
     )  # fmt: skip
     assert inside.verdict == AGREES and outside.verdict == PART
-    low = c5.C3.judge({"cases": CASES, "ratio": np.array([0.66, 0.6])})
+    low = c5.C3.judge({"cases": TWO_CASES, "ratio": np.array([0.66, 0.6])})
     assert low.verdict == DISAGREES
 
 
 def test_c4_cheaper_both_sides() -> None:
     cheaper, dearer = _flips(
-        c5.C4, {"cases": CASES, "ratio": np.array([0.99, 0.5])},
-        {"cases": CASES, "ratio": np.array([1.01, 1.2])},
+        c5.C4, {"cases": TWO_CASES, "ratio": np.array([0.99, 0.5])},
+        {"cases": TWO_CASES, "ratio": np.array([1.01, 1.2])},
     )  # fmt: skip
     assert (cheaper.verdict, dearer.verdict) == (AGREES, DISAGREES)
 
@@ -436,3 +462,197 @@ def test_a_check_is_not_run_without_the_runs_it_needs() -> None:
         if check.needs:
             assert check(StudyResult(())).verdict == NOT_RUN
     assert all(x.verdict == NOT_RUN for x in c5.chapter5_claims(StudyResult(())))
+
+
+# --- The numbers the variant findings measure, read from the runs they need: the 1 ms hold and the
+# exact start of finding 1, the larger Gamma (9), the wider bounds (10), friction under load (12)
+# and the link inertias (13), each recomputed here from the runs' raw records. One reduced run (2
+# trials) of the scenarios those findings need.
+
+
+SPECS = [
+    (CONVERGENCE, THESIS), (CONVERGENCE, HOLD_1MS), (CONVERGENCE, EXACT_START),
+    (NO_LOAD, THESIS), (NO_LOAD, LINK_INERTIAS),
+    (HALF_LOAD, THESIS), (HALF_LOAD, FRICTION_LOAD),
+    (FULL_LOAD, THESIS), (FULL_LOAD, WIDE_BOUNDS), (FULL_LOAD, LARGE_GAMMA),
+    (FULL_LOAD, FRICTION_LOAD),
+]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def study() -> StudyResult:
+    return run_study(SPECS, trials=2)
+
+
+def _last_estimate(r: ScenarioResult) -> np.ndarray:
+    return r.runs[-1].result.record[-1]
+
+
+def _rel_pct(r: ScenarioResult) -> np.ndarray:
+    return 100 * np.abs(_last_estimate(r) - r.truth) / r.truth
+
+
+def test_convergence_reads_the_hold_and_the_exact_start(study: StudyResult) -> None:
+    finding = f.CONVERGENCE_CHECK(study)
+    n = finding.numbers
+    conv = study[(CONVERGENCE, THESIS)]
+    first = conv.initial  # the estimates before any trial
+    assert n["trials"] == 2
+    np.testing.assert_allclose(n["rel"], np.abs(_last_estimate(conv) - conv.truth) / conv.truth)
+    np.testing.assert_allclose(
+        n["removed"],
+        1 - np.abs(_last_estimate(conv) - conv.truth) / np.abs(first - conv.truth),
+    )
+    np.testing.assert_allclose(n["hold_rel_pct"], _rel_pct(study[(CONVERGENCE, HOLD_1MS)]))
+    np.testing.assert_allclose(n["held_rel_pct"], _rel_pct(conv))
+    np.testing.assert_allclose(n["exact_rel_pct"], _rel_pct(study[(CONVERGENCE, EXACT_START)]))
+    assert n["exact_trials"] == 2
+    assert f"{n['hold_rel_pct'][0]:.1f}" in finding.reason
+    assert finding.outcome["hold compared"] and finding.outcome["exact start ran"]
+    moved = bool(np.any(n["exact_rel_pct"] > 100 * f.CONVERGENCE_CHECK.thresholds["on"]))
+    assert finding.outcome["moved from the truth"] is moved
+    on_exactly = {**n, "exact_rel_pct": np.full(3, 100 * f.CONVERGENCE_CHECK.thresholds["on"])}
+    assert f.CONVERGENCE_CHECK.judge(on_exactly).outcome["moved from the truth"] is False
+
+
+def _first_upper(r: ScenarioResult) -> float:
+    """First time, s of adaptation, an estimate of Im2 or Im3 is on its upper bound."""
+    out = float("inf")
+    for run in r.runs[1:]:
+        for p in (1, 2):
+            on = np.flatnonzero(np.isclose(run.result.record[:, p], r.upper[p]))
+            if on.size:
+                out = min(out, run.result.record_t[on[0]] + (run.trial - 1) * run.result.t[-1])
+    return out
+
+
+def test_load_gamma_reads_when_an_estimate_first_reaches_its_upper_bound(
+    study: StudyResult,
+) -> None:
+    n = f.LOAD_GAMMA_CHECK(study).numbers
+    small, large = study[(FULL_LOAD, THESIS)], study[(FULL_LOAD, LARGE_GAMMA)]
+    assert n["large"] == pytest.approx(_first_upper(large))
+    assert n["small"] == pytest.approx(_first_upper(small))
+    assert np.isfinite(n["large"])
+    second = replace(large, runs=(large.runs[0], large.runs[2]))  # trial 2 alone
+    assert f._first_upper(second) == pytest.approx(_first_upper(second))
+    assert f._first_upper(second) >= large.runs[2].result.t[-1]  # after trial 1's length
+    np.testing.assert_array_equal(n["gamma_large"], large.scenario.gamma)
+    assert f._first_upper(replace(small, upper=small.upper + 1.0)) == float("inf")
+
+
+def test_wide_bounds_reads_the_last_trials_errors_and_estimates(study: StudyResult) -> None:
+    n = f.WIDE_BOUNDS_CHECK(study).numbers
+    a, b = study[(FULL_LOAD, THESIS)], study[(FULL_LOAD, WIDE_BOUNDS)]
+    np.testing.assert_allclose(n["final"], np.abs(a.runs[-1].final_deg[:3]))
+    np.testing.assert_allclose(n["final_wide"], np.abs(b.runs[-1].final_deg[:3]))
+    np.testing.assert_allclose(n["estimates"], _last_estimate(a)[1:3])
+    np.testing.assert_allclose(n["estimates_wide"], _last_estimate(b)[1:3])
+    np.testing.assert_allclose(n["upper"], a.upper[1:3])
+    assert (n["upper_pct"], n["upper_wide_pct"]) == (
+        100 * a.scenario.bounds[1],
+        100 * b.scenario.bounds[1],
+    )
+    assert n["upper_wide_pct"] > n["upper_pct"]
+
+
+def test_friction_loads_reads_every_trials_final_error(study: StudyResult) -> None:
+    n = f.FRICTION_LOADS_CHECK(study).numbers
+    assert n["loads"] == (HALF_LOAD, FULL_LOAD)
+    for name in (HALF_LOAD, FULL_LOAD):
+        for key, variant in (("final", THESIS), ("final_friction", FRICTION_LOAD)):
+            r = study[(name, variant)]
+            np.testing.assert_allclose(n[name][key], [run.final_deg[:3] for run in r.runs])
+        assert not np.allclose(n[name]["final"], n[name]["final_friction"])
+
+
+def test_friction_loads_similar_at_the_degree_threshold_exactly() -> None:
+    t = f.FRICTION_LOADS_CHECK.thresholds
+    fa = np.array([[0.0, 0.0, 0.0]])
+    at = {"loads": ("x",), "x": {"final": fa, "final_friction": fa + t["similar_deg"]}}
+    assert f.FRICTION_LOADS_CHECK.parts(at, t) == {"x similar": True}
+    beyond = {"loads": ("x",), "x": {"final": fa, "final_friction": fa + 1.01 * t["similar_deg"]}}
+    assert f.FRICTION_LOADS_CHECK.parts(beyond, t) == {"x similar": False}
+
+
+def test_link_inertias_reads_both_runs_last_trial(study: StudyResult) -> None:
+    n = f.LINK_INERTIAS_CHECK(study).numbers
+    a, b = study[(NO_LOAD, THESIS)], study[(NO_LOAD, LINK_INERTIAS)]
+    np.testing.assert_allclose(n["motor"], a.runs[-1].max_abs_deg[:3])
+    np.testing.assert_allclose(n["link"], b.runs[-1].max_abs_deg[:3])
+    assert n["motor_names"] == ", ".join(a.parameters) == "Im1, Im2, Im3"
+    assert n["link_names"] == ", ".join(b.parameters) and n["link_names"] != n["motor_names"]
+
+
+def test_trend_words() -> None:
+    assert f.trend(1.0, 2.0) == "rises" and f.trend(2.0, 1.0) == "falls"
+    assert f.trend(1.0, 1.0) == "stays"
+    assert f.trend(1.0, 2.0, up="grows", down="shrinks") == "grows"
+    assert f.trend(2.0, 1.0, up="grows", down="shrinks") == "shrinks"
+
+
+def test_diagonal_growth_is_the_loaded_diagonal_over_the_unloaded() -> None:
+    from puma_pin import AKB86, ExplicitDynamics
+
+    q = np.full(6, 0.6)
+    d0 = np.diag(ExplicitDynamics.from_parameters(AKB86).mass_matrix(q))[:3]
+    d1 = np.diag(ExplicitDynamics.from_parameters(AKB86.with_payload(2.3)).mass_matrix(q))[:3]
+    np.testing.assert_allclose(f._diagonal_growth(2.3), d1 / d0 - 1.0)
+    assert np.all(f._diagonal_growth(2.3) > 0) and np.allclose(f._diagonal_growth(0.0), 0.0)
+
+
+# --- The chapter-5 verdicts do not depend on the machine: the same verdicts on a machine a
+# thousand times slower or faster (the timer monkeypatched), and C5's rule read back.
+
+
+FIGURES = "Figures of this machine"
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[float, StudyResult]:
+    """The controllers family, 2 trials, timed by a clock running 1000x slow and 1000x fast."""
+    real = time.perf_counter
+    out = {}
+    with pytest.MonkeyPatch.context() as mp:
+        for scale in (1e3, 1e-3):
+            mp.setattr(time, "perf_counter", lambda s=scale: s * real())
+            out[scale] = run_study([("controllers", case) for case in CASES], trials=2)
+    return out
+
+
+def test_the_timer_was_in_effect_and_would_have_flipped_the_old_rule(
+    runs: dict[float, StudyResult],
+) -> None:
+    slow, fast = (max(us for r in runs[s].results for _, us in r.update_us) for s in (1e3, 1e-3))
+    assert slow > 1e4 * fast  # the clocks differ by 1e6; run-to-run noise is far below 100x
+    period_us = 1e6 * runs[1e3].results[0].scenario.period
+    assert slow > period_us > fast  # "slowest update within the period" said yes and no
+
+
+def test_chapter5_verdicts_are_the_same_whatever_the_clock(runs: dict[float, StudyResult]) -> None:
+    slow, fast = (chapter5_claims(runs[s]) for s in (1e3, 1e-3))
+    assert [f.verdict for f in slow] == [f.verdict for f in fast]
+    for a, b in zip(slow, fast, strict=True):
+        if a.key not in TIMED_CLAIMS:  # C4 prints its ratios; the rest but C5's figures agree
+            assert a.measured.split(FIGURES)[0] == b.measured.split(FIGURES)[0]
+    c5 = slow[4]
+    assert c5.key == "C5 real-time rates" and FIGURES in c5.measured
+    assert f"{max(us for r in runs[1e3].results for _, us in r.update_us):.0f} us" in c5.measured
+
+
+def test_c5_names_exactly_the_schemes_beyond_twice_computed_torque(
+    runs: dict[float, StudyResult],
+) -> None:
+    study = runs[1e3]
+    c5 = chapter5_claims(study)[4]
+    named = set(re.findall(r"([a-z-]+) on ([a-z-]+) \(", c5.measured.split(FIGURES)[0]))
+    beyond = set()
+    for r in study.results:
+        ct = float(np.max(r.of("computed-torque")[0].max_abs_deg[:3]))
+        for name in ADAPTIVE:
+            last = r.of(name)[-1]
+            if float(np.max(last.max_abs_deg[:3])) > 2.0 * ct:
+                beyond.add((name, r.scenario.variant))
+    assert named == beyond
+    assert not any(r.diverged for r in study.results)
+    assert (c5.verdict == PART) == (0 < len(beyond) < len(ADAPTIVE) * len(CASES))
