@@ -1,7 +1,8 @@
 """What each figure of the study draws, read back from the matplotlib figure before it is saved:
 every curve's data against the runs it comes from (recomputed here), the reference lines
 (truth, bounds, goal), titles, axis labels and scales. Small fixtures: one reduced run per
-figure (1-2 trials)."""
+figure (1-2 trials).
+"""
 
 from __future__ import annotations
 
