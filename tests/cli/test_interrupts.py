@@ -21,11 +21,7 @@ import pytest
 
 from puma_pin.cli.workers import process_pool
 
-pytestmark = pytest.mark.skipif(
-    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
-)
-
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 BOUND = 10.0  # seconds from the signal to the exit (the target is 2)
 START = 180.0  # seconds allowed for the command to start its work on a loaded machine
 # The whole study, on 2 processes: about a minute and more if nothing stops it.
@@ -164,6 +160,9 @@ def previous(tmp_path: Path) -> Path:
     return out
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 @pytest.mark.slow
 @pytest.mark.parametrize("group", [True, False], ids=["ctrl-c", "kill-int"])
 @pytest.mark.parametrize("command", [STUDY, ROBUSTNESS], ids=["study", "robustness"])
@@ -180,6 +179,9 @@ def test_one_interrupt_stops_the_command_and_its_workers(
     assert _snapshot(previous) == before  # nothing written, nothing left half-written
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 @pytest.mark.slow
 @pytest.mark.parametrize("gap", [1.0, 0.05], ids=["1s-later", "during-the-stop"])
 def test_a_second_interrupt_does_not_hang(
@@ -198,6 +200,9 @@ def test_a_second_interrupt_does_not_hang(
     assert _snapshot(previous) == before
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 @pytest.mark.slow
 @pytest.mark.parametrize("command", [STUDY, ROBUSTNESS], ids=["study", "robustness"])
 def test_sigterm_stops_the_command_and_leaves_no_worker(
@@ -213,6 +218,9 @@ def test_sigterm_stops_the_command_and_leaves_no_worker(
     assert _snapshot(previous) == before
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 @pytest.mark.slow
 def test_workers_die_with_a_killed_main_process(
     start: Callable[..., Command], previous: Path
@@ -224,6 +232,9 @@ def test_workers_die_with_a_killed_main_process(
     assert run.survivors() == []
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 @pytest.mark.slow
 def test_validate_stops_on_one_interrupt(start: Callable[..., Command]) -> None:
     run = start("validate", "--samples", "1000000", "--quiet")
@@ -236,6 +247,9 @@ def test_validate_stops_on_one_interrupt(start: Callable[..., Command]) -> None:
 # The pool itself, in this process: the normal end, and an error in the body.
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 def test_a_pool_that_ends_normally_restores_the_signal_handlers() -> None:
     handlers = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)]
     with process_pool(2) as pool:
@@ -255,6 +269,9 @@ def _until(condition: Callable[[], bool]) -> None:
         time.sleep(0.01)
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 def test_an_error_in_the_body_cancels_the_work_and_ends_the_workers() -> None:
     with pytest.raises(RuntimeError, match="in the body"), process_pool(2) as pool:
         assert pool is not None
@@ -269,6 +286,9 @@ def test_an_error_in_the_body_cancels_the_work_and_ends_the_workers() -> None:
     assert all(f.exception() is not None for f in queued if not f.cancelled())
 
 
+@pytest.mark.skipif(
+    not Path("/proc/self/task").is_dir(), reason="finds the worker processes through /proc"
+)
 def test_a_stop_by_interrupt_keeps_ignoring_signals_until_the_exit() -> None:
     handlers = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)]
     try:

@@ -1,7 +1,18 @@
-"""The command line as a user meets it: help, errors, exit statuses, outputs, file modes."""
+"""The command line as a user meets it: help, errors, exit statuses, outputs, file modes.
+
+The arm commands' outputs are the library's own for the arm their options build (every
+combination of payload, friction and the physical variant), and ``main`` ends each kind of stop
+with its status and one line.
+
+``--params akb86|consensus`` on describe, validate, urdf and mjcf.
+
+``puma-pin validate``, ``describe`` and ``urdf`` from the command line.
+"""
 
 from __future__ import annotations
 
+import argparse
+import importlib
 import io
 import json
 import os
@@ -10,17 +21,21 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from puma_pin import AKB86, AKB86_PHYSICAL, cli
+from puma_pin import AKB86, AKB86_PHYSICAL, CONSENSUS, cli
 from puma_pin.cli.main import build_parser
 from puma_pin.cli.progress import progress_bar
+from puma_pin.cli.workers import Terminated
 from puma_pin.dynamics import backends
 from puma_pin.dynamics.explicit import ExplicitConstants, ExplicitDynamics
+from puma_pin.dynamics.validate import validate
 from puma_pin.model.mjcf import mjcf_string
 from puma_pin.model.urdf import urdf_string
+from puma_pin.report.text import constants_report, describe
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 COMMANDS = (
     "describe",
     "validate",
@@ -380,3 +395,239 @@ def test_animate_wants_one_label_per_result(
     assert_one_line_error(
         err, "--labels", f"expected one label per result ({results}), got {labels}"
     )
+
+
+# --- The arm commands' outputs are the library's own for the arm their options build (every
+# combination of payload, friction and the physical variant), and ``main`` ends each kind of stop
+# with its status and one line.
+
+
+@pytest.mark.parametrize(
+    ("options", "params"),
+    [
+        ((), AKB86),
+        (("--payload", "1.5"), AKB86.with_payload(1.5)),
+        (("--friction",), AKB86.with_thesis_friction()),
+        (("--payload", "0.5", "--friction"), AKB86.with_payload(0.5).with_thesis_friction()),
+        (("--physical",), AKB86.physical()),
+        (
+            ("--physical", "--payload", "2", "--friction"),
+            AKB86.physical().with_payload(2.0).with_thesis_friction(),
+        ),
+    ],
+)
+def test_urdf_and_describe_are_of_the_arm_the_options_build(
+    options: tuple[str, ...], params: object, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert run(capsys, "urdf", *options) == (0, urdf_string(params), "")  # type: ignore[arg-type]
+    status, out, _ = run(capsys, "describe", *options)
+    assert (status, out) == (0, describe(params) + "\n")  # type: ignore[arg-type]
+
+
+def test_mjcf_is_always_the_physical_variant(capsys: pytest.CaptureFixture[str]) -> None:
+    assert run(capsys, "mjcf")[1] == mjcf_string(AKB86.physical())
+    loaded = AKB86.physical().with_payload(1.0).with_thesis_friction()
+    assert run(capsys, "mjcf", "--payload", "1", "--friction")[1] == mjcf_string(loaded)
+
+
+def test_constants_prints_the_report(capsys: pytest.CaptureFixture[str]) -> None:
+    assert run(capsys, "constants") == (0, constants_report(), "")
+
+
+def test_out_writes_the_file_and_prints_where(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    status, out, _ = run(capsys, "urdf", "--payload", "1", "--out", str(tmp_path))
+    assert status == 0 and out == f"{tmp_path / 'puma560.urdf'}\n"
+    assert (tmp_path / "puma560.urdf").read_text() == urdf_string(AKB86.with_payload(1.0))
+    status, out, _ = run(capsys, "mjcf", "--out", str(tmp_path / "m.xml"))
+    assert out == f"{tmp_path / 'm.xml'}\n"
+    assert (tmp_path / "m.xml").read_text() == mjcf_string(AKB86.physical())
+    status, out, _ = run(
+        capsys, "validate", "--samples", "2", "--quiet", "--payload", "1", "--out", str(tmp_path)
+    )
+    assert status == 0 and "PASSED" in out
+    text = (tmp_path / "validation.json").read_text()
+    report = json.loads(text)
+    assert text == json.dumps(report, indent=2) + "\n"  # indented for a reader
+    assert report["samples"] == 2 and report["passed"] is True
+    assert report["params"] == str(AKB86.with_payload(1.0).name)
+
+
+def test_validate_is_of_the_arm_the_options_build(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from puma_pin.dynamics import validate as validate_module
+
+    seen: list[tuple[object, int, int]] = []
+    real = validate_module.validate
+
+    def spy(params: object, samples: int, seed: int, progress: object = None) -> object:
+        seen.append((params, samples, seed))
+        return real(params, samples=samples, seed=seed)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(validate_module, "validate", spy)
+    status, out, _ = run(
+        capsys, "validate", "--samples", "3", "--seed", "7", "--friction", "--physical", "--quiet"
+    )
+    assert status == 0 and out.rstrip().endswith("PASSED")
+    assert seen == [(AKB86.physical().with_thesis_friction(), 3, 7)]
+
+
+@pytest.mark.parametrize(
+    ("raised", "status", "word"),
+    [
+        (KeyboardInterrupt(), 130, "interrupted"),
+        (Terminated(), 143, "terminated"),
+    ],
+)
+def test_a_stop_ends_in_one_line_and_its_status(
+    raised: BaseException,
+    status: int,
+    word: str,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def stop(args: argparse.Namespace) -> int:
+        raise raised
+
+    monkeypatch.setattr(importlib.import_module("puma_pin.cli.main"), "_run", stop)
+    assert run(capsys, "constants") == (status, "", f"puma-pin constants: {word}\n")
+    assert Terminated.status == 143
+
+
+def test_a_usage_error_after_parsing_names_the_command(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    status, out, err = run(capsys, "urdf", "--out", "")
+    assert status == 2 and out == ""
+    assert err == "puma-pin urdf: error: --out: expected a file or folder name, got ''\n"
+
+
+# --- ``--params akb86|consensus`` on describe, validate, urdf and mjcf.
+
+
+@pytest.mark.parametrize("command", ["describe", "validate", "urdf", "mjcf"])
+def test_every_arm_command_takes_the_set_by_name(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, text, _ = run(capsys, command, "--help")
+    assert "--params {akb86,consensus}" in text
+
+
+def test_urdf_and_mjcf_of_each_set(capsys: pytest.CaptureFixture[str]) -> None:
+    assert run(capsys, "urdf", "--params", "consensus")[1] == urdf_string(CONSENSUS)
+    assert run(capsys, "urdf")[1] == run(capsys, "urdf", "--params", "akb86")[1]
+    assert run(capsys, "urdf")[1] == urdf_string(AKB86)
+    assert run(capsys, "mjcf", "--params", "consensus")[1] == mjcf_string(CONSENSUS.physical())
+    assert run(capsys, "urdf", "--params", "consensus", "--payload", "1")[1] == urdf_string(
+        CONSENSUS.with_payload(1.0)
+    )
+
+
+def test_describe_and_validate_name_the_set(capsys: pytest.CaptureFixture[str]) -> None:
+    status, text, _ = run(capsys, "describe", "--params", "consensus")
+    assert status == 0 and CONSENSUS.name in text and "Coulomb (-, +)" in text
+    status, text, _ = run(capsys, "validate", "--params", "consensus", "--samples", "3", "--quiet")
+    assert status == 0 and CONSENSUS.name in text and "PASSED" in text
+    assert AKB86.name in run(capsys, "describe")[1]
+
+
+@pytest.mark.parametrize("command", ["describe", "validate", "urdf", "mjcf"])
+def test_thesis_friction_on_a_set_with_its_own_is_a_usage_error(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, _, err = run(capsys, command, "--params", "consensus", "--friction")
+    assert status == 2
+    assert "--friction: --params consensus has its own friction" in err
+    assert len(err.splitlines()) == 1
+
+
+def test_unknown_set_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = run(capsys, "describe", "--params", "akb")
+    assert status == 2 and "invalid choice: 'akb'" in err and "consensus" in err
+
+
+# --- ``puma-pin validate``, ``describe`` and ``urdf`` from the command line.
+
+
+def test_validate_passes_and_reports_every_backend() -> None:
+    report = validate(samples=5, seed=3)
+    assert report.passed
+    assert {b.name for b in report.backends} == set(backends.BACKENDS)
+    for entry in report.backends:
+        lo, hi = entry.condition_number
+        assert 1.0 <= lo <= hi
+        assert entry.is_reference == (entry.name == backends.REFERENCE)
+        if not entry.is_reference:
+            assert entry.max_abs["torque"] <= report.tolerance
+
+
+def test_validate_catches_a_wrong_backend(monkeypatch: pytest.MonkeyPatch) -> None:
+    def wrong(params: object) -> ExplicitDynamics:
+        c = ExplicitConstants.from_parameters(AKB86)
+        return ExplicitDynamics(c.replace(I12=c["I12"] * 1.001))
+
+    monkeypatch.setitem(backends.BACKENDS, "wrong", wrong)
+    report = validate(samples=3, backends=["wrong"])
+    assert not report.passed
+    wrong_entry = report.backends[1]
+    assert wrong_entry.name == "wrong" and wrong_entry.max_abs["mass_matrix"] > 1e-6
+    assert ("wrong", "mass_matrix", wrong_entry.max_abs["mass_matrix"]) in report.failures()
+    with pytest.raises(ValueError, match="backends must be"):
+        validate(samples=1, backends=["nope"])
+    with pytest.raises(ValueError, match="samples"):
+        validate(samples=0)
+
+
+def test_cli_validate_writes_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "report.json"
+    assert (
+        cli.main(
+            ["validate", "--samples", "3", "--payload", "1.15", "--friction", "--out", str(out)]
+        )
+        == 0
+    )
+    text = capsys.readouterr().out
+    assert "PASSED" in text and "lagrange_euler" in text
+    data = json.loads(out.read_text())
+    assert data["samples"] == 3 and "+ 1.15 kg load" in data["params"]
+
+
+def test_cli_describe_shows_gravity_and_wrist(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["describe"]) == 0
+    text = capsys.readouterr().out
+    assert "[m]: 0.4115, 0.1501, 0.4331" in text  # wrist centre at the zero pose (AKB86 frames)
+    assert "\n  2      -36.99" in text  # g_2 at the zero pose: g1 + g4 = -37.23 + 0.249 N m
+
+
+def test_cli_urdf_roundtrip(tmp_path: Path) -> None:
+    out = tmp_path / "p.urdf"
+    assert cli.main(["urdf", "--out", str(out)]) == 0
+    from puma_pin.model.urdf import urdf_string
+
+    assert out.read_text() == urdf_string(AKB86)
+    assert np.isfinite(float(AKB86.gravity))
+
+
+def test_constants_doc_is_current() -> None:
+    doc = Path(__file__).resolve().parents[2] / "docs" / "explicit_constants.md"
+    assert doc.read_text(encoding="utf-8") == constants_report(), "run `puma-pin constants`"
+
+
+def test_a_failure_line_shows_the_error_against_its_own_allowance() -> None:
+    """The failure line prints the relative allowance (atol + rtol x scale), not atol alone."""
+    import dataclasses
+
+    from puma_pin.dynamics.validate import validate
+    from puma_pin.report.text import format_validation
+
+    report = validate(samples=2, backends=["explicit"])
+    assert report.passed and "FAILED" not in format_validation(report)
+    explicit = report.backends[1]
+    broken = dataclasses.replace(explicit, max_abs={**explicit.max_abs, "torque": 1.0})
+    failing = dataclasses.replace(report, backends=(report.backends[0], broken))
+    text = format_validation(failing)
+    allowed = failing.allowed(broken, "torque")
+    assert allowed > failing.tolerance  # the scale counts: the allowance is not atol alone
+    assert f"  explicit: torque error 1 > allowed {allowed:.3g}" in text.splitlines()

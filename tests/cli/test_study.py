@@ -1,6 +1,7 @@
 """``puma-pin study`` in-process on a reduced run: which scenarios it runs, what it prints, the
 files it writes and the command line it quotes, each against the study run directly with the
-same reduced settings (no-load, 2 trials, no sensitivity, no figures)."""
+same reduced settings (no-load, 2 trials, no sensitivity, no figures).
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,10 @@
 """The command line's shared option checks (``puma_pin.cli.arguments``) at their boundaries:
 the integer and real parsers on both sides of each bound, the one-line error of the innermost
-sub-command, the help width, and the output paths refused before any work."""
+sub-command, the help width, and the output paths refused before any work.
+
+The value parsers of ``robustness --scheduler`` and ``animate --fps`` / ``--payload-com``
+on both sides of each bound.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from puma_pin.cli.animate import MAX_OFFSET, _offset, _positive
 from puma_pin.cli.arguments import (
     WIDTH,
     Parser,
@@ -20,6 +25,7 @@ from puma_pin.cli.arguments import (
     writable_destination,
     writable_folder,
 )
+from puma_pin.cli.robustness import _address
 
 
 def test_count_accepts_its_bound_and_refuses_below_it_by_value() -> None:
@@ -150,3 +156,42 @@ def test_writable_folder_accepts_a_new_name_and_refuses_what_is_in_the_way(
         writable_folder(tmp_path, "--to", files=["sub"])  # a folder where a file goes
     with pytest.raises(UsageError, match=r"^--to: cannot write .*: .* is not a folder$"):
         writable_folder(plain / "inside", "--to")
+
+
+# --- The value parsers of ``robustness --scheduler`` and ``animate --fps`` / ``--payload-com`` on
+# both sides of each bound.
+
+
+@pytest.mark.parametrize(
+    "text", ["localhost:8786", " tcp://10.0.0.2:1 ", "[::1]:65535", "tls://host-2.lan:443"]
+)
+def test_a_scheduler_address_is_kept_as_given(text: str) -> None:
+    assert _address(text) == text.strip()
+
+
+@pytest.mark.parametrize(
+    "text", ["localhost", "host:0", "host:65536", "a b:80", "tcp://:80", "host:123456", ""]
+)
+def test_a_bad_scheduler_address_is_refused_by_value(text: str) -> None:
+    with pytest.raises(argparse.ArgumentTypeError) as exc:
+        _address(text)
+    assert str(exc.value) == (
+        f"expected a Dask scheduler address HOST:PORT or SCHEME://HOST:PORT, got {text!r}"
+    )
+
+
+def test_positive_refuses_zero_and_below() -> None:
+    assert _positive("0.5") == 0.5 and _positive("1e-300") == 1e-300
+    for text in ("0", "-1", "nan", "inf", "x"):
+        with pytest.raises(argparse.ArgumentTypeError) as exc:
+            _positive(text)
+        assert str(exc.value) == f"expected a finite number > 0, got {text!r}"
+
+
+def test_offset_accepts_its_bounds_and_refuses_beyond() -> None:
+    assert _offset(str(MAX_OFFSET)) == MAX_OFFSET and _offset(f"-{MAX_OFFSET}") == -MAX_OFFSET
+    assert _offset("0") == 0.0
+    for text in (f"{MAX_OFFSET * 1.001}", "-11", "nan", "inf", "x"):
+        with pytest.raises(argparse.ArgumentTypeError) as exc:
+            _offset(text)
+        assert str(exc.value) == f"expected a finite number in [-10, 10] (m), got {text!r}"

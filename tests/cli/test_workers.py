@@ -1,7 +1,8 @@
 """The commands' worker pool in-process (``puma_pin.cli.workers``): no pool for 0 processes, the
 work done by the workers, the signal handlers set for the pool and restored after it, and an
 error in the body that ends the workers and goes on. Real signals and a killed main process are
-``test_interrupts``' (out of the mutation loop: minutes of work each)."""
+``test_interrupts``' (out of the mutation loop: minutes of work each).
+"""
 
 from __future__ import annotations
 
