@@ -1,13 +1,10 @@
-"""Shared Hypothesis strategies and settings."""
+"""Settings and fixtures every test folder shares (the strategies are in ``strategies.py``)."""
 
 from __future__ import annotations
 
 import os
 
-import numpy as np
 from hypothesis import HealthCheck, settings
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 
 # The default is derandomised: the README's command, and CI, see the same examples on every
 # run, so a verdict never depends on the draw (a red CI is reproducible and a green one is not
@@ -20,14 +17,3 @@ settings.register_profile("thorough", max_examples=500, **_COMMON)
 settings.load_profile(
     os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "default")
 )
-
-
-def vec(bound: float, n: int = 6) -> st.SearchStrategy[np.ndarray]:
-    """(n,) float64 arrays with entries in [-bound, bound]."""
-    return arrays(np.float64, (n,), elements=st.floats(-bound, bound, allow_nan=False, width=64))
-
-
-angles = vec(np.pi)
-velocities = vec(3.0)
-accelerations = vec(10.0)
-payload_masses = st.floats(0.0, 5.0, allow_nan=False)

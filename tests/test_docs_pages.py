@@ -66,7 +66,7 @@ def test_the_readme_is_a_front_door() -> None:
     text = README.read_text(encoding="utf-8")
     assert len(text.encode("utf-8")) <= 10 * 1024
     assert text.count("```python") == 1 and text.count("![") == 1
-    for marker in ("study-summary", "controllers-ranking"):  # test_study_summary checks them
+    for marker in ("study-summary", "controllers-ranking"):  # study/test_summary.py checks them
         assert f"<!-- {marker}:begin -->" in text
     assert "python3 -m sphinx -n -W --keep-going -b html docs docs/_build/html" in text
 

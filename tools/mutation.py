@@ -57,14 +57,17 @@ MUTANTS = ROOT / "mutants"
 EQUIVALENT = ROOT / "tools" / "mutation_equivalent.toml"
 BOOTSTRAP = "puma_pin.dynamics.vec3.x_add__mutmut_1"  # a cheap mutant: its run generates all
 
-PLANTED = ("puma_pin.dynamics.interface.x_friction_torque__mutmut_2", "tests/test_interface.py")
+PLANTED = (
+    "puma_pin.dynamics.interface.x_friction_torque__mutmut_2",
+    "tests/dynamics/test_interface.py",
+)
 """A mutant and a test file that must catch it (``mutmut show`` prints the change)."""
 
 LAYERS = {
     "numerics": (BOOTSTRAP, PLANTED),
     "upper": (
         "puma_pin.study.findings.x_verdict__mutmut_1",
-        ("puma_pin.study.findings.x_verdict__mutmut_1", "tests/test_findings_values.py"),
+        ("puma_pin.study.findings.x_verdict__mutmut_1", "tests/study/test_findings.py"),
     ),
 }
 """Per set of layers: the bootstrap mutant and the planted mutant with the test that catches it."""

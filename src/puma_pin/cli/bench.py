@@ -18,7 +18,7 @@ shared, so compare ratios, not absolute times. Sections (``--only`` picks some, 
   ``pin.abaInParallel`` / ``pin.rneaInParallel`` (1 thread) and MuJoCo's ``mj_forward`` /
   ``mj_inverse`` loops, per state; the engine's open-loop rollout (:class:`HeldTorques`)
   against ``mujoco.rollout`` (1 thread), per arm-step. The compiled engine's lead over each is
-  to stay at least :data:`LEAD` (issue 20); ``tests/test_bench.py`` checks that every engine
+  to stay at least :data:`LEAD` (issue 20); ``tests/cli/test_bench.py`` checks that every engine
   timed computes the same numbers on the inputs timed;
 * ``targets``: issue 20's targets for the engine, each a row with what it is measured from;
 * ``lanes``: issue 27's, the explicit model in SIMD lanes (:mod:`~puma_pin.dynamics.lanes`):

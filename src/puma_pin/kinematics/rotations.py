@@ -7,8 +7,8 @@ What goes through :mod:`scipy.spatial.transform` and what stays written out, and
 * Matrix to Euler angles: written out (Craig eq. 2.66, with gamma taken from the well-conditioned
   row of ``Rz(alpha)^T R``). SciPy's ``as_euler`` treats every ``|beta -+ pi/2| < 1e-7`` as gimbal
   lock, sets the *third* angle to 0 and warns; at ``beta = pi/2 - 1e-9`` its round trip is off
-  by 1e-9, this one by under 1e-15 (``tests/test_rotations.py`` checks 1e-14); and it takes
-  50 us against this one's 13 us, validation included.
+  by 1e-9, this one by under 1e-15 (``tests/kinematics/test_rotations.py`` checks 1e-14); and it
+  takes 50 us against this one's 13 us, validation included.
 * ``rot_x``, ``rot_y``, ``rot_z``: the three elementary rotations, written out. They appear
   inside formulas (the inverse kinematics' wrist, ``Rz(q5)^T Ry(q4) M``), where they read like
   the derivation, and cost 1 us against SciPy's 15 us per rotation.
