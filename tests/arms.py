@@ -6,6 +6,8 @@ Imported by name (``from arms import GENERIC``) from any test folder, since the 
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from puma_pin import AKB86, ArmParameters, Link
@@ -50,3 +52,19 @@ def generic_arm() -> ArmParameters:
 
 GENERIC = generic_arm()
 """The arm of :func:`generic_arm`."""
+
+
+_L = AKB86.links
+PUMA_ALT = ArmParameters(
+    "puma, other lengths",
+    (
+        _L[0],
+        dataclasses.replace(_L[1], d=0.21),
+        dataclasses.replace(_L[2], a=0.47, d=-0.05),
+        dataclasses.replace(_L[3], a=0.035, d=0.39),
+        _L[4],
+        _L[5],
+    ),
+    gravity=9.7,
+)
+"""A PUMA structure with lengths unlike AKB86's: a3 > 0, d2 + d3 = 0.16, d4 / a3 another ratio."""

@@ -34,7 +34,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from arms import GENERIC
+from arms import GENERIC, PUMA_ALT
 from puma_pin import (
     AKB86,
     POSES,
@@ -330,22 +330,8 @@ POINT = np.array([0.013, -0.027, 0.151])  # a tool point in frame 6, every coord
 TOOL = pose(POINT, 0.3, -0.2, 0.1)
 
 
-_L = AKB86.links
-# a PUMA structure with lengths unlike AKB86's: a3 > 0, d2 + d3 = 0.16, d4 / a3 another ratio
-PUMA_ALT = ArmParameters(
-    "puma, other lengths",
-    (
-        _L[0],
-        dataclasses.replace(_L[1], d=0.21),
-        dataclasses.replace(_L[2], a=0.47, d=-0.05),
-        dataclasses.replace(_L[3], a=0.035, d=0.39),
-        _L[4],
-        _L[5],
-    ),
-    gravity=9.7,
-)
 THREE = ArmParameters("three links", GENERIC.links[:3], gravity=9.7)
-D23_AKB = _L[1].d + _L[2].d  # the shoulder offset d2 + d3 of AKB86
+D23_AKB = AKB86.links[1].d + AKB86.links[2].d  # the shoulder offset d2 + d3 of AKB86
 
 
 def _pin(params: ArmParameters, q: np.ndarray) -> tuple[pin.Model, pin.Data]:

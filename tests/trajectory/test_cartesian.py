@@ -15,7 +15,6 @@ The Cartesian straight line checked against independent computations.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -25,6 +24,7 @@ from hypothesis import example, given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from arms import PUMA_ALT
 from puma_pin import pose, straight_line, tool_pose
 from puma_pin.kinematics.inverse import UnreachablePose
 from puma_pin.kinematics.rotations import rot_x, rot_z
@@ -193,19 +193,6 @@ def test_straight_line_refuses_bad_input(
 # --- The Cartesian straight line checked against independent computations.
 
 
-_L = AKB86.links
-PUMA_ALT = ArmParameters(
-    "puma, other lengths",
-    (
-        _L[0],
-        dataclasses.replace(_L[1], d=0.21),
-        dataclasses.replace(_L[2], a=0.47, d=-0.05),
-        dataclasses.replace(_L[3], a=0.035, d=0.39),
-        _L[4],
-        _L[5],
-    ),
-    gravity=9.7,
-)
 DURATION = 2.5
 
 
