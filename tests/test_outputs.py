@@ -14,7 +14,6 @@ from pathlib import Path
 
 import pytest
 
-from puma_pin import cli
 from puma_pin._io import (
     OutputError,
     atomic_output,
@@ -26,16 +25,6 @@ from puma_pin.report import study as report
 from puma_pin.study import robustness as robustness_module
 from puma_pin.study import run as run_module
 from puma_pin.study.run import StudyResult, run_study
-
-
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    """``puma-pin argv`` in-process: (exit status, stdout, stderr)."""
-    try:
-        status = cli.main(list(argv))
-    except SystemExit as exc:
-        status = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return status, out, err
 
 
 def leftovers(*folders: Path) -> list[Path]:
@@ -250,21 +239,21 @@ def test_out_that_is_not_a_regular_file_is_refused_by_name(
     command: str,
     kind: str,
     nodes: dict[str, tuple[Path, str, Callable[[int], bool]]],
-    capsys: pytest.CaptureFixture[str],
+    cli_run: Callable[..., tuple[int, str, str]],
 ) -> None:
     path, words, is_kind = nodes[kind]
     out = path
     if kind == "folder":  # --out names a folder: the file in it is a folder too
         path = out / {"urdf": "puma560.urdf", "mjcf": "puma560.xml"}.get(command, "validation.json")
         path.mkdir()
-    status, stdout, err = run(capsys, command, *FILE_COMMANDS[command], "--out", str(out))
+    status, stdout, err = cli_run(command, *FILE_COMMANDS[command], "--out", str(out))
     assert status == 2 and stdout == ""  # refused before the work: no table printed
     assert err.startswith(f"puma-pin {command}: error: --out: cannot write {path}: it is {words}")
     assert len(err.splitlines()) == 1 and is_kind(os.lstat(path).st_mode)
 
 
 def test_urdf_out_dev_full_is_refused_and_the_device_kept(
-    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+    cli_run: Callable[..., tuple[int, str, str]], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     dev = Path("/dev/full")
     if not (dev.exists() and stat.S_ISCHR(dev.stat().st_mode)):
@@ -275,19 +264,19 @@ def test_urdf_out_dev_full_is_refused_and_the_device_kept(
 
     monkeypatch.setattr(os, "replace", never)
     monkeypatch.setattr(tempfile, "mkstemp", never)
-    status, out, err = run(capsys, "urdf", "--out", str(dev))
+    status, out, err = cli_run("urdf", "--out", str(dev))
     assert status == 2 and out == ""
     assert "--out: cannot write /dev/full: it is a character device" in err
     assert stat.S_ISCHR(dev.stat().st_mode)
 
 
 def test_out_through_a_link_writes_the_target(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     target = tmp_path / "kept" / "arm.urdf"
     link = tmp_path / "link.urdf"
     link.symlink_to(target)  # dangling: the command makes the target
-    status, out, _ = run(capsys, "urdf", "--out", str(link))
+    status, out, _ = cli_run("urdf", "--out", str(link))
     assert status == 0 and out.strip() == str(link)
     assert link.is_symlink() and target.read_text(encoding="utf-8").startswith("<?xml")
 
@@ -315,11 +304,11 @@ FOLDER_COMMANDS = {
 @pytest.mark.usefixtures("no_work")
 @pytest.mark.parametrize("command", sorted(FOLDER_COMMANDS))
 def test_an_impossible_folder_is_refused_at_once(
-    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    command: str, tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     wall = tmp_path / "some_file.txt"
     wall.write_text("a file", encoding="utf-8")
-    status, out, err = run(capsys, command, *FOLDER_COMMANDS[command], "--out", f"{wall}/sub")
+    status, out, err = cli_run(command, *FOLDER_COMMANDS[command], "--out", f"{wall}/sub")
     assert status == 2 and out == ""
     assert (
         err
@@ -331,9 +320,9 @@ def test_an_impossible_folder_is_refused_at_once(
 @pytest.mark.parametrize("command", sorted(FOLDER_COMMANDS))
 @pytest.mark.parametrize("value", ["", " "])
 def test_an_empty_folder_name_is_refused(
-    command: str, value: str, capsys: pytest.CaptureFixture[str]
+    command: str, value: str, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
-    status, _, err = run(capsys, command, *FOLDER_COMMANDS[command], "--out", value)
+    status, _, err = cli_run(command, *FOLDER_COMMANDS[command], "--out", value)
     assert status == 2
     assert err == f"puma-pin {command}: error: --out: expected a folder name, got ''\n"
 
@@ -349,10 +338,10 @@ def test_an_empty_folder_name_is_refused(
     ],
 )
 def test_a_fifo_where_a_file_goes_is_refused_before_the_work(
-    command: str, name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    command: str, name: str, tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     os.mkfifo(tmp_path / name)
-    status, _, err = run(capsys, command, *FOLDER_COMMANDS[command], "--out", str(tmp_path))
+    status, _, err = cli_run(command, *FOLDER_COMMANDS[command], "--out", str(tmp_path))
     assert status == 2
     assert f"--out: cannot write {tmp_path / name}: it is a FIFO" in err
     assert stat.S_ISFIFO(os.lstat(tmp_path / name).st_mode)
@@ -361,18 +350,18 @@ def test_a_fifo_where_a_file_goes_is_refused_before_the_work(
 @pytest.mark.usefixtures("no_work")
 @pytest.mark.parametrize("folder", report.FOLDERS)
 def test_a_file_where_the_study_makes_a_folder_is_refused_before_the_work(
-    folder: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    folder: str, tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     (tmp_path / folder).write_text("in the way", encoding="utf-8")
-    status, _, err = run(capsys, "study", *FOLDER_COMMANDS["study"], "--out", str(tmp_path))
+    status, _, err = cli_run("study", *FOLDER_COMMANDS["study"], "--out", str(tmp_path))
     assert status == 2
     assert f"--out: cannot write into {tmp_path / folder}: it is not a folder" in err
 
 
 @pytest.mark.usefixtures("no_work")
 def test_a_dangling_link_as_the_folder_is_refused(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     (tmp_path / "out").symlink_to(tmp_path / "nowhere")
-    status, _, err = run(capsys, "study", *FOLDER_COMMANDS["study"], "--out", str(tmp_path / "out"))
+    status, _, err = cli_run("study", *FOLDER_COMMANDS["study"], "--out", str(tmp_path / "out"))
     assert status == 2 and "dangling symbolic link; expected a folder" in err

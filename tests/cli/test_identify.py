@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -16,19 +17,13 @@ from puma_pin.identify import base_parameters, optimise_excitation, simulate_mea
 UR5 = str(example_robot_urdf())
 
 
-def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    status = cli.main(["identify", *argv])
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
 @pytest.mark.slow
 def test_simulated_ur5_is_identified_against_its_truth(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     out = tmp_path / "ur5"
     argv = ["--urdf", UR5, "--simulate", "--period", "4", "--iterations", "3", "--out", str(out)]
-    status, text, err = _cli(capsys, *argv)
+    status, text, err = cli_run("identify", *argv)
     assert status == 0, err
     arm = PinocchioDynamics.from_urdf(UR5)
     count = base_parameters(arm).count
@@ -54,7 +49,7 @@ def test_simulated_ur5_is_identified_against_its_truth(
 
 @pytest.mark.slow
 def test_a_ur5_record_is_identified_with_the_urdf_as_the_model(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     plant = PinocchioDynamics.from_urdf(UR5, armature=[0.2] * 6, viscous=[1.0] * 6)
     bp = base_parameters(plant)
@@ -62,7 +57,7 @@ def test_a_ur5_record_is_identified_with_the_urdf_as_the_model(
     measured, _ = simulate_measurements(plant, plant, path)
     measured.save(tmp_path / "ur5.npz")
     argv = [str(tmp_path / "ur5.npz"), "--urdf", UR5, "--quiet", "--out", str(tmp_path / "o")]
-    status, _, err = _cli(capsys, *argv)
+    status, _, err = cli_run("identify", *argv)
     assert status == 0, err
     report = (tmp_path / "o" / "IDENTIFICATION.md").read_text(encoding="utf-8")
     assert "URDF" in report and "truth" not in report and "AKB86" not in report
@@ -87,9 +82,9 @@ def test_bad_urdf_refused_by_name_in_one_line_before_the_work(
 
 
 def test_a_record_of_other_joints_refused_naming_data(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     short = tmp_path / "short.csv"
     short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
-    status, _, err = _cli(capsys, str(short), "--urdf", UR5, "--out", str(tmp_path / "o"))
+    status, _, err = cli_run("identify", str(short), "--urdf", UR5, "--out", str(tmp_path / "o"))
     assert status == 2 and "DATA" in err and UR5 in err and "has 6" in err

@@ -18,7 +18,7 @@ import json
 import os
 import subprocess
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -50,16 +50,6 @@ COMMANDS = (
 )
 
 
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    """``puma-pin argv`` in-process: (exit status, stdout, stderr)."""
-    try:
-        status = cli.main(list(argv))
-    except SystemExit as exc:  # argparse's own exits (errors, --help, --version)
-        status = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
 def assert_one_line_error(err: str, *words: str) -> None:
     lines = err.splitlines()
     assert len(lines) == 1, err
@@ -71,23 +61,23 @@ def assert_one_line_error(err: str, *words: str) -> None:
 # --- help and version ---------------------------------------------------------------------------
 
 
-def test_version(capsys: pytest.CaptureFixture[str]) -> None:
-    status, out, _ = run(capsys, "--version")
+def test_version(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    status, out, _ = cli_run("--version")
     assert status == 0 and out.startswith("puma-pin ") and len(out.split()) == 2
 
 
 def test_help_lists_every_command_plainly_within_100_columns(
-    capsys: pytest.CaptureFixture[str],
+    cli_run: Callable[..., tuple[int, str, str]],
 ) -> None:
     parser = build_parser()
     subs = next(a for a in parser._actions if a.dest == "command").choices
     assert set(subs) == set(COMMANDS)  # type: ignore[arg-type]
-    status, top, _ = run(capsys, "--help")
+    status, top, _ = cli_run("--help")
     assert status == 0
     for name in COMMANDS:
         assert f"\n  {name} " in top
     for argv in (["--help"], *([c, "--help"] for c in COMMANDS)):
-        status, text, _ = run(capsys, *argv)
+        status, text, _ = cli_run(*argv)
         assert status == 0
         assert max(len(line) for line in text.splitlines()) <= 100, argv
         for markup in ("``", ":func:", ":class:", ":mod:", ".. ", "SPEC"):
@@ -95,14 +85,16 @@ def test_help_lists_every_command_plainly_within_100_columns(
 
 
 @pytest.mark.parametrize("command", ["validate", "study", "robustness"])
-def test_long_commands_take_quiet(command: str, capsys: pytest.CaptureFixture[str]) -> None:
-    _, text, _ = run(capsys, command, "--help")
+def test_long_commands_take_quiet(
+    command: str, cli_run: Callable[..., tuple[int, str, str]]
+) -> None:
+    _, text, _ = cli_run(command, "--help")
     assert "--quiet" in text
 
 
 @pytest.mark.parametrize("command", ["describe", "validate", "urdf", "mjcf"])
-def test_arm_options(command: str, capsys: pytest.CaptureFixture[str]) -> None:
-    _, text, _ = run(capsys, command, "--help")
+def test_arm_options(command: str, cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    _, text, _ = cli_run(command, "--help")
     assert "--payload KG" in text and "--friction" in text
 
 
@@ -151,9 +143,9 @@ BAD_VALUES = [
 
 @pytest.mark.parametrize(("argv", "option", "expects"), BAD_VALUES)
 def test_bad_values_end_in_one_line_and_status_2(
-    argv: list[str], option: str, expects: str, capsys: pytest.CaptureFixture[str]
+    argv: list[str], option: str, expects: str, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
-    status, out, err = run(capsys, *argv)
+    status, out, err = cli_run(*argv)
     assert status == 2 and out == ""
     assert_one_line_error(err, option, expects)
 
@@ -181,26 +173,26 @@ def blocked(tmp_path: Path) -> Path:
 
 @pytest.mark.parametrize("command", ["validate", "urdf", "mjcf"])
 def test_unwritable_out_is_a_usage_error_naming_the_path(
-    command: str, blocked: Path, capsys: pytest.CaptureFixture[str]
+    command: str, blocked: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     extra = ["--samples", "1", "--quiet"] if command == "validate" else []
-    status, out, err = run(capsys, command, *extra, "--out", str(blocked))
+    status, out, err = cli_run(command, *extra, "--out", str(blocked))
     assert status == 2 and out == ""  # checked before any work: no table printed
     assert_one_line_error(err, "--out", str(blocked), "not a folder")
     assert ".tmp" not in err
 
 
 def test_out_that_resolves_to_a_folder_is_a_usage_error(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     (tmp_path / "puma560.urdf").mkdir()
-    status, _, err = run(capsys, "urdf", "--out", str(tmp_path))
+    status, _, err = cli_run("urdf", "--out", str(tmp_path))
     assert status == 2
     assert_one_line_error(err, "--out", str(tmp_path / "puma560.urdf"), "is a folder")
 
 
 def test_a_write_failure_after_the_check_names_the_destination(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # The folder vanishes between the check and the write: still one line, exit 2.
     import tempfile
@@ -209,7 +201,7 @@ def test_a_write_failure_after_the_check_names_the_destination(
         raise PermissionError(13, "Permission denied", str(tmp_path / ".puma560.xml.abc.tmp"))
 
     monkeypatch.setattr(tempfile, "mkstemp", fail)
-    status, _, err = run(capsys, "mjcf", "--out", str(tmp_path))
+    status, _, err = cli_run("mjcf", "--out", str(tmp_path))
     assert status == 2
     assert_one_line_error(err, "--out", str(tmp_path / "puma560.xml"), "Permission denied")
     assert ".tmp" not in err
@@ -219,14 +211,14 @@ def test_a_write_failure_after_the_check_names_the_destination(
 
 
 def test_validation_failure_exits_1(
-    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    monkeypatch: pytest.MonkeyPatch, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     def wrong(params: object) -> ExplicitDynamics:
         c = ExplicitConstants.from_parameters(AKB86)
         return ExplicitDynamics(c.replace(I12=c["I12"] * 1.001))
 
     monkeypatch.setitem(backends.BACKENDS, "wrong", wrong)
-    status, out, err = run(capsys, "validate", "--samples", "2")
+    status, out, err = cli_run("validate", "--samples", "2")
     assert status == 1
     assert "FAILED" in out and "wrong: mass_matrix error" in out
     assert err == ""  # stderr is not a terminal here: no progress bar
@@ -235,12 +227,14 @@ def test_validation_failure_exits_1(
 # --- outputs ------------------------------------------------------------------------------------
 
 
-def test_out_may_name_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    status, out, _ = run(capsys, "validate", "--samples", "2", "--out", str(tmp_path))
+def test_out_may_name_a_folder(
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
+) -> None:
+    status, out, _ = cli_run("validate", "--samples", "2", "--out", str(tmp_path))
     assert status == 0 and "PASSED" in out
     assert json.loads((tmp_path / "validation.json").read_text())["samples"] == 2
-    assert run(capsys, "urdf", "--out", str(tmp_path))[1].strip() == str(tmp_path / "puma560.urdf")
-    assert run(capsys, "mjcf", "--out", str(tmp_path))[0] == 0
+    assert cli_run("urdf", "--out", str(tmp_path))[1].strip() == str(tmp_path / "puma560.urdf")
+    assert cli_run("mjcf", "--out", str(tmp_path))[0] == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "puma560.urdf",
         "puma560.xml",
@@ -258,29 +252,27 @@ def umask() -> Iterator[None]:
 
 @pytest.mark.parametrize("mask", [0o022, 0o077, 0o002])
 def test_file_modes_follow_the_umask(
-    mask: int, tmp_path: Path, umask: None, capsys: pytest.CaptureFixture[str]
+    mask: int, tmp_path: Path, umask: None, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     os.umask(mask)
     out = tmp_path / "arm.urdf"
-    assert run(capsys, "urdf", "--out", str(out))[0] == 0
+    assert cli_run("urdf", "--out", str(out))[0] == 0
     assert out.stat().st_mode & 0o777 == 0o666 & ~mask
 
 
-def test_urdf_and_mjcf_print_without_out(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(capsys, "urdf")[1] == urdf_string(AKB86)
-    assert run(capsys, "urdf", "--physical")[1] == urdf_string(AKB86_PHYSICAL)
+def test_urdf_and_mjcf_print_without_out(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    assert cli_run("urdf")[1] == urdf_string(AKB86)
+    assert cli_run("urdf", "--physical")[1] == urdf_string(AKB86_PHYSICAL)
     loaded = AKB86.with_payload(2.3).with_thesis_friction()
-    assert run(capsys, "urdf", "--payload", "2.3", "--friction")[1] == urdf_string(loaded)
-    assert run(capsys, "mjcf")[1] == mjcf_string(AKB86_PHYSICAL)
-    assert run(capsys, "mjcf", "--payload", "1.15")[1] == mjcf_string(
-        AKB86_PHYSICAL.with_payload(1.15)
-    )
+    assert cli_run("urdf", "--payload", "2.3", "--friction")[1] == urdf_string(loaded)
+    assert cli_run("mjcf")[1] == mjcf_string(AKB86_PHYSICAL)
+    assert cli_run("mjcf", "--payload", "1.15")[1] == mjcf_string(AKB86_PHYSICAL.with_payload(1.15))
 
 
-def test_describe_options_reach_the_tables(capsys: pytest.CaptureFixture[str]) -> None:
-    _, plain, _ = run(capsys, "describe")
-    _, loaded, _ = run(capsys, "describe", "--payload", "2.3", "--friction")
-    _, physical, _ = run(capsys, "describe", "--physical")
+def test_describe_options_reach_the_tables(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    _, plain, _ = cli_run("describe")
+    _, loaded, _ = cli_run("describe", "--payload", "2.3", "--friction")
+    _, physical, _ = cli_run("describe", "--physical")
     assert "PUMA 560 (AKB86):" in plain and "+ 2.3 kg load + friction" in loaded
     assert "2.39" in loaded and "0.471" in loaded  # link-6 mass; viscous 0.1 Im2
     assert "0.0835" in physical and "0.0835" not in plain
@@ -290,13 +282,13 @@ def test_describe_options_reach_the_tables(capsys: pytest.CaptureFixture[str]) -
 
 
 def test_validate_and_constants_tables_carry_units_within_100_columns(
-    capsys: pytest.CaptureFixture[str],
+    cli_run: Callable[..., tuple[int, str, str]],
 ) -> None:
-    _, text, _ = run(capsys, "validate", "--samples", "2")
+    _, text, _ = cli_run("validate", "--samples", "2")
     assert max(len(line) for line in text.splitlines()) <= 100
     for unit in ("[N m]", "[kg m^2]", "[rad/s^2]"):
         assert unit in text
-    _, text, _ = run(capsys, "constants")
+    _, text, _ = cli_run("constants")
     assert "| constant | unit | computed |" in text and "| I1 | kg m^2 |" in text
     assert "shared/" not in text and "SPEC" not in text
     assert max(len(line) for line in text.splitlines()) <= 100
@@ -324,9 +316,9 @@ def test_progress_bar_on_a_terminal_only_and_not_when_quiet() -> None:
 
 
 def test_out_ending_in_a_slash_is_a_folder_to_make(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
-    status, out, _ = run(capsys, "mjcf", "--out", f"{tmp_path}/new/")
+    status, out, _ = cli_run("mjcf", "--out", f"{tmp_path}/new/")
     assert status == 0 and out.strip() == str(tmp_path / "new" / "puma560.xml")
     assert (tmp_path / "new" / "puma560.xml").is_file()
 
@@ -348,12 +340,12 @@ def test_a_closed_pipe_ends_quietly(monkeypatch: pytest.MonkeyPatch) -> None:
 
 @pytest.mark.parametrize("command", ["study", "robustness"])
 def test_out_that_is_a_file_is_refused_before_the_work(
-    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    command: str, tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("x", encoding="utf-8")
     extra = ["--samples", "2", "--workers", "0"] if command == "robustness" else ["--trials", "1"]
-    status, out, err = run(capsys, command, *extra, "--quiet", "--out", str(blocker))
+    status, out, err = cli_run(command, *extra, "--quiet", "--out", str(blocker))
     assert status == 2 and out == ""
     assert_one_line_error(err, "--out", "not a folder")
 
@@ -362,11 +354,11 @@ def test_out_that_is_a_file_is_refused_before_the_work(
 
 
 def test_animate_names_a_file_that_is_not_a_saved_result(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     text = tmp_path / "notes.txt"
     text.write_text("not an array\n", encoding="utf-8")
-    status, out, err = run(capsys, "animate", str(text), "--out", str(tmp_path / "a.html"))
+    status, out, err = cli_run("animate", str(text), "--out", str(tmp_path / "a.html"))
     assert status == 2 and out == ""
     assert_one_line_error(err, "RESULT", f"{text} is not a saved result", "expected a .npz")
     assert "pickle" not in err  # NumPy's advice to load it unsafely is not for this user
@@ -374,9 +366,9 @@ def test_animate_names_a_file_that_is_not_a_saved_result(
 
 
 def test_animate_names_a_folder_as_a_folder(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
-    status, _, err = run(capsys, "animate", str(tmp_path), "--out", str(tmp_path / "a.html"))
+    status, _, err = cli_run("animate", str(tmp_path), "--out", str(tmp_path / "a.html"))
     assert status == 2
     assert_one_line_error(err, "RESULT", f"{tmp_path} is a folder", "expected a .npz")
     assert "no such file" not in err
@@ -384,13 +376,13 @@ def test_animate_names_a_folder_as_a_folder(
 
 @pytest.mark.parametrize(("results", "labels"), [(1, 2), (2, 1)])
 def test_animate_wants_one_label_per_result(
-    results: int, labels: int, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    results: int, labels: int, tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     files = [tmp_path / f"r{i}.npz" for i in range(results)]
     for f in files:
         f.write_bytes(b"")
     argv = ["animate", *map(str, files), "--labels", *"ab"[:labels], "--out", str(tmp_path)]
-    status, _, err = run(capsys, *argv)
+    status, _, err = cli_run(*argv)
     assert status == 2
     assert_one_line_error(
         err, "--labels", f"expected one label per result ({results}), got {labels}"
@@ -417,34 +409,34 @@ def test_animate_wants_one_label_per_result(
     ],
 )
 def test_urdf_and_describe_are_of_the_arm_the_options_build(
-    options: tuple[str, ...], params: object, capsys: pytest.CaptureFixture[str]
+    options: tuple[str, ...], params: object, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
-    assert run(capsys, "urdf", *options) == (0, urdf_string(params), "")  # type: ignore[arg-type]
-    status, out, _ = run(capsys, "describe", *options)
+    assert cli_run("urdf", *options) == (0, urdf_string(params), "")  # type: ignore[arg-type]
+    status, out, _ = cli_run("describe", *options)
     assert (status, out) == (0, describe(params) + "\n")  # type: ignore[arg-type]
 
 
-def test_mjcf_is_always_the_physical_variant(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(capsys, "mjcf")[1] == mjcf_string(AKB86.physical())
+def test_mjcf_is_always_the_physical_variant(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    assert cli_run("mjcf")[1] == mjcf_string(AKB86.physical())
     loaded = AKB86.physical().with_payload(1.0).with_thesis_friction()
-    assert run(capsys, "mjcf", "--payload", "1", "--friction")[1] == mjcf_string(loaded)
+    assert cli_run("mjcf", "--payload", "1", "--friction")[1] == mjcf_string(loaded)
 
 
-def test_constants_prints_the_report(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(capsys, "constants") == (0, constants_report(), "")
+def test_constants_prints_the_report(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    assert cli_run("constants") == (0, constants_report(), "")
 
 
 def test_out_writes_the_file_and_prints_where(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
+    cli_run: Callable[..., tuple[int, str, str]], tmp_path: Path
 ) -> None:
-    status, out, _ = run(capsys, "urdf", "--payload", "1", "--out", str(tmp_path))
+    status, out, _ = cli_run("urdf", "--payload", "1", "--out", str(tmp_path))
     assert status == 0 and out == f"{tmp_path / 'puma560.urdf'}\n"
     assert (tmp_path / "puma560.urdf").read_text() == urdf_string(AKB86.with_payload(1.0))
-    status, out, _ = run(capsys, "mjcf", "--out", str(tmp_path / "m.xml"))
+    status, out, _ = cli_run("mjcf", "--out", str(tmp_path / "m.xml"))
     assert out == f"{tmp_path / 'm.xml'}\n"
     assert (tmp_path / "m.xml").read_text() == mjcf_string(AKB86.physical())
-    status, out, _ = run(
-        capsys, "validate", "--samples", "2", "--quiet", "--payload", "1", "--out", str(tmp_path)
+    status, out, _ = cli_run(
+        "validate", "--samples", "2", "--quiet", "--payload", "1", "--out", str(tmp_path)
     )
     assert status == 0 and "PASSED" in out
     text = (tmp_path / "validation.json").read_text()
@@ -455,7 +447,7 @@ def test_out_writes_the_file_and_prints_where(
 
 
 def test_validate_is_of_the_arm_the_options_build(
-    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+    cli_run: Callable[..., tuple[int, str, str]], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     from puma_pin.dynamics import validate as validate_module
 
@@ -467,8 +459,8 @@ def test_validate_is_of_the_arm_the_options_build(
         return real(params, samples=samples, seed=seed)  # type: ignore[arg-type]
 
     monkeypatch.setattr(validate_module, "validate", spy)
-    status, out, _ = run(
-        capsys, "validate", "--samples", "3", "--seed", "7", "--friction", "--physical", "--quiet"
+    status, out, _ = cli_run(
+        "validate", "--samples", "3", "--seed", "7", "--friction", "--physical", "--quiet"
     )
     assert status == 0 and out.rstrip().endswith("PASSED")
     assert seen == [(AKB86.physical().with_thesis_friction(), 3, 7)]
@@ -485,21 +477,21 @@ def test_a_stop_ends_in_one_line_and_its_status(
     raised: BaseException,
     status: int,
     word: str,
-    capsys: pytest.CaptureFixture[str],
+    cli_run: Callable[..., tuple[int, str, str]],
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     def stop(args: argparse.Namespace) -> int:
         raise raised
 
     monkeypatch.setattr(importlib.import_module("puma_pin.cli.main"), "_run", stop)
-    assert run(capsys, "constants") == (status, "", f"puma-pin constants: {word}\n")
+    assert cli_run("constants") == (status, "", f"puma-pin constants: {word}\n")
     assert Terminated.status == 143
 
 
 def test_a_usage_error_after_parsing_names_the_command(
-    capsys: pytest.CaptureFixture[str],
+    cli_run: Callable[..., tuple[int, str, str]],
 ) -> None:
-    status, out, err = run(capsys, "urdf", "--out", "")
+    status, out, err = cli_run("urdf", "--out", "")
     assert status == 2 and out == ""
     assert err == "puma-pin urdf: error: --out: expected a file or folder name, got ''\n"
 
@@ -509,42 +501,42 @@ def test_a_usage_error_after_parsing_names_the_command(
 
 @pytest.mark.parametrize("command", ["describe", "validate", "urdf", "mjcf"])
 def test_every_arm_command_takes_the_set_by_name(
-    command: str, capsys: pytest.CaptureFixture[str]
+    command: str, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
-    _, text, _ = run(capsys, command, "--help")
+    _, text, _ = cli_run(command, "--help")
     assert "--params {akb86,consensus}" in text
 
 
-def test_urdf_and_mjcf_of_each_set(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(capsys, "urdf", "--params", "consensus")[1] == urdf_string(CONSENSUS)
-    assert run(capsys, "urdf")[1] == run(capsys, "urdf", "--params", "akb86")[1]
-    assert run(capsys, "urdf")[1] == urdf_string(AKB86)
-    assert run(capsys, "mjcf", "--params", "consensus")[1] == mjcf_string(CONSENSUS.physical())
-    assert run(capsys, "urdf", "--params", "consensus", "--payload", "1")[1] == urdf_string(
+def test_urdf_and_mjcf_of_each_set(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    assert cli_run("urdf", "--params", "consensus")[1] == urdf_string(CONSENSUS)
+    assert cli_run("urdf")[1] == cli_run("urdf", "--params", "akb86")[1]
+    assert cli_run("urdf")[1] == urdf_string(AKB86)
+    assert cli_run("mjcf", "--params", "consensus")[1] == mjcf_string(CONSENSUS.physical())
+    assert cli_run("urdf", "--params", "consensus", "--payload", "1")[1] == urdf_string(
         CONSENSUS.with_payload(1.0)
     )
 
 
-def test_describe_and_validate_name_the_set(capsys: pytest.CaptureFixture[str]) -> None:
-    status, text, _ = run(capsys, "describe", "--params", "consensus")
+def test_describe_and_validate_name_the_set(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    status, text, _ = cli_run("describe", "--params", "consensus")
     assert status == 0 and CONSENSUS.name in text and "Coulomb (-, +)" in text
-    status, text, _ = run(capsys, "validate", "--params", "consensus", "--samples", "3", "--quiet")
+    status, text, _ = cli_run("validate", "--params", "consensus", "--samples", "3", "--quiet")
     assert status == 0 and CONSENSUS.name in text and "PASSED" in text
-    assert AKB86.name in run(capsys, "describe")[1]
+    assert AKB86.name in cli_run("describe")[1]
 
 
 @pytest.mark.parametrize("command", ["describe", "validate", "urdf", "mjcf"])
 def test_thesis_friction_on_a_set_with_its_own_is_a_usage_error(
-    command: str, capsys: pytest.CaptureFixture[str]
+    command: str, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
-    status, _, err = run(capsys, command, "--params", "consensus", "--friction")
+    status, _, err = cli_run(command, "--params", "consensus", "--friction")
     assert status == 2
     assert "--friction: --params consensus has its own friction" in err
     assert len(err.splitlines()) == 1
 
 
-def test_unknown_set_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
-    status, _, err = run(capsys, "describe", "--params", "akb")
+def test_unknown_set_is_a_usage_error(cli_run: Callable[..., tuple[int, str, str]]) -> None:
+    status, _, err = cli_run("describe", "--params", "akb")
     assert status == 2 and "invalid choice: 'akb'" in err and "consensus" in err
 
 

@@ -11,6 +11,7 @@ RMS / noise reached ~8 on joints 4-6; the test below measures both.
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -410,19 +411,15 @@ def test_bad_arrays_refused_by_name(tmp_path: Path) -> None:
 # --------------------------------------------------------------------------------------------
 # 6. The command
 # --------------------------------------------------------------------------------------------
-def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    status = cli.main(["identify", *argv])
-    out, err = capsys.readouterr()
-    return status, out, err
 
 
 @pytest.mark.slow
 def test_command_simulates_identifies_and_writes_every_file(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     out = tmp_path / "id"
     argv = ["--simulate", "--period", "4", "--iterations", "4", "--out", str(out)]
-    status, text, err = _cli(capsys, *argv)
+    status, text, err = cli_run("identify", *argv)
     assert status == 0, err
     assert "52 base parameters" in text and "validation RMS / noise" in text
     assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
@@ -445,11 +442,11 @@ def test_command_simulates_identifies_and_writes_every_file(
 
 @pytest.mark.slow
 def test_command_identifies_a_record_file(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], puma: Experiment
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]], puma: Experiment
 ) -> None:
     puma.measured.save(tmp_path / "record.npz")
-    status, _, err = _cli(
-        capsys, str(tmp_path / "record.npz"), "--quiet", "--out", str(tmp_path / "o")
+    status, _, err = cli_run(
+        "identify", str(tmp_path / "record.npz"), "--quiet", "--out", str(tmp_path / "o")
     )
     assert status == 0, err
     report = (tmp_path / "o" / "IDENTIFICATION.md").read_text(encoding="utf-8")
@@ -458,23 +455,23 @@ def test_command_identifies_a_record_file(
 
 
 def test_command_refuses_bad_data_by_name_before_the_work(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], cli_run: Callable[..., tuple[int, str, str]]
 ) -> None:
     bad = tmp_path / "bad.csv"
     bad.write_text("t,q1,tau1\n0,0,0\n0.001,x,0\n", encoding="utf-8")
-    status, _, err = _cli(capsys, str(bad), "--out", str(tmp_path / "o"))
+    status, _, err = cli_run("identify", str(bad), "--out", str(tmp_path / "o"))
     assert status == 2 and "DATA" in err and "column q1, row 2" in err
-    status, _, err = _cli(capsys, str(bad), "--simulate", "--out", str(tmp_path / "o"))
+    status, _, err = cli_run("identify", str(bad), "--simulate", "--out", str(tmp_path / "o"))
     assert status == 2 and "not both" in err
-    status, _, err = _cli(capsys, "--out", str(tmp_path / "o"))
+    status, _, err = cli_run("identify", "--out", str(tmp_path / "o"))
     assert status == 2 and "DATA" in err
     blocker = tmp_path / "file"
     blocker.write_text("", encoding="utf-8")
-    status, _, err = _cli(capsys, "--simulate", "--out", str(blocker))
+    status, _, err = cli_run("identify", "--simulate", "--out", str(blocker))
     assert status == 2 and "--out" in err and "not a folder" in err
     short = tmp_path / "short.csv"
     short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
-    status, _, err = _cli(capsys, str(short), "--out", str(tmp_path / "o"))
+    status, _, err = cli_run("identify", str(short), "--out", str(tmp_path / "o"))
     assert status == 2 and "6" in err
     with pytest.raises(SystemExit):
         cli.main(["identify", "-record.csv", "--out", str(tmp_path / "o")])
