@@ -596,6 +596,8 @@ def test_the_walk_covers_the_entry_points_and_both_outcomes() -> None:
         ("SimulationSettings(duration)", 1e-9, "^SimulationSettings.dt"),
     ],
 )
-def test_extreme_and_wrong_typed_values_are_refused_with_their_reason(name: str, value: Any, match: str) -> None:
+def test_extreme_and_wrong_typed_values_are_refused_with_their_reason(
+    name: str, value: Any, match: str
+) -> None:
     with pytest.raises((TypeError, ValueError), match=match):
         ENTRY[name].call(value)

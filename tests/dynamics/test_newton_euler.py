@@ -11,7 +11,7 @@ from hypothesis import example, given
 from hypothesis import strategies as st
 
 from arms import COULOMB, VISCOUS, generic_arm
-from puma_pin import AKB86, PinocchioDynamics
+from puma_pin import AKB86, ArmParameters, PinocchioDynamics
 from puma_pin.dynamics.lagrange_euler import LagrangeEulerDynamics
 from puma_pin.dynamics.opcount import CountingFloat, OpCounter
 from puma_pin.dynamics.recursive import NewtonEulerDynamics
@@ -21,12 +21,12 @@ from strategies import accelerations, angles, coms, payload_masses, velocities
 TOL = 1e-9
 
 
-@given(q=angles, qd=velocities, qdd=accelerations, m=payload_masses, com=coms)
-def test_all_agree_with_pinocchio(
-    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, m: float, com: tuple[float, float, float]
-) -> None:
-    # An off-axis payload gives link 6 products of inertia: beyond the explicit model, not these.
-    params = AKB86.with_payload(m, com=com).with_thesis_friction()
+def _agree_with_pinocchio(
+    params: ArmParameters, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+) -> PinocchioDynamics:
+    """Newton-Euler (both mass-matrix algorithms) and Lagrange-Euler give Pinocchio's inverse
+    dynamics, mass matrix, gravity, bias torques, friction and forward dynamics on ``params``;
+    returns the Pinocchio backend."""
     ref = PinocchioDynamics(params)
     tau = ref.inverse_dynamics(q, qd, qdd)
     for dyn in (
@@ -40,9 +40,19 @@ def test_all_agree_with_pinocchio(
         np.testing.assert_allclose(
             dyn.bias_torques(q, qd), ref.bias_torques(q, qd), atol=TOL, rtol=0
         )
+        np.testing.assert_allclose(dyn.friction(qd), ref.friction(qd), atol=0, rtol=0)
         np.testing.assert_allclose(
             dyn.forward_dynamics(q, qd, tau), ref.forward_dynamics(q, qd, tau), atol=TOL, rtol=0
         )
+    return ref
+
+
+@given(q=angles, qd=velocities, qdd=accelerations, m=payload_masses, com=coms)
+def test_all_agree_with_pinocchio(
+    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, m: float, com: tuple[float, float, float]
+) -> None:
+    # An off-axis payload gives link 6 products of inertia: beyond the explicit model, not these.
+    _agree_with_pinocchio(AKB86.with_payload(m, com=com).with_thesis_friction(), q, qd, qdd)
 
 
 @given(q=angles, qd=velocities, qdd=accelerations, w=velocities, m=payload_masses)
@@ -105,23 +115,7 @@ GENERIC = generic_arm().with_friction(VISCOUS, COULOMB)
 def test_generic_arm_agrees_with_pinocchio(
     q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, w: np.ndarray
 ) -> None:
-    ref = PinocchioDynamics(GENERIC)
-    tau = ref.inverse_dynamics(q, qd, qdd)
-    for dyn in (
-        NewtonEulerDynamics(GENERIC),
-        NewtonEulerDynamics(GENERIC, mass_matrix="walker_orin_3"),
-        LagrangeEulerDynamics(GENERIC),
-    ):
-        np.testing.assert_allclose(dyn.inverse_dynamics(q, qd, qdd), tau, atol=TOL, rtol=0)
-        np.testing.assert_allclose(dyn.mass_matrix(q), ref.mass_matrix(q), atol=TOL, rtol=0)
-        np.testing.assert_allclose(dyn.gravity(q), ref.gravity(q), atol=TOL, rtol=0)
-        np.testing.assert_allclose(
-            dyn.bias_torques(q, qd), ref.bias_torques(q, qd), atol=TOL, rtol=0
-        )
-        np.testing.assert_allclose(dyn.friction(qd), ref.friction(qd), atol=0, rtol=0)
-        np.testing.assert_allclose(
-            dyn.forward_dynamics(q, qd, tau), ref.forward_dynamics(q, qd, tau), atol=TOL, rtol=0
-        )
+    ref = _agree_with_pinocchio(GENERIC, q, qd, qdd)
     ne = NewtonEulerDynamics(GENERIC)
     np.testing.assert_allclose(
         ne.inverse_dynamics(q, qd, qdd, f_ext=w),
