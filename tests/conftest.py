@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import pytest
 from hypothesis import HealthCheck, settings
+
+if TYPE_CHECKING:
+    from experiments import Experiment
 
 # The default is derandomised: the README's command, and CI, see the same examples on every
 # run, so a verdict never depends on the draw (a red CI is reproducible and a green one is not
@@ -36,3 +40,12 @@ def cli_run(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str,
         return status, out, err
 
     return run
+
+
+@pytest.fixture(scope="session")
+def puma() -> Experiment:
+    """The identification experiment on AKB86 (``experiments.puma_experiment``), built once for
+    the tests of the library's identification and of its command."""
+    from experiments import puma_experiment
+
+    return puma_experiment()

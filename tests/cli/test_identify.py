@@ -1,4 +1,5 @@
-"""``puma-pin identify --urdf PATH``: any URDF's arm, the UR5 of example-robot-data here."""
+"""``puma-pin identify``: on AKB86 (simulated or recorded data, bad data refused before the work)
+and, with ``--urdf PATH``, on any URDF's arm, the UR5 of example-robot-data here."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from experiments import Experiment
 from puma_pin import PinocchioDynamics, cli
 from puma_pin.cli.identify import FILES, MODEL_BIAS
 from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
@@ -88,3 +90,72 @@ def test_a_record_of_other_joints_refused_naming_data(
     short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
     status, _, err = cli_run("identify", str(short), "--urdf", UR5, "--out", str(tmp_path / "o"))
     assert status == 2 and "DATA" in err and UR5 in err and "has 6" in err
+
+
+# --- The command on AKB86: simulated or recorded data, and bad data refused before the work.
+
+
+@pytest.mark.slow
+def test_command_simulates_identifies_and_writes_every_file(
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
+) -> None:
+    out = tmp_path / "id"
+    argv = ["--simulate", "--period", "4", "--iterations", "4", "--out", str(out)]
+    status, text, err = cli_run("identify", *argv)
+    assert status == 0, err
+    assert "52 base parameters" in text and "validation RMS / noise" in text
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    report = (out / "IDENTIFICATION.md").read_text(encoding="utf-8")
+    for heading in ("## Base parameters", "## Estimates", "## Validation", "truth", "AKB86"):
+        assert heading in report
+    rows = list(csv.reader((out / "parameters.csv").open(encoding="utf-8")))
+    assert rows[0][:6] == [
+        "name",
+        "combination",
+        "estimate",
+        "std",
+        "relative %",
+        "well identified",
+    ]
+    assert len(rows) == 53 and "truth" in rows[0]
+    base = list(csv.reader((out / "base_parameters.csv").open(encoding="utf-8")))
+    assert base[1][0] == "ZZ1R" and base[1][2].startswith("ZZ1 + ")
+
+
+@pytest.mark.slow
+def test_command_identifies_a_record_file(
+    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]], puma: Experiment
+) -> None:
+    puma.measured.save(tmp_path / "record.npz")
+    status, _, err = cli_run(
+        "identify", str(tmp_path / "record.npz"), "--quiet", "--out", str(tmp_path / "o")
+    )
+    assert status == 0, err
+    report = (tmp_path / "o" / "IDENTIFICATION.md").read_text(encoding="utf-8")
+    assert "truth" not in report and "AKB86" in report
+    assert not (tmp_path / "o" / "path.png").exists()
+
+
+def test_command_refuses_bad_data_by_name_before_the_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], cli_run: Callable[..., tuple[int, str, str]]
+) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,q1,tau1\n0,0,0\n0.001,x,0\n", encoding="utf-8")
+    status, _, err = cli_run("identify", str(bad), "--out", str(tmp_path / "o"))
+    assert status == 2 and "DATA" in err and "column q1, row 2" in err
+    status, _, err = cli_run("identify", str(bad), "--simulate", "--out", str(tmp_path / "o"))
+    assert status == 2 and "not both" in err
+    status, _, err = cli_run("identify", "--out", str(tmp_path / "o"))
+    assert status == 2 and "DATA" in err
+    blocker = tmp_path / "file"
+    blocker.write_text("", encoding="utf-8")
+    status, _, err = cli_run("identify", "--simulate", "--out", str(blocker))
+    assert status == 2 and "--out" in err and "not a folder" in err
+    short = tmp_path / "short.csv"
+    short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
+    status, _, err = cli_run("identify", str(short), "--out", str(tmp_path / "o"))
+    assert status == 2 and "6" in err
+    with pytest.raises(SystemExit):
+        cli.main(["identify", "-record.csv", "--out", str(tmp_path / "o")])
+    assert "DATA is a file name" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

@@ -10,8 +10,6 @@ RMS / noise reached ~8 on joints 4-6; the test below measures both.
 
 from __future__ import annotations
 
-import csv
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,8 +17,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from puma_pin import AKB86, AKB86_PHYSICAL, PinocchioDynamics, cli, thesis_path
-from puma_pin.cli.identify import FILES
+from experiments import Experiment
+from puma_pin import AKB86, PinocchioDynamics, thesis_path
 from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
 from puma_pin.identify import (
     BaseParameters,
@@ -239,30 +237,6 @@ FACTOR = 50
 """Decimation: 1 kHz to 20 Hz, the decimation filter at 8 Hz."""
 
 
-@dataclass
-class Experiment:
-    plant: PinocchioDynamics
-    model: PinocchioDynamics
-    base: BaseParameters
-    measured: Measurements
-    exact: Measurements
-    fresh: Measurements
-
-
-@pytest.fixture(scope="module")
-def puma() -> Experiment:
-    """The physical AKB86 with the thesis friction as the plant, computed torque on AKB86 as
-    published, 5 s of an optimised Fourier path; a fresh path for cross-validation."""
-    plant = PinocchioDynamics(AKB86_PHYSICAL.with_thesis_friction())
-    model = PinocchioDynamics(AKB86)
-    bp = base_parameters(plant)
-    path = optimise_excitation(plant, bp, period=5.0, harmonics=4, samples=40, maxiter=12)
-    other = optimise_excitation(plant, bp, period=5.0, harmonics=4, samples=40, maxiter=3, seed=5)
-    measured, exact = simulate_measurements(plant, model, path, encoder=1e-4, torque_noise=0.005)
-    fresh, _ = simulate_measurements(plant, model, other, seed=9)
-    return Experiment(plant, model, bp, measured, exact, fresh)
-
-
 def _relative_error(estimate: np.ndarray, truth: np.ndarray) -> np.ndarray:
     """|estimate - truth| / |truth|, a truth of exactly zero (an off-diagonal inertia of AKB86)
     measured against the largest parameter instead."""
@@ -406,77 +380,6 @@ def test_bad_arrays_refused_by_name(tmp_path: Path) -> None:
         load_measurements(tmp_path / "x.json")
     with pytest.raises(ValueError, match="is not a file"):
         load_measurements(tmp_path / "none.csv")
-
-
-# --------------------------------------------------------------------------------------------
-# 6. The command
-# --------------------------------------------------------------------------------------------
-
-
-@pytest.mark.slow
-def test_command_simulates_identifies_and_writes_every_file(
-    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]]
-) -> None:
-    out = tmp_path / "id"
-    argv = ["--simulate", "--period", "4", "--iterations", "4", "--out", str(out)]
-    status, text, err = cli_run("identify", *argv)
-    assert status == 0, err
-    assert "52 base parameters" in text and "validation RMS / noise" in text
-    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
-    report = (out / "IDENTIFICATION.md").read_text(encoding="utf-8")
-    for heading in ("## Base parameters", "## Estimates", "## Validation", "truth", "AKB86"):
-        assert heading in report
-    rows = list(csv.reader((out / "parameters.csv").open(encoding="utf-8")))
-    assert rows[0][:6] == [
-        "name",
-        "combination",
-        "estimate",
-        "std",
-        "relative %",
-        "well identified",
-    ]
-    assert len(rows) == 53 and "truth" in rows[0]
-    base = list(csv.reader((out / "base_parameters.csv").open(encoding="utf-8")))
-    assert base[1][0] == "ZZ1R" and base[1][2].startswith("ZZ1 + ")
-
-
-@pytest.mark.slow
-def test_command_identifies_a_record_file(
-    tmp_path: Path, cli_run: Callable[..., tuple[int, str, str]], puma: Experiment
-) -> None:
-    puma.measured.save(tmp_path / "record.npz")
-    status, _, err = cli_run(
-        "identify", str(tmp_path / "record.npz"), "--quiet", "--out", str(tmp_path / "o")
-    )
-    assert status == 0, err
-    report = (tmp_path / "o" / "IDENTIFICATION.md").read_text(encoding="utf-8")
-    assert "truth" not in report and "AKB86" in report
-    assert not (tmp_path / "o" / "path.png").exists()
-
-
-def test_command_refuses_bad_data_by_name_before_the_work(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], cli_run: Callable[..., tuple[int, str, str]]
-) -> None:
-    bad = tmp_path / "bad.csv"
-    bad.write_text("t,q1,tau1\n0,0,0\n0.001,x,0\n", encoding="utf-8")
-    status, _, err = cli_run("identify", str(bad), "--out", str(tmp_path / "o"))
-    assert status == 2 and "DATA" in err and "column q1, row 2" in err
-    status, _, err = cli_run("identify", str(bad), "--simulate", "--out", str(tmp_path / "o"))
-    assert status == 2 and "not both" in err
-    status, _, err = cli_run("identify", "--out", str(tmp_path / "o"))
-    assert status == 2 and "DATA" in err
-    blocker = tmp_path / "file"
-    blocker.write_text("", encoding="utf-8")
-    status, _, err = cli_run("identify", "--simulate", "--out", str(blocker))
-    assert status == 2 and "--out" in err and "not a folder" in err
-    short = tmp_path / "short.csv"
-    short.write_text("t,q1,tau1\n0,0,0\n0.001,0,0\n0.002,0,0\n", encoding="utf-8")
-    status, _, err = cli_run("identify", str(short), "--out", str(tmp_path / "o"))
-    assert status == 2 and "6" in err
-    with pytest.raises(SystemExit):
-        cli.main(["identify", "-record.csv", "--out", str(tmp_path / "o")])
-    assert "DATA is a file name" in capsys.readouterr().err
-    assert not (tmp_path / "o").exists()
 
 
 def test_pipeline_refuses_bad_settings_and_arguments_by_name() -> None:
