@@ -90,16 +90,16 @@ def test_report_quotes_the_command_that_reproduces_the_run(
 
 
 def test_the_command_without_options_is_quoted_bare(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    direct: StudyResult,
 ) -> None:
     """Without --scenario or --trials the command adds nothing for them (the runner is
-    replaced by the reduced run, so only the quoting is the command's)."""
+    replaced by the reduced run already made, so only the quoting is the command's)."""
     from puma_pin.study import run as run_module
 
-    quick = run_module.run_study
-    monkeypatch.setattr(
-        run_module, "run_study", lambda todo, *a, **k: quick(todo[:1], *a, trials=1)
-    )
+    monkeypatch.setattr(run_module, "run_study", lambda todo, *a, **k: direct)
     assert cli.main(["study", "--out", str(tmp_path), "--quiet", "--no-figures"]) == 0
     report = (tmp_path / "REPORT.md").read_text()
     assert f"This run: `puma-pin study --out {tmp_path} --no-figures`:" in report
