@@ -1073,11 +1073,12 @@ def test_guo_angeles_least_squares_recovers_the_joint() -> None:
 
 def test_mrac_gains_converge_on_the_matched_ones() -> None:
     """A known gain: on joints ``M x'' = tau`` the gradient MRAC's gains approach the matched
-    ``kp M``, ``kv M`` (the reference model's), from the model's prior, 40 % too light."""
+    ``kp M``, ``kv M`` (the reference model's), from the model's prior, 40 % too light: within
+    5 % after 5 s (1000 periods)."""
     ctrl = MRAC(PIN, THESIS_GAINS, MRACSettings(gravity=False))
     amp = np.linspace(0.2, 0.5, 6)
     x, v, acc = ZERO, ZERO, ZERO
-    for k in range(4000):
+    for k in range(1000):
         t = k * PERIOD
         s1, c1, s2, c2 = np.sin(3.0 * t), np.cos(3.0 * t), np.sin(7.1 * t), np.cos(7.1 * t)
         ref = Reference(
