@@ -1,13 +1,16 @@
-"""Shared Hypothesis strategies and settings."""
+"""Settings and fixtures every test folder shares (the strategies are in ``strategies.py``)."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-import numpy as np
+import pytest
 from hypothesis import HealthCheck, settings
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
+
+if TYPE_CHECKING:
+    from experiments import Experiment
 
 # The default is derandomised: the README's command, and CI, see the same examples on every
 # run, so a verdict never depends on the draw (a red CI is reproducible and a green one is not
@@ -22,12 +25,27 @@ settings.load_profile(
 )
 
 
-def vec(bound: float, n: int = 6) -> st.SearchStrategy[np.ndarray]:
-    """(n,) float64 arrays with entries in [-bound, bound]."""
-    return arrays(np.float64, (n,), elements=st.floats(-bound, bound, allow_nan=False, width=64))
+@pytest.fixture
+def cli_run(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
+    """``puma-pin argv`` in-process, as a function of the arguments: it returns (exit status,
+    stdout, stderr); argparse's own exits (errors, ``--help``, ``--version``) give their status."""
+    from puma_pin import cli
+
+    def run(*argv: str) -> tuple[int, str, str]:
+        try:
+            status = cli.main(list(argv))
+        except SystemExit as exc:
+            status = int(exc.code or 0)
+        out, err = capsys.readouterr()
+        return status, out, err
+
+    return run
 
 
-angles = vec(np.pi)
-velocities = vec(3.0)
-accelerations = vec(10.0)
-payload_masses = st.floats(0.0, 5.0, allow_nan=False)
+@pytest.fixture(scope="session")
+def puma() -> Experiment:
+    """The identification experiment on AKB86 (``experiments.puma_experiment``), built once for
+    the tests of the library's identification and of its command."""
+    from experiments import puma_experiment
+
+    return puma_experiment()
