@@ -11,8 +11,10 @@ helpers on a scripted clock, and which sections, sizes and repeats a run asks fo
 from __future__ import annotations
 
 import argparse
+import os
 import re
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -30,8 +32,10 @@ from puma_pin.cli.bench import (
     rollout_calls,
     rollout_inputs,
 )
-from puma_pin.control.base import Reference, Sensed
+from puma_pin.control import registry
+from puma_pin.control.base import Gains, Reference, Sensed
 from puma_pin.dynamics import compiled
+from puma_pin.sim import simulate as sim
 
 REL = 1e-9
 """Largest difference between two engines' results, relative to the largest magnitude."""
@@ -565,3 +569,119 @@ def test_the_bare_loop_computes_what_simulate_computes() -> None:
     np.testing.assert_allclose(qd, ran.qd, rtol=0, atol=1e-12)
     assert np.abs(q[-1] - q[0]).max() > 1e-3  # it moved
     assert bench.bare_loop(plant.model, model.model, path)[0].shape == (501, 6)  # 0.5 s at 1 ms
+
+
+# --- ``puma-pin bench``'s tables and machine line, from rows given here: the headers, the --------
+# alignment, the speed-up and target cells, the ``--only`` refusal, and the CPU named as
+# ``/proc/cpuinfo`` names it. Nothing is timed.
+
+
+def test_table_headers_alignment_and_cells() -> None:
+    text = bench._table("T", [("ours", 1e-6, "theirs", 3e-6)])
+    assert text.splitlines() == [
+        "## T",
+        "",
+        "| measured | time [us] | against | time [us] | speed-up |",
+        "|---|---:|---|---:|---:|",
+        "| ours | 1.000 | theirs | 3.000 | 3x |",
+    ]
+
+
+def test_table_with_targets_adds_the_target_and_met_columns() -> None:
+    text = bench._table("T", [("a", 1e-3, "b", 2e-3, 1.5), ("c", 1e-3, "d", 1e-3, 1.5)], "ms")
+    assert text.splitlines()[2:] == [
+        "| measured | time [ms] | against | time [ms] | speed-up | target | met |",
+        "|---|---:|---|---:|---:|---|---|",
+        "| a | 1.000 | b | 2.000 | 2x | >= 1.5x | yes |",
+        "| c | 1.000 | d | 1.000 | 1x | >= 1.5x | **no** |",
+    ]
+
+
+def test_targets_table_has_its_heading_and_one_row_per_target() -> None:
+    text = bench._targets([("rtf", "50x", "2 ms", ">= 40x", True)])
+    assert text.splitlines() == [
+        "## Issue 20's targets",
+        "",
+        "| target | measured | from | wanted | met |",
+        "|---|---:|---|---|---|",
+        "| rtf | 50x | 2 ms | >= 40x | yes |",
+    ]
+
+
+def test_only_refuses_an_unknown_or_repeated_section() -> None:
+    with pytest.raises(argparse.ArgumentTypeError) as bad:
+        bench._sections("nope")
+    assert str(bad.value) == (
+        f"expected section names from {', '.join(bench.SECTIONS)}, comma-separated, each once; "
+        "got 'nope'"
+    )
+    first = bench.SECTIONS[0]
+    with pytest.raises(argparse.ArgumentTypeError):
+        bench._sections(f"{first},{first}")
+
+
+@pytest.mark.skipif(not Path("/proc/cpuinfo").exists(), reason="needs /proc/cpuinfo")
+def test_machine_names_the_cpu_the_load_and_numba() -> None:
+    with open("/proc/cpuinfo", encoding="utf-8") as f:
+        cpu = next(line.partition(":")[2].strip() for line in f if line.startswith("model name"))
+    line = bench.machine()
+    assert line.startswith(f"{cpu}, {os.cpu_count()} cores (load ")
+    load = line.split("(load ", 1)[1].split(")", 1)[0].split(", ")
+    assert len(load) == 3 and all(float(x) >= 0.0 for x in load)
+    if not compiled.enabled():  # a mutation run: PUMA_PIN_COMPILED=0
+        assert "numba off," in line
+
+
+# --- ``puma-pin bench``'s issue-20 targets on a fixed clock: ``target_rows`` runs its warm-up ----
+# calls for real (a short path, two arms) and turns the times it is given into exactly these
+# rows: each real-time factor, time and wanted figure from the time it measured; every run it
+# times is as long as the rows say, and every controller has the thesis's gains. NumPy path
+# (the compiled rows are checked where numba runs).
+
+
+def test_target_rows_from_given_times(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(compiled, "enabled", lambda: False)
+    monkeypatch.setattr(bench, "best", lambda fn, number, repeat: 0.25)
+
+    def pair(calls: dict[str, Any], number: int, repeat: int, budget: float = 3.0) -> Any:
+        assert list(calls) == ["simulate", "bare"]
+        return {"simulate": 0.25, "bare": 0.5}
+
+    monkeypatch.setattr(bench, "side_by_side", pair)
+    monkeypatch.setattr(bench, "best_within", lambda fn, repeat, budget=3.0: 0.5)
+    durations: list[float] = []
+    real_simulate, real_make = sim.simulate, registry.make_controller
+
+    def spy(plant: Any, controller: Any, path: Any, settings: Any, *a: Any, **k: Any) -> Any:
+        durations.append(settings.duration)
+        return real_simulate(plant, controller, path, settings, *a, **k)
+
+    gains: list[Any] = []
+
+    def make(name: str, model: Any, g: Any = None, **k: Any) -> Any:
+        gains.append(g)
+        return real_make(name, model, g, **k)
+
+    monkeypatch.setattr(sim, "simulate", spy)
+    monkeypatch.setattr(registry, "make_controller", make)
+    arms, steps = 2, 20
+    seconds = steps * bench.DT
+    rows = bench.target_rows(1, arms, steps)
+    batch = [
+        (f"simulate_batch, {arms} arms, {name}, numpy: real time per arm",
+         f"{arms * seconds / 0.5:.3g}x", "0.500 s", ">= 200x", arms * seconds / 0.5 >= 200)
+        for name in ("mrac", "str", "lpac", "slotine-li", "pid")
+    ]  # fmt: skip
+    assert rows == [
+        ("simulate, explicit plant + model, NumPy: real-time factor", f"{seconds / 0.25:.3g}x",
+         f"250.00 ms per {seconds:g} s run", ">= 40x", seconds / 0.25 >= 40),
+        ("simulate, Pinocchio plant and model / bare raw-Pinocchio loop", "0.50x",
+         "250.00 ms against 500.00 ms", "<= 1.3x", True),
+        *batch,
+    ]  # fmt: skip
+    assert durations and all(d == pytest.approx(seconds) for d in durations)
+    thesis = Gains.thesis()
+    assert len(gains) == 5
+    for g in gains:
+        np.testing.assert_array_equal(g.kp, thesis.kp)
+        np.testing.assert_array_equal(g.kv, thesis.kv)

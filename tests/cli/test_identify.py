@@ -4,6 +4,7 @@ and, with ``--urdf PATH``, on any URDF's arm, the UR5 of example-robot-data here
 from __future__ import annotations
 
 import csv
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -12,6 +13,8 @@ import pytest
 
 from experiments import Experiment
 from puma_pin import PinocchioDynamics, cli
+from puma_pin.cli import animate, identify
+from puma_pin.cli.arguments import UsageError
 from puma_pin.cli.identify import FILES, MODEL_BIAS
 from puma_pin.dynamics.pinocchio_backend import example_robot_urdf
 from puma_pin.identify import base_parameters, optimise_excitation, simulate_measurements
@@ -159,3 +162,23 @@ def test_command_refuses_bad_data_by_name_before_the_work(
         cli.main(["identify", "-record.csv", "--out", str(tmp_path / "o")])
     assert "DATA is a file name" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+# --- Two small formatters of the command line: ``animate``'s refusal of a zip that is not a saved
+# result (a usage error naming it, exit 2), and ``identify``'s table value (a float to ten
+# significant digits, anything else as it prints).
+
+
+def test_a_zip_that_is_no_result_is_a_usage_error(tmp_path: Path) -> None:
+    path = tmp_path / "other.npz"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("x.txt", "not an array")
+    with pytest.raises(UsageError) as err:
+        animate._load(path)
+    assert str(err.value).startswith(f"RESULT: {path} is not a saved result (")
+    assert str(err.value).endswith(f"); expected {animate.SAVED}")
+
+
+def test_identify_values() -> None:
+    assert identify._value(0.1 + 0.2) == "0.3"
+    assert identify._value(3) == "3" and identify._value("Im1") == "Im1"

@@ -12,6 +12,7 @@ with its status and one line.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import io
 import json
@@ -20,15 +21,19 @@ import subprocess
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from puma_pin import AKB86, AKB86_PHYSICAL, CONSENSUS, cli
+from puma_pin.cli import progress
+from puma_pin.cli.arguments import UsageError
 from puma_pin.cli.main import build_parser
 from puma_pin.cli.progress import progress_bar
 from puma_pin.cli.workers import Terminated
 from puma_pin.dynamics import backends
+from puma_pin.dynamics.backends import BACKENDS
 from puma_pin.dynamics.explicit import ExplicitConstants, ExplicitDynamics
 from puma_pin.dynamics.validate import validate
 from puma_pin.model.mjcf import mjcf_string
@@ -623,3 +628,27 @@ def test_a_failure_line_shows_the_error_against_its_own_allowance() -> None:
     allowed = failing.allowed(broken, "torque")
     assert allowed > failing.tolerance  # the scale counts: the allowance is not atol alone
     assert f"  explicit: torque error 1 > allowed {allowed:.3g}" in text.splitlines()
+
+
+# --- ``puma-pin validate``'s progress bar (its total and unit) with the bar replaced, and a usage
+# error's line keeping a printable character as it is while escaping a control character.
+
+
+def test_validate_counts_states_on_its_bar(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    seen: list[tuple[int, str, dict[str, Any]]] = []
+
+    @contextlib.contextmanager
+    def fake_bar(total: int, desc: str, **kw: Any) -> Iterator[Any]:
+        seen.append((total, desc, kw))
+        yield lambda name, done: None
+
+    monkeypatch.setattr(progress, "progress_bar", fake_bar)
+    assert cli.main(["validate", "--samples", "2", "--quiet"]) == 0
+    assert seen == [(2 * len(BACKENDS), "validate", {"quiet": True, "unit": "state"})]
+    capsys.readouterr()
+
+
+def test_usage_error_escapes_only_what_breaks_the_line() -> None:
+    assert str(UsageError("--out", "a\\b é\tc")) == "--out: a\\b é\\tc"

@@ -19,6 +19,7 @@ from puma_pin.report import animation, markdown, tables
 from puma_pin.report.study import write_study
 from puma_pin.study import extensions
 from puma_pin.study import extensions as x
+from puma_pin.study.extensions import identification, offline_identification
 from puma_pin.study.findings import all_findings
 from puma_pin.study.run import StudyResult, excitation_path, run_study
 from puma_pin.study.scenarios import (
@@ -222,3 +223,32 @@ def test_report_section_and_results_key(
     assert tmp_path / "figures" / "identification.png" in written
     on_disk = json.loads((tmp_path / "results.json").read_text(encoding="utf-8"))
     assert on_disk["identification"]["better"] == x.FOURIER
+
+
+# --- The identification extension split in two: the part that reads no study, computed beside ----
+# the runs (``offline_identification``), completed by ``identification(study, offline=...)``.
+
+
+def test_identification_from_an_offline_part_equals_the_whole_computed_at_once() -> None:
+    study = run_study([("convergence", "thesis"), ("no-load", "thesis")], trials=1)
+    offline = offline_identification()
+    assert offline.adapted == ()
+    whole = identification(study)
+    split = identification(study, offline=offline)
+    assert whole is not None and split is not None
+    assert [a.scenario for a in split.adapted] == ["convergence", "no-load"]
+    assert split.labels == whole.labels
+    np.testing.assert_array_equal(split.truth, whole.truth)
+    for p, q in zip(split.paths, whole.paths, strict=True):
+        assert p.path == q.path
+        np.testing.assert_array_equal(p.estimate, q.estimate)
+        np.testing.assert_array_equal(p.relative_std, q.relative_std)
+    for a, b in zip(split.adapted, whole.adapted, strict=True):
+        assert (a.scenario, a.variant, a.parameters) == (b.scenario, b.variant, b.parameters)
+        np.testing.assert_array_equal(a.estimate, b.estimate)
+
+
+def test_without_the_convergence_scenario_there_is_no_identification() -> None:
+    study = run_study([("no-load", "thesis")], trials=1)
+    assert identification(study) is None
+    assert identification(StudyResult(())) is None

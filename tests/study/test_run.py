@@ -22,17 +22,31 @@ import pytest
 
 from puma_pin import AKB86, ExplicitConstants, SimulationResult, cli
 from puma_pin.cli.study import specs
+from puma_pin.control.base import Gains
 from puma_pin.report import markdown, tables
 from puma_pin.report import study as report
 from puma_pin.report.tables import estimates_csv, table_csv
 from puma_pin.study import run as run_module
 from puma_pin.study.controllers import CASES, ranking
 from puma_pin.study.findings import CHECKS, check_all
-from puma_pin.study.run import Result, StudyResult, _biased, build, run_scenario, run_study
+from puma_pin.study.run import (
+    Result,
+    StudyResult,
+    _batch_key,
+    _biased,
+    _deal,
+    build,
+    compared_controllers,
+    run_scenario,
+    run_study,
+)
 from puma_pin.study.scenarios import (
     COMPARED,
+    CONTROLLERS,
     CONVERGENCE,
     FULL_LOAD,
+    LINK_INERTIAS,
+    LOAD_ESTIMATION,
     NO_LOAD,
     SCENARIOS,
     THESIS,
@@ -429,3 +443,105 @@ def test_a_biased_model_scales_every_link_and_divides_gravity(bias: float) -> No
         rtol=1e-12,
         atol=1e-15,
     )
+
+
+# --- How run_study deals scenarios to an executor: one task per batch (runs sharing path, trial ---
+# length, period, integrator, sensing and arm), the costliest first; the results are the serial
+# run's exactly.
+
+
+def _tasks(specs: list[tuple[str, str]]) -> list[tuple[str, str, dict[str, int]]]:
+    return [(name, variant, {}) for name, variant in specs]
+
+
+def test_each_batch_is_one_task_the_costliest_first() -> None:
+    specs = [
+        ("no-load", "rk4"),
+        ("no-load", "thesis"),
+        ("controllers", "no-load"),
+        ("excitation", "T=2s"),
+        ("full-load", "rk4"),
+        ("full-load", "thesis"),
+    ]
+    dealt = _deal(_tasks(specs))
+    assert sorted(i for t in dealt for i in t) == list(range(len(specs)))
+    keys = [{_batch_key(scenario(*specs[i])) for i in t} for t in dealt]
+    assert all(len(k) == 1 for k in keys)  # a task holds one batch
+    assert len({next(iter(k)) for k in keys}) == len(dealt)  # a batch is in one task
+    assert dealt[0] == [1, 2, 5]  # the thesis settings: two scenarios and nine controllers
+    assert sorted(dealt[1:]) == [[0, 4], [3]]
+
+
+def _numbers(r: Result) -> list[np.ndarray]:
+    return [np.concatenate([run.result.q.ravel(), run.result.tau.ravel()]) for run in r.runs]
+
+
+def test_dealt_tasks_give_the_serial_results_exactly_and_report_each_scenario() -> None:
+    specs = [
+        ("no-load", "thesis"),
+        ("no-load", "rk4"),
+        ("load-estimation", "half-load"),
+        ("load-estimation", "full-load"),
+    ]
+    serial = run_study(specs, trials=1)
+    seen: list[tuple[str, str]] = []
+    with ThreadPoolExecutor(2) as pool:
+        dealt = run_study(specs, pool, lambda r: seen.append(r.key), trials=1)
+    assert [r.key for r in dealt.results] == specs
+    assert sorted(seen) == sorted(specs)
+    for a, b in zip(serial.results, dealt.results, strict=True):
+        for x, y in zip(_numbers(a), _numbers(b), strict=True):
+            np.testing.assert_array_equal(x, y)
+
+
+# --- What the study builds, read off the objects before any run: the compared controllers' gains
+# and update period by the rules ``compared_controllers`` states, the Slotine & Li and the
+# load-estimation schemes' start, truth, name and period, and the variant a run keeps.
+
+
+def test_compared_controllers_follow_the_stated_rules() -> None:
+    s = scenario(CONTROLLERS, NO_LOAD)
+    out = compared_controllers(s)
+    assert tuple(out) == COMPARED
+    thesis = Gains.thesis()
+    model = build(s.with_(scheme="craig")).baseline.model
+    d = np.diag(model.mass_matrix(np.full(6, 0.1)))
+    w = np.sqrt(thesis.kp)
+    pd, pid = out["pd"], out["pid"]
+    np.testing.assert_allclose(pd.gains.kp, thesis.kp * d)
+    np.testing.assert_allclose(pd.gains.kv, thesis.kv * d)
+    np.testing.assert_allclose(pid.gains.kp, 3 * w**2 * d)
+    np.testing.assert_allclose(pid.gains.kv, 3 * w * d)
+    np.testing.assert_allclose(pid.gains.ki, w**3 * d)
+    np.testing.assert_array_equal(pid.integral_limit, 20.0)
+    assert {name: c.period for name, c in out.items()} == dict.fromkeys(COMPARED, s.period)
+    assert s.period != 0.001  # the default of the controllers' modules is not the case's
+
+
+def test_slotine_li_starts_off_the_truth_by_the_initial_bias() -> None:
+    s = scenario(NO_LOAD, THESIS).with_(scheme="slotine-li")
+    setup = build(s)
+    assert setup.adaptive_name == "slotine-li"
+    assert setup.truth is not None and setup.truth.shape == (3,)
+    np.testing.assert_allclose(setup.initial, setup.truth * (1.0 + s.initial_bias))
+    assert s.initial_bias != 0.0
+
+
+def test_load_estimation_updates_at_the_scenarios_period() -> None:
+    s = scenario(LOAD_ESTIMATION, FULL_LOAD)
+    setup = build(s)
+    assert setup.adaptive.period == s.period != 0.001
+
+
+def test_a_run_keeps_its_variant() -> None:
+    r = run_scenario(NO_LOAD, LINK_INERTIAS, trials=1)
+    assert r.scenario.variant == LINK_INERTIAS
+    assert r.parameters != run_scenario(NO_LOAD, THESIS, trials=1).parameters
+
+
+def test_every_controller_updates_at_another_period_too() -> None:
+    s = scenario(CONTROLLERS, NO_LOAD).with_(period=0.002)  # not the modules' default, 5 ms
+    out = compared_controllers(s)
+    assert {name: c.period for name, c in out.items()} == dict.fromkeys(COMPARED, 0.002)
+    load = scenario(LOAD_ESTIMATION, FULL_LOAD).with_(period=0.002)
+    assert build(load).adaptive.period == 0.002
