@@ -255,13 +255,18 @@ class Stop(Exception):
 
 @pytest.fixture
 def seen(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
-    out: dict[str, Any] = {"ticks": []}
-    pool = object()
+    out: dict[str, Any] = {"ticks": [], "submitted": []}
+
+    class Pool:
+        def submit(self, fn: Any, *args: Any) -> None:
+            out["submitted"].append(fn.__name__)
+
+    pool = Pool()
 
     @contextlib.contextmanager
     def fake_pool(processes: int) -> Iterator[object]:
         out["processes"] = processes
-        yield pool
+        yield pool if processes else None  # as process_pool: 0 runs serially
 
     @contextlib.contextmanager
     def fake_bar(total: int, desc: str, **kw: Any) -> Iterator[Any]:
@@ -269,7 +274,7 @@ def seen(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
         yield lambda name, done: out["ticks"].append((name, done))
 
     def fake_study(todo: Any, executor: Any = None, tick: Any = None, **kw: Any) -> Any:
-        out["study"] = (list(todo), executor is pool, kw)
+        out["study"] = (list(todo), executor, kw)
         tick(None)
         tick(None)
         raise Stop
@@ -286,8 +291,11 @@ def test_the_pool_bar_and_study_are_wired(seen: dict[str, Any], tmp_path: Path) 
     todo = command.specs(None, True)
     assert seen["processes"] == 3
     assert seen["bar"] == (len(todo), "study", {"quiet": False, "unit": "scenario"})
-    assert seen["study"] == (todo, True, {"trials": 2})
+    assert seen["study"][0] == todo
+    assert seen["study"][1] is not None and seen["study"][2] == {"trials": 2}
     assert seen["ticks"] == [("scenarios", 1), ("scenarios", 2)]
+    # the offline identification is queued on the pool once, at the first finished batch
+    assert seen["submitted"] == ["offline_identification"]
     assert len(todo) > len(command.specs(None, False))  # the sensitivity variants are in
 
 
@@ -295,7 +303,8 @@ def test_one_job_runs_serially(seen: dict[str, Any], tmp_path: Path) -> None:
     with pytest.raises(Stop):
         cli.main(["study", "--out", str(tmp_path), "--jobs", "1", "--no-sensitivity"])
     assert seen["processes"] == 0
-    assert seen["study"] == (command.specs(None, False), True, {})
+    assert seen["study"] == (command.specs(None, False), None, {})
+    assert seen["submitted"] == []  # no pool: the identification is computed in the parent
 
 
 def test_an_unwritable_output_is_reported_under_out(

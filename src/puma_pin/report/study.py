@@ -170,7 +170,7 @@ def write_study(
         ``progress(done, total)`` once the figures are known (``done`` 0), then after each.
     offline : callable, optional
         Returns the identification's part that reads no study
-        (:func:`~puma_pin.study.extensions.offline_identification`), computed elsewhere, e.g.
+        (``puma_pin.study.extensions.offline_identification()``), computed elsewhere, e.g.
         ``future.result`` of a task run beside the study; default: computed here.
 
     Raises
