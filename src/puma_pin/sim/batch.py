@@ -480,7 +480,8 @@ def simulate_batch(
     trajectories = keep == "trajectories"
     # one chunk: its trace's time series are the result's (no copy); more: each chunk's copied
     # into its rows (every row written)
-    shape = (arms, steps + 1, n) if trajectories and arms > size else (0,)
+    one_chunk = arms <= size
+    shape = (arms, steps + 1, n) if trajectories and not one_chunk else (0,)
     q_all, qd_all, qdd_all, tau_all = (np.empty(shape) for _ in range(4))
     max_e, final_e, rms_e, q_end, qd_end = (np.zeros((arms, n)) for _ in range(5))
     record = np.zeros((arms, updates, p))
@@ -515,7 +516,7 @@ def simulate_batch(
         if trajectories:
             assert tr.q is not None and tr.qd is not None
             assert tr.qdd is not None and tr.tau is not None
-            if arms <= size:
+            if one_chunk:
                 q_all, qd_all, qdd_all, tau_all = tr.q, tr.qd, tr.qdd, tr.tau
             else:
                 q_all[sl], qd_all[sl], qdd_all[sl], tau_all[sl] = tr.q, tr.qd, tr.qdd, tr.tau

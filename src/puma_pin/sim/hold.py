@@ -356,19 +356,15 @@ def holder(plant: Arms, integrator: str, dt: float, m: int) -> Hold:
     assert isinstance(kernel, CompiledExplicitKernel)
     module = _compiled_hold(integrator)
     packed, friction = _packed(kernel), kernel.has_friction
-    python = _python_hold(step, plant.forward_dynamics, dt)
 
-    def run(
-        q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
-    ) -> tuple[int, Exception | None]:
+    def steps(q: Any, qd: Any, tau: Any, count: int, rec: Any, at: int, end: Any) -> int:
         tau = np.ascontiguousarray(tau)
         done: int = module.hold(q, qd, tau, dt, count, packed, friction, rec, at, end)
-        if done < count:  # a step failed: the Python hold names the error, from the same state
-            out: tuple[int, Exception | None] = python(q, qd, tau, count, rec, at, end)
-            return out
-        return done, None
+        return done
 
-    return Hold(plant.arms, m, plant.n, run)
+    return Hold(
+        plant.arms, m, plant.n, _or_python(steps, _python_hold(step, plant.forward_dynamics, dt))
+    )
 
 
 def _lane_holder(plant: Arms, kernel: LaneKernel, step: Any, integrator: str, dt: float,
@@ -377,18 +373,31 @@ def _lane_holder(plant: Arms, kernel: LaneKernel, step: Any, integrator: str, dt
     compiled, all the period's steps in one call (the same numbers as the Python hold on the
     lanes' rows, bit for bit)."""
     module = _lane_hold(integrator, not kernel.fast)
-    python = _python_hold(step, plant.forward_dynamics, dt)
+
+    def steps(q: Any, qd: Any, tau: Any, count: int, rec: Any, at: int, end: Any) -> int:
+        done: int = module.hold(q, qd, tau, dt, count, *kernel._lanes(), rec, at, end)
+        return done
+
+    return Hold(
+        plant.arms, m, plant.n, _or_python(steps, _python_hold(step, plant.forward_dynamics, dt))
+    )
+
+
+def _or_python(steps: Callable[..., int], python: Callable[..., Any]) -> Callable[..., Any]:
+    """A compiled hold's ``steps`` (it returns the steps done) as a hold's run: where a step
+    failed, the Python hold runs the period again from the same state and names the error."""
 
     def run(
         q: FloatArray, qd: FloatArray, tau: FloatArray, count: int, rec: Any, at: int, end: Any
     ) -> tuple[int, Exception | None]:
-        done: int = module.hold(q, qd, tau, dt, count, *kernel._lanes(), rec, at, end)
-        if done < count:  # a step failed: the Python hold names the error, from the same state
+        done = steps(q, qd, tau, count, rec, at, end)
+        if done < count:
             out: tuple[int, Exception | None] = python(q, qd, tau, count, rec, at, end)
             return out
         return done, None
 
-    return Hold(plant.arms, m, plant.n, run)
+    run.__qualname__ = steps.__qualname__  # named after the hold it runs (``_lane_holder...``)
+    return run
 
 
 def _packed(kernel: CompiledExplicitKernel) -> FloatArray:
